@@ -1,0 +1,25 @@
+//! # hop-core
+//!
+//! A `no_std`, allocation-free discrete-element (DEM) engine for a hopping asteroid
+//! rover, with the rover model, hop detection, lookup tables and the onboard planner.
+//!
+//! Conventions, stated once: SI units everywhere; plane simulation in x (horizontal)
+//! and y (up), rotation about z (counter-clockwise positive); for a contact between
+//! bodies i and j the unit normal n points from j to i and the overlap δ is positive
+//! while they touch.
+#![no_std]
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
+pub mod math;
+
+pub use math::{Real, Vec2};
