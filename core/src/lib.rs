@@ -23,3 +23,14 @@
 pub mod math;
 
 pub use math::{Real, Vec2};
+pub mod contact;
+pub mod error;
+pub mod grains;
+pub mod grid;
+pub mod material;
+pub mod world;
+
+pub use error::{Capacity, CapacityError, ParamError, SetupError, StepError};
+pub use material::Material;
+pub use world::{World, WorldConfig};
+pub mod bed;

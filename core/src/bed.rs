@@ -1,0 +1,589 @@
+//! Bed preparation (DESIGN §2.4): a seeded jittered lattice of polydisperse spheres,
+//! settled under a preparation gravity until the kinetic energy per sphere falls below
+//! a threshold, then switched to the scenario gravity and relaxed briefly.
+//!
+//! Generation is a pure function of the parameters and the seed. A settled bed is saved
+//! to bytes and loaded back with [`save`] and [`load`] (postcard records, no allocator).
+
+use core::fmt;
+
+use rand_core::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+use crate::contact::damping::DampingModel;
+use crate::contact::{ContactSlot, Partner};
+use crate::error::{Capacity, CapacityError, ParamError, SetupError, StepError};
+use crate::material::Material;
+use crate::math::{Real, Vec2, lit};
+use crate::world::{TimeStep, World, WorldConfig};
+
+/// Parameters of a bed.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct BedParams {
+    /// Number of spheres.
+    pub count: u32,
+    /// Box width W (m).
+    pub width: f64,
+    /// Mean sphere radius r (m).
+    pub mean_radius: f64,
+    /// Relative radius spread: radii uniform in r (1 ± spread).
+    pub radius_spread: f64,
+    /// Sand material.
+    pub sand: Material,
+    /// Wall material.
+    pub wall: Material,
+    /// Restitution-to-damping mapping.
+    pub damping: DampingModel,
+    /// Time step rule.
+    pub time_step: TimeStep,
+    /// Space above the initial lattice before spheres count as ejecta (m).
+    pub headroom: f64,
+    /// Seed of the generator.
+    pub seed: u64,
+    /// Gravity while settling (m/s²).
+    pub prep_gravity: f64,
+    /// Scenario gravity after settling (m/s²).
+    pub gravity: f64,
+    /// Settled when the mean kinetic energy per sphere < this × m̄ g_prep r̄.
+    pub settle_energy_ratio: f64,
+    /// Minimum settling time (s).
+    pub min_settle_time: f64,
+    /// Give up settling after this time (s).
+    pub max_settle_time: f64,
+    /// Relaxation time under the scenario gravity (s).
+    pub relax_time: f64,
+}
+
+impl BedParams {
+    /// A bed of `count` spheres of the study's sand (DESIGN §2.7) in a box `width` wide.
+    pub fn new(count: u32, width: f64, friction: f64, rolling_friction: f64, seed: u64) -> Self {
+        let sand = Material::sand(friction, rolling_friction);
+        BedParams {
+            count,
+            width,
+            mean_radius: 6.3e-4,
+            radius_spread: 0.1,
+            sand,
+            wall: sand,
+            damping: DampingModel::Seed,
+            time_step: TimeStep::RayleighFraction(0.15),
+            headroom: 0.12,
+            seed,
+            prep_gravity: 9.81,
+            gravity: 1.0e-4,
+            settle_energy_ratio: 1.0e-4,
+            min_settle_time: 0.02,
+            max_settle_time: 2.0,
+            relax_time: 0.005,
+        }
+    }
+
+    /// The study's full bed: 16 081 spheres, 0.40 m wide (DESIGN §2.7).
+    pub fn paper(friction: f64, rolling_friction: f64, seed: u64) -> Self {
+        Self::new(16_081, 0.40, friction, rolling_friction, seed)
+    }
+
+    /// A 256-sphere patch (the on-target settle), 16 sphere diameters wide.
+    pub fn patch256(friction: f64, rolling_friction: f64, seed: u64) -> Self {
+        let mut p = Self::new(256, 0.0, friction, rolling_friction, seed);
+        p.width = 16.0 * 2.0 * p.mean_radius * (1.0 + p.radius_spread) * 1.02;
+        p.headroom = 0.01;
+        p
+    }
+
+    /// The world configuration of this bed (domain height from the lattice plus headroom).
+    ///
+    /// # Errors
+    /// Invalid sizes.
+    pub fn world_config(&self) -> Result<WorldConfig, ParamError> {
+        let l = self.lattice()?;
+        Ok(WorldConfig {
+            sand: self.sand,
+            wall: self.wall,
+            damping: self.damping,
+            width: self.width,
+            height: l.top + self.headroom,
+            gravity: self.prep_gravity,
+            min_radius: self.mean_radius * (1.0 - self.radius_spread),
+            max_radius: self.mean_radius * (1.0 + self.radius_spread),
+            time_step: self.time_step,
+            max_speed: 50.0,
+        })
+    }
+
+    fn lattice(&self) -> Result<Lattice, ParamError> {
+        if !(self.mean_radius.is_finite() && self.mean_radius > 0.0) {
+            return Err(ParamError::Radius);
+        }
+        if !(self.radius_spread.is_finite() && (0.0..0.5).contains(&self.radius_spread)) {
+            return Err(ParamError::RadiusSpread);
+        }
+        let r_max = self.mean_radius * (1.0 + self.radius_spread);
+        let pitch = 2.0 * r_max * 1.02;
+        if !(self.width.is_finite() && self.width >= 2.0 * pitch) {
+            return Err(ParamError::BoxWidth);
+        }
+        if self.count == 0 {
+            return Err(ParamError::SphereCount);
+        }
+        let columns = libm::floor(self.width / pitch) as u32;
+        let rows = self.count.div_ceil(columns);
+        if !(self.headroom.is_finite() && self.headroom >= 0.0) {
+            return Err(ParamError::DomainHeight);
+        }
+        for t in [self.prep_gravity, self.gravity] {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(ParamError::Gravity);
+            }
+        }
+        for t in [
+            self.settle_energy_ratio,
+            self.min_settle_time,
+            self.max_settle_time,
+            self.relax_time,
+        ] {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(ParamError::Threshold);
+            }
+        }
+        if !(self.prep_gravity > 0.0 && self.settle_energy_ratio > 0.0) {
+            return Err(ParamError::Threshold);
+        }
+        Ok(Lattice {
+            columns,
+            pitch_x: self.width / columns as f64,
+            pitch_y: pitch,
+            top: rows as f64 * pitch + pitch,
+        })
+    }
+}
+
+struct Lattice {
+    columns: u32,
+    pitch_x: f64,
+    pitch_y: f64,
+    top: f64,
+}
+
+/// What preparing a bed did and what it gave.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct BedReport {
+    /// Steps spent settling under the preparation gravity.
+    pub settle_steps: u64,
+    /// Steps spent relaxing under the scenario gravity.
+    pub relax_steps: u64,
+    /// Mean kinetic energy per sphere at the end of settling (J).
+    pub settle_energy: f64,
+    /// The threshold it had to fall below (J).
+    pub energy_threshold: f64,
+    /// Statistics of the final bed.
+    pub stats: BedStats,
+}
+
+/// Geometry of a bed.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct BedStats {
+    /// Mean height of the free surface (m): the average over columns one mean diameter
+    /// wide of the highest sphere top.
+    pub surface: f64,
+    /// 2-D area fraction of sphere cross-sections in the bulk window (away from floor,
+    /// walls and surface by 3 mean radii), counting spheres by centre.
+    pub area_fraction: f64,
+    /// Largest overlap over the mean radius.
+    pub max_overlap_ratio: f64,
+    /// Mean kinetic energy per active sphere (J).
+    pub energy_per_sphere: f64,
+    /// Active spheres.
+    pub spheres: u32,
+}
+
+/// Failure to prepare, save or load a bed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum BedError {
+    /// Bad parameters or a capacity too small for the bed.
+    Setup(SetupError),
+    /// The simulation failed.
+    Step(StepError),
+    /// The kinetic energy did not fall below the threshold within the maximum time.
+    NotSettled {
+        /// Mean kinetic energy per sphere when giving up (J).
+        energy: f64,
+    },
+    /// The bytes are not a saved bed of this precision and capacity (bad magic/version,
+    /// truncated, or inconsistent records).
+    Decode,
+    /// The output buffer is too small.
+    BufferTooSmall,
+}
+
+impl From<SetupError> for BedError {
+    fn from(e: SetupError) -> Self {
+        BedError::Setup(e)
+    }
+}
+impl From<ParamError> for BedError {
+    fn from(e: ParamError) -> Self {
+        BedError::Setup(SetupError::Param(e))
+    }
+}
+impl From<StepError> for BedError {
+    fn from(e: StepError) -> Self {
+        BedError::Step(e)
+    }
+}
+
+impl fmt::Display for BedError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BedError::Setup(e) => write!(f, "bed set-up: {e}"),
+            BedError::Step(e) => write!(f, "bed simulation: {e}"),
+            BedError::NotSettled { energy } => write!(
+                f,
+                "bed did not settle (kinetic energy per sphere {energy:e} J)"
+            ),
+            BedError::Decode => {
+                f.write_str("not a valid saved bed for this precision and capacity")
+            }
+            BedError::BufferTooSmall => f.write_str("buffer too small for the bed"),
+        }
+    }
+}
+
+impl core::error::Error for BedError {}
+
+/// Uniform deviate in [0, 1) from the top 53 bits.
+fn uniform(rng: &mut Xoshiro256PlusPlus) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Configure `world` and fill it with the bed's lattice of spheres (not yet settled).
+///
+/// # Errors
+/// Invalid parameters or capacities.
+pub fn place_lattice<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    params: &BedParams,
+) -> Result<(), BedError> {
+    let cfg = params.world_config()?;
+    let l = params.lattice()?;
+    if params.count as usize > N {
+        return Err(SetupError::Capacity(CapacityError {
+            what: Capacity::Particles,
+            limit: N as u32,
+        })
+        .into());
+    }
+    world.configure(&cfg)?;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
+    let r_max = params.mean_radius * (1.0 + params.radius_spread);
+    let slack_x = 0.5 * (l.pitch_x - 2.0 * r_max);
+    for k in 0..params.count {
+        let (row, col) = (k / l.columns, k % l.columns);
+        let radius =
+            params.mean_radius * (1.0 + params.radius_spread * (2.0 * uniform(&mut rng) - 1.0));
+        let jitter = slack_x * (2.0 * uniform(&mut rng) - 1.0);
+        let x = (col as f64 + 0.5) * l.pitch_x + jitter;
+        let y = 0.5 * l.pitch_y + row as f64 * l.pitch_y;
+        world.add_sphere(Vec2::new(lit(x), lit(y)), lit(radius))?;
+    }
+    Ok(())
+}
+
+/// Prepare a bed in `world`: lattice, settle under the preparation gravity, switch to
+/// the scenario gravity and relax.
+///
+/// # Errors
+/// Invalid parameters, a simulation failure, or no settling within the maximum time.
+pub fn build_bed<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    params: &BedParams,
+) -> Result<BedReport, BedError> {
+    build_bed_with_progress(world, params, &mut |_, _| {})
+}
+
+/// [`build_bed`], calling `progress(simulated_time, energy_per_sphere)` at every check.
+///
+/// # Errors
+/// As [`build_bed`].
+pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    params: &BedParams,
+    progress: &mut dyn FnMut(f64, f64),
+) -> Result<BedReport, BedError> {
+    place_lattice(world, params)?;
+    let dt = world.dt().to_f64();
+    let mean_mass = 4.0 / 3.0
+        * core::f64::consts::PI
+        * params.mean_radius
+        * params.mean_radius
+        * params.mean_radius
+        * params.sand.density;
+    let threshold =
+        params.settle_energy_ratio * mean_mass * params.prep_gravity * params.mean_radius;
+    let check_every = 200u64;
+    let min_steps = libm::ceil(params.min_settle_time / dt) as u64;
+    let max_steps = libm::ceil(params.max_settle_time / dt) as u64;
+    let mut settle_energy;
+    loop {
+        for _ in 0..check_every {
+            world.step()?;
+        }
+        let n = world.grains.active_count().max(1);
+        settle_energy = world.grains.kinetic_energy().to_f64() / n as f64;
+        progress(world.time().to_f64(), settle_energy);
+        if world.steps() >= min_steps && settle_energy < threshold {
+            break;
+        }
+        if world.steps() >= max_steps {
+            return Err(BedError::NotSettled {
+                energy: settle_energy,
+            });
+        }
+    }
+    let settle_steps = world.steps();
+    world.set_gravity(lit(params.gravity))?;
+    let relax_steps = libm::ceil(params.relax_time / dt) as u64;
+    for _ in 0..relax_steps {
+        world.step()?;
+    }
+    Ok(BedReport {
+        settle_steps,
+        relax_steps,
+        settle_energy,
+        energy_threshold: threshold,
+        stats: bed_stats(world, params.mean_radius),
+    })
+}
+
+/// Surface height, bulk area fraction, largest overlap and kinetic energy of a bed.
+pub fn bed_stats<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &World<R, N, K, C>,
+    mean_radius: f64,
+) -> BedStats {
+    let g = &world.grains;
+    let n = g.len();
+    let width = world.width().to_f64();
+    let bin = 2.0 * mean_radius;
+    let bins = (libm::floor(width / bin) as usize).clamp(1, 512);
+    let mut tops = [0.0f64; 512];
+    let mut spheres = 0u32;
+    for ((p, r), a) in g.pos.iter().zip(&g.radius).zip(&g.active).take(n) {
+        if !*a {
+            continue;
+        }
+        spheres += 1;
+        let b = ((p.x.to_f64() / width * bins as f64) as usize).min(bins - 1);
+        if let Some(t) = tops.get_mut(b) {
+            *t = t.max(p.y.to_f64() + r.to_f64());
+        }
+    }
+    let surface = tops.iter().take(bins).sum::<f64>() / bins as f64;
+    let margin = 3.0 * mean_radius;
+    let (x0, x1, y0, y1) = (margin, width - margin, margin, surface - margin);
+    let mut area = 0.0;
+    for ((p, r), a) in g.pos.iter().zip(&g.radius).zip(&g.active).take(n) {
+        let (x, y) = (p.x.to_f64(), p.y.to_f64());
+        if *a && x >= x0 && x < x1 && y >= y0 && y < y1 {
+            area += core::f64::consts::PI * r.to_f64() * r.to_f64();
+        }
+    }
+    let window = (x1 - x0).max(0.0) * (y1 - y0).max(0.0);
+    let mut max_overlap = 0.0f64;
+    world.for_each_overlap(|_, _, overlap| max_overlap = max_overlap.max(overlap.to_f64()));
+    BedStats {
+        surface,
+        area_fraction: if window > 0.0 { area / window } else { 0.0 },
+        max_overlap_ratio: max_overlap / mean_radius,
+        energy_per_sphere: g.kinetic_energy().to_f64() / spheres.max(1) as f64,
+        spheres,
+    }
+}
+
+const MAGIC: [u8; 4] = *b"HOPB";
+/// Version of the saved-bed byte format.
+pub const BED_FORMAT_VERSION: u16 = 1;
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct BedHeader {
+    magic: [u8; 4],
+    version: u16,
+    precision: u8,
+    count: u32,
+    step: u64,
+    ejected: u32,
+    gravity: f64,
+    config: WorldConfig,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(bound = "")]
+struct SphereRecord<R: Real> {
+    pos: [R; 2],
+    vel: [R; 2],
+    angle: R,
+    omega: R,
+    force: [R; 2],
+    torque: R,
+    radius: R,
+    active: bool,
+    contacts: u8,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(bound = "")]
+struct SlotRecord<R: Real> {
+    slot: u8,
+    slot_data: ContactSlot<R>,
+}
+
+fn put<T: serde::Serialize>(value: &T, buf: &mut [u8], at: &mut usize) -> Result<(), BedError> {
+    let rest = buf.get_mut(*at..).ok_or(BedError::BufferTooSmall)?;
+    let used = postcard::to_slice(value, rest)
+        .map_err(|_| BedError::BufferTooSmall)?
+        .len();
+    *at += used;
+    Ok(())
+}
+
+fn take<'a, T: serde::Deserialize<'a>>(bytes: &mut &'a [u8]) -> Result<T, BedError> {
+    let (v, rest) = postcard::take_from_bytes(bytes).map_err(|_| BedError::Decode)?;
+    *bytes = rest;
+    Ok(v)
+}
+
+/// Save the full state of `world` (configuration, spheres, contact histories) into `buf`.
+/// Returns the number of bytes written. Loading it back with [`load`] gives a world that
+/// continues bit-identically.
+///
+/// # Errors
+/// [`BedError::BufferTooSmall`].
+pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &World<R, N, K, C>,
+    config: &WorldConfig,
+    buf: &mut [u8],
+) -> Result<usize, BedError> {
+    let g = &world.grains;
+    let mut at = 0;
+    let header = BedHeader {
+        magic: MAGIC,
+        version: BED_FORMAT_VERSION,
+        precision: core::mem::size_of::<R>() as u8,
+        count: g.len() as u32,
+        step: world.steps(),
+        ejected: world.ejected(),
+        gravity: world.gravity().to_f64(),
+        config: *config,
+    };
+    put(&header, buf, &mut at)?;
+    for i in 0..g.len() {
+        let slots = world.contact_slots(i);
+        let live = slots.iter().filter(|s| s.partner != 0).count() as u8;
+        if let (Some(p), Some(v), Some(a), Some(w), Some(f), Some(t), Some(r), Some(act)) = (
+            g.pos.get(i),
+            g.vel.get(i),
+            g.angle.get(i),
+            g.omega.get(i),
+            g.force.get(i),
+            g.torque.get(i),
+            g.radius.get(i),
+            g.active.get(i),
+        ) {
+            let rec = SphereRecord {
+                pos: [p.x, p.y],
+                vel: [v.x, v.y],
+                angle: *a,
+                omega: *w,
+                force: [f.x, f.y],
+                torque: *t,
+                radius: *r,
+                active: *act,
+                contacts: live,
+            };
+            put(&rec, buf, &mut at)?;
+        }
+        for (s, slot) in slots.iter().enumerate() {
+            if slot.partner != 0 {
+                put(
+                    &SlotRecord {
+                        slot: s as u8,
+                        slot_data: *slot,
+                    },
+                    buf,
+                    &mut at,
+                )?;
+            }
+        }
+    }
+    Ok(at)
+}
+
+/// Load a state saved by [`save`] into `world`; returns the configuration it was made with.
+///
+/// # Errors
+/// [`BedError::Decode`] for bytes that are not a valid saved bed of this precision, or a
+/// set-up error if it does not fit the capacities.
+pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    bytes: &[u8],
+) -> Result<WorldConfig, BedError> {
+    let mut rest = bytes;
+    let h: BedHeader = take(&mut rest)?;
+    if h.magic != MAGIC
+        || h.version != BED_FORMAT_VERSION
+        || h.precision as usize != core::mem::size_of::<R>()
+    {
+        return Err(BedError::Decode);
+    }
+    if h.count as usize > N {
+        return Err(SetupError::Capacity(CapacityError {
+            what: Capacity::Particles,
+            limit: N as u32,
+        })
+        .into());
+    }
+    world.configure(&h.config)?;
+    world.set_gravity(lit(h.gravity))?;
+    for i in 0..h.count as usize {
+        let rec: SphereRecord<R> = take(&mut rest)?;
+        let idx = world
+            .add_sphere(Vec2::new(rec.pos[0], rec.pos[1]), rec.radius)
+            .map_err(|_| BedError::Decode)? as usize;
+        let g = &mut world.grains;
+        if let (Some(v), Some(a), Some(w), Some(f), Some(t), Some(act)) = (
+            g.vel.get_mut(idx),
+            g.angle.get_mut(idx),
+            g.omega.get_mut(idx),
+            g.force.get_mut(idx),
+            g.torque.get_mut(idx),
+            g.active.get_mut(idx),
+        ) {
+            *v = Vec2::new(rec.vel[0], rec.vel[1]);
+            *a = rec.angle;
+            *w = rec.omega;
+            *f = Vec2::new(rec.force[0], rec.force[1]);
+            *t = rec.torque;
+            *act = rec.active;
+        }
+        for _ in 0..rec.contacts {
+            let s: SlotRecord<R> = take(&mut rest)?;
+            if Partner::from_code(s.slot_data.partner).is_none() {
+                return Err(BedError::Decode);
+            }
+            world
+                .contacts
+                .set(i, s.slot as usize, s.slot_data)
+                .map_err(|_| BedError::Decode)?;
+        }
+    }
+    if !rest.is_empty() {
+        return Err(BedError::Decode);
+    }
+    world.step = h.step;
+    world.ejected = h.ejected;
+    Ok(h.config)
+}

@@ -1,0 +1,205 @@
+//! Typed errors of the engine. Every invalid input, exhausted capacity and numerical
+//! failure maps to one of these; nothing in `hop-core` panics on input.
+
+use core::fmt;
+
+/// An invalid physical or numerical parameter (one variant per rule).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum ParamError {
+    /// Young's modulus must be finite and > 0.
+    YoungModulus,
+    /// Poisson's ratio must lie in (−1, 0.5).
+    PoissonRatio,
+    /// Density must be finite and > 0.
+    Density,
+    /// Restitution coefficient must lie in (0, 1].
+    Restitution,
+    /// Friction coefficient must be finite and ≥ 0.
+    Friction,
+    /// Rolling-friction coefficient must be finite and ≥ 0.
+    RollingFriction,
+    /// Rolling damping coefficient must be finite and ≥ 0.
+    RollingDamping,
+    /// Sphere radius must be finite and > 0.
+    Radius,
+    /// Radius spread must lie in [0, 0.5).
+    RadiusSpread,
+    /// Time step must be finite and > 0.
+    TimeStep,
+    /// Time step above the Rayleigh time of the smallest sphere: cannot be stable.
+    TimeStepUnstable,
+    /// Gravity must be finite and ≥ 0.
+    Gravity,
+    /// Box width must be finite and > 0, and hold at least a few spheres.
+    BoxWidth,
+    /// Domain height must be finite and above the bed.
+    DomainHeight,
+    /// Sphere count must be ≥ 1 and fit the capacity.
+    SphereCount,
+    /// A threshold, duration or factor must be finite and > 0.
+    Threshold,
+    /// The rover's dimensions or mass are invalid (non-positive, NaN, corner too large).
+    Rover,
+    /// The rover does not fit in the bed's box.
+    RoverWiderThanBed,
+    /// The torquer's parameters are invalid (zero or NaN ω, non-positive inertia or spin-up time).
+    Torquer,
+    /// A NaN or infinite value where a finite one is required.
+    NotFinite,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = match self {
+            ParamError::YoungModulus => "Young's modulus must be finite and positive",
+            ParamError::PoissonRatio => "Poisson's ratio must lie in (-1, 0.5)",
+            ParamError::Density => "density must be finite and positive",
+            ParamError::Restitution => "restitution coefficient must lie in (0, 1]",
+            ParamError::Friction => "friction coefficient must be finite and >= 0",
+            ParamError::RollingFriction => "rolling friction coefficient must be finite and >= 0",
+            ParamError::RollingDamping => "rolling damping must be finite and >= 0",
+            ParamError::Radius => "sphere radius must be finite and positive",
+            ParamError::RadiusSpread => "radius spread must lie in [0, 0.5)",
+            ParamError::TimeStep => "time step must be finite and positive",
+            ParamError::TimeStepUnstable => {
+                "time step exceeds the Rayleigh time of the smallest sphere (unstable)"
+            }
+            ParamError::Gravity => "gravity must be finite and >= 0",
+            ParamError::BoxWidth => "box width must be finite and hold several spheres",
+            ParamError::DomainHeight => "domain height must be finite and above the bed",
+            ParamError::SphereCount => "sphere count must be >= 1 and fit the capacity",
+            ParamError::Threshold => {
+                "thresholds, durations and factors must be finite and positive"
+            }
+            ParamError::Rover => "rover side, mass and corner radius must be finite and positive",
+            ParamError::RoverWiderThanBed => "the rover is wider than the bed",
+            ParamError::Torquer => {
+                "torquer speed must be finite and non-zero, inertia and spin-up time positive"
+            }
+            ParamError::NotFinite => "a parameter is NaN or infinite",
+        };
+        f.write_str(s)
+    }
+}
+
+impl core::error::Error for ParamError {}
+
+/// Which fixed capacity ran out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum Capacity {
+    /// Particle storage (const generic N).
+    Particles,
+    /// Contact slots of one particle (const generic K).
+    ContactsPerParticle,
+    /// Grid cells (const generic C).
+    Cells,
+    /// Contacts of the rover (const generic of the rover contact list).
+    RoverContacts,
+    /// A caller's byte buffer.
+    Buffer,
+}
+
+/// A fixed capacity was exceeded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct CapacityError {
+    /// What ran out.
+    pub what: Capacity,
+    /// The capacity.
+    pub limit: u32,
+}
+
+impl fmt::Display for CapacityError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "capacity exceeded: {:?} (limit {})",
+            self.what, self.limit
+        )
+    }
+}
+
+impl core::error::Error for CapacityError {}
+
+/// Failure of one time step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum StepError {
+    /// A position, velocity or force became NaN or infinite (body index).
+    NonFinite {
+        /// Index of the first offending body (`u32::MAX` for the rover).
+        body: u32,
+    },
+    /// A speed far beyond anything the scenario can produce (blow-up).
+    Runaway {
+        /// Index of the first offending body (`u32::MAX` for the rover).
+        body: u32,
+    },
+    /// An overlap beyond the engine's validity (a sphere passed through another body).
+    Penetration {
+        /// Index of the sphere.
+        body: u32,
+    },
+    /// A fixed capacity ran out.
+    Capacity(CapacityError),
+}
+
+impl From<CapacityError> for StepError {
+    fn from(e: CapacityError) -> Self {
+        StepError::Capacity(e)
+    }
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StepError::NonFinite { body } => write!(f, "non-finite state (body {body})"),
+            StepError::Runaway { body } => {
+                write!(f, "runaway speed, numerical blow-up (body {body})")
+            }
+            StepError::Penetration { body } => write!(f, "excessive overlap (sphere {body})"),
+            StepError::Capacity(c) => c.fmt(f),
+        }
+    }
+}
+
+impl core::error::Error for StepError {}
+
+/// Failure to set up a world: a bad parameter or a capacity too small for it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum SetupError {
+    /// An invalid parameter.
+    Param(ParamError),
+    /// A capacity too small for the requested set-up.
+    Capacity(CapacityError),
+}
+
+impl From<ParamError> for SetupError {
+    fn from(e: ParamError) -> Self {
+        SetupError::Param(e)
+    }
+}
+
+impl From<CapacityError> for SetupError {
+    fn from(e: CapacityError) -> Self {
+        SetupError::Capacity(e)
+    }
+}
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SetupError::Param(e) => e.fmt(f),
+            SetupError::Capacity(e) => e.fmt(f),
+        }
+    }
+}
+
+impl core::error::Error for SetupError {}

@@ -1,0 +1,145 @@
+//! Sphere storage: structure of arrays with a const-generic capacity N.
+//!
+//! Spheres move in the x–y plane and rotate about z; masses and inertias are those of
+//! spheres (m = 4/3 π r³ ρ, I = 2/5 m r²).
+
+use crate::error::{Capacity, CapacityError, ParamError};
+use crate::math::{Real, Vec2, lit};
+
+/// The spheres of a bed.
+#[derive(Debug, Clone, Copy, bytemuck::Zeroable)]
+pub struct Grains<R: Real, const N: usize> {
+    /// Number of stored spheres (active or retired); indices `0..count` are in use.
+    pub count: u32,
+    /// Centre positions (m).
+    pub pos: [Vec2<R>; N],
+    /// Velocities (m/s).
+    pub vel: [Vec2<R>; N],
+    /// Rotation angles about z (rad).
+    pub angle: [R; N],
+    /// Angular velocities about z (rad/s).
+    pub omega: [R; N],
+    /// Forces of the last evaluation (N).
+    pub force: [Vec2<R>; N],
+    /// Torques of the last evaluation (N m).
+    pub torque: [R; N],
+    /// Radii (m).
+    pub radius: [R; N],
+    /// Masses (kg).
+    pub mass: [R; N],
+    /// 1 / mass.
+    pub inv_mass: [R; N],
+    /// 1 / moment of inertia.
+    pub inv_inertia: [R; N],
+    /// False once a sphere has left the domain (ejecta) and is retired.
+    pub active: [bool; N],
+}
+
+impl<R: Real, const N: usize> Grains<R, N> {
+    /// Empty storage.
+    pub const fn new() -> Self {
+        let z = Vec2::new(R::ZERO, R::ZERO);
+        Grains {
+            count: 0,
+            pos: [z; N],
+            vel: [z; N],
+            angle: [R::ZERO; N],
+            omega: [R::ZERO; N],
+            force: [z; N],
+            torque: [R::ZERO; N],
+            radius: [R::ZERO; N],
+            mass: [R::ZERO; N],
+            inv_mass: [R::ZERO; N],
+            inv_inertia: [R::ZERO; N],
+            active: [false; N],
+        }
+    }
+
+    /// Number of spheres in use.
+    #[inline]
+    pub fn len(&self) -> usize {
+        (self.count as usize).min(N)
+    }
+
+    /// True when no sphere is stored.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Remove every sphere.
+    pub fn clear(&mut self) {
+        self.count = 0;
+    }
+
+    /// Add a sphere of `radius` and `density` at rest at `pos`; returns its index.
+    ///
+    /// # Errors
+    /// [`Capacity::Particles`] when N spheres are stored already.
+    pub fn push(&mut self, pos: Vec2<R>, radius: R, density: R) -> Result<u32, CapacityError> {
+        let i = self.len();
+        if i >= N || i >= u32::MAX as usize - 16 {
+            return Err(CapacityError {
+                what: Capacity::Particles,
+                limit: N as u32,
+            });
+        }
+        let mass = lit::<R>(4.0 / 3.0) * R::PI * radius * radius * radius * density;
+        let inertia = lit::<R>(0.4) * mass * radius * radius;
+        #[allow(clippy::indexing_slicing, reason = "i < N checked above")]
+        {
+            self.pos[i] = pos;
+            self.vel[i] = Vec2::zeros();
+            self.angle[i] = R::ZERO;
+            self.omega[i] = R::ZERO;
+            self.force[i] = Vec2::zeros();
+            self.torque[i] = R::ZERO;
+            self.radius[i] = radius;
+            self.mass[i] = mass;
+            self.inv_mass[i] = R::ONE / mass;
+            self.inv_inertia[i] = R::ONE / inertia;
+            self.active[i] = true;
+        }
+        self.count += 1;
+        Ok(i as u32)
+    }
+
+    /// Number of active (not retired) spheres.
+    pub fn active_count(&self) -> usize {
+        self.active.iter().take(self.len()).filter(|a| **a).count()
+    }
+
+    /// Translational plus rotational kinetic energy of the active spheres (J).
+    pub fn kinetic_energy(&self) -> R {
+        let n = self.len();
+        let mut e = R::ZERO;
+        for ((((v, w), m), ii), a) in self
+            .vel
+            .iter()
+            .zip(&self.omega)
+            .zip(&self.mass)
+            .zip(&self.inv_inertia)
+            .zip(&self.active)
+            .take(n)
+        {
+            if *a {
+                e += R::HALF * (*m * v.dot(v) + *w * *w / *ii);
+            }
+        }
+        e
+    }
+}
+
+impl<R: Real, const N: usize> Default for Grains<R, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Validate a radius.
+pub(crate) fn check_radius<R: Real>(r: R) -> Result<(), ParamError> {
+    if r.is_finite() && r > R::ZERO {
+        Ok(())
+    } else {
+        Err(ParamError::Radius)
+    }
+}

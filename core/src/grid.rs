@@ -1,0 +1,133 @@
+//! Uniform cell grid for the neighbour search, in fixed memory (counting sort).
+//!
+//! Cells are squares of side ≥ the largest contact distance 2 r_max, so every contact
+//! partner of a sphere lies in its own or one of the 8 neighbouring cells. Within a
+//! cell, sphere indices are in increasing order, so the visiting order of pairs is
+//! canonical (and float sums accumulate in the same order on every target).
+
+use crate::error::{Capacity, CapacityError};
+use crate::math::{Real, Vec2};
+
+/// Cell grid over the domain [0, nx·h] × [0, ny·h].
+#[derive(Debug, Clone, Copy, bytemuck::Zeroable)]
+pub struct Grid<R: Real, const N: usize, const C: usize> {
+    /// Cells along x.
+    pub nx: u32,
+    /// Cells along y.
+    pub ny: u32,
+    /// 1 / cell side.
+    pub inv_cell: R,
+    cell_of: [u32; N],
+    start: [u32; C],
+    len: [u32; C],
+    ids: [u32; N],
+}
+
+impl<R: Real, const N: usize, const C: usize> Grid<R, N, C> {
+    /// Empty grid (call [`Grid::configure`] before use).
+    pub const fn new() -> Self {
+        Grid {
+            nx: 0,
+            ny: 0,
+            inv_cell: R::ZERO,
+            cell_of: [0; N],
+            start: [0; C],
+            len: [0; C],
+            ids: [0; N],
+        }
+    }
+
+    /// Size the grid for a domain `width` × `height` with cells of side ≥ `min_cell`.
+    ///
+    /// # Errors
+    /// [`Capacity::Cells`] when the domain needs more than C cells.
+    pub fn configure(&mut self, width: R, height: R, min_cell: R) -> Result<(), CapacityError> {
+        let err = CapacityError {
+            what: Capacity::Cells,
+            limit: C as u32,
+        };
+        let nx = (width / min_cell).floor().to_f64().max(1.0);
+        let ny = (height / min_cell).floor().to_f64().max(1.0);
+        if !(nx * ny <= C as f64) {
+            return Err(err);
+        }
+        self.nx = nx as u32;
+        self.ny = ny as u32;
+        // Cells at least min_cell wide: floor the count, so the side is ≥ min_cell.
+        self.inv_cell = R::from_f64(nx) / width;
+        Ok(())
+    }
+
+    /// Number of cells in use.
+    pub fn cells(&self) -> usize {
+        (self.nx as usize) * (self.ny as usize)
+    }
+
+    /// Cell coordinates of a point, clamped into the grid.
+    #[inline]
+    pub fn coords(&self, p: &Vec2<R>) -> (u32, u32) {
+        let cx = (p.x * self.inv_cell).floor().to_f64();
+        let cy = (p.y * self.inv_cell).floor().to_f64();
+        let cx = cx.clamp(0.0, (self.nx.max(1) - 1) as f64) as u32;
+        let cy = cy.clamp(0.0, (self.ny.max(1) - 1) as f64) as u32;
+        (cx, cy)
+    }
+
+    /// Sort the `active` spheres among `pos[..n]` into cells.
+    #[allow(
+        clippy::indexing_slicing,
+        reason = "cell indices are clamped into 0..nx*ny <= C, sphere indices < n <= N"
+    )]
+    pub fn rebuild(&mut self, pos: &[Vec2<R>], active: &[bool], n: usize) {
+        let cells = self.cells().min(C);
+        let n = n.min(N).min(pos.len()).min(active.len());
+        self.len[..cells].fill(0);
+        for i in 0..n {
+            if active[i] {
+                let (cx, cy) = self.coords(&pos[i]);
+                let c = (cy * self.nx + cx) as usize;
+                self.cell_of[i] = c as u32;
+                self.len[c] += 1;
+            }
+        }
+        let mut acc = 0u32;
+        for c in 0..cells {
+            acc += self.len[c];
+            self.start[c] = acc;
+        }
+        for i in (0..n).rev() {
+            if active[i] {
+                let c = self.cell_of[i] as usize;
+                self.start[c] -= 1;
+                self.ids[self.start[c] as usize] = i as u32;
+            }
+        }
+    }
+
+    /// Sphere indices in cell (cx, cy), increasing; empty outside the grid.
+    #[inline]
+    pub fn cell(&self, cx: i64, cy: i64) -> &[u32] {
+        if cx < 0 || cy < 0 || cx >= self.nx as i64 || cy >= self.ny as i64 {
+            return &[];
+        }
+        let c = (cy as usize) * (self.nx as usize) + cx as usize;
+        match (self.start.get(c), self.len.get(c)) {
+            (Some(&s), Some(&l)) => self.ids.get(s as usize..(s + l) as usize).unwrap_or(&[]),
+            _ => &[],
+        }
+    }
+
+    /// Cell coordinates of sphere `i` from the last rebuild.
+    #[inline]
+    pub fn cell_of(&self, i: usize) -> (i64, i64) {
+        let c = self.cell_of.get(i).copied().unwrap_or(0);
+        let nx = self.nx.max(1);
+        ((c % nx) as i64, (c / nx) as i64)
+    }
+}
+
+impl<R: Real, const N: usize, const C: usize> Default for Grid<R, N, C> {
+    fn default() -> Self {
+        Self::new()
+    }
+}

@@ -1,0 +1,643 @@
+//! The DEM world: spheres in a box with a rigid floor and side walls, an open top,
+//! and one time step as a fixed sequence of stages (DESIGN §2.3–2.4).
+//!
+//! Step: half kick and drift (velocity Verlet) → retire ejecta → rebuild the cell grid
+//! → one force evaluation (gravity, sphere–sphere, sphere–wall) visiting pairs in
+//! canonical order → half kick → blow-up checks.
+
+use crate::contact::damping::DampingModel;
+use crate::contact::store::ContactStore;
+use crate::contact::{ContactGeometry, ContactHistory, Kinematics, Partner, resolve};
+use crate::error::{ParamError, SetupError, StepError};
+use crate::grains::{Grains, check_radius};
+use crate::grid::Grid;
+use crate::material::{Material, PairLaw};
+use crate::math::{Digest, Real, Vec2, lit};
+
+/// How the time step is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum TimeStep {
+    /// Δt = fraction × Rayleigh time of the smallest sphere (default 0.15).
+    RayleighFraction(f64),
+    /// A fixed Δt (s); refused if above the Rayleigh time.
+    Fixed(f64),
+}
+
+/// Everything that defines a world, in full precision; validated by [`World::configure`].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct WorldConfig {
+    /// Material of the spheres.
+    pub sand: Material,
+    /// Material of floor and side walls.
+    pub wall: Material,
+    /// Restitution-to-damping mapping.
+    pub damping: DampingModel,
+    /// Box width W (m): side walls at x = 0 and x = W, floor at y = 0.
+    pub width: f64,
+    /// Domain height (m): spheres above it are ejecta and are retired.
+    pub height: f64,
+    /// Gravity magnitude g (m/s², pointing −y).
+    pub gravity: f64,
+    /// Smallest sphere radius that will be added (sets the Rayleigh time).
+    pub min_radius: f64,
+    /// Largest sphere radius that will be added (sets the grid cell).
+    pub max_radius: f64,
+    /// Time step rule.
+    pub time_step: TimeStep,
+    /// Speed beyond which a body counts as a numerical blow-up (m/s).
+    pub max_speed: f64,
+}
+
+impl WorldConfig {
+    /// A box of sand of the study's material (DESIGN §2.7) with walls of the same material.
+    pub fn sand_box(
+        width: f64,
+        height: f64,
+        mean_radius: f64,
+        spread: f64,
+        friction: f64,
+        rolling_friction: f64,
+    ) -> Self {
+        let sand = Material::sand(friction, rolling_friction);
+        WorldConfig {
+            sand,
+            wall: sand,
+            damping: DampingModel::Seed,
+            width,
+            height,
+            gravity: 9.81,
+            min_radius: mean_radius * (1.0 - spread),
+            max_radius: mean_radius * (1.0 + spread),
+            time_step: TimeStep::RayleighFraction(0.15),
+            max_speed: 50.0,
+        }
+    }
+
+    /// The time step this configuration yields.
+    ///
+    /// # Errors
+    /// Invalid radii or time step, or a step above the Rayleigh time.
+    pub fn dt(&self) -> Result<f64, ParamError> {
+        if !(self.min_radius.is_finite() && self.min_radius > 0.0) {
+            return Err(ParamError::Radius);
+        }
+        let t_r = self.sand.rayleigh_time(self.min_radius);
+        let dt = match self.time_step {
+            TimeStep::RayleighFraction(f) => {
+                if !(f.is_finite() && f > 0.0) {
+                    return Err(ParamError::TimeStep);
+                }
+                f * t_r
+            }
+            TimeStep::Fixed(dt) => dt,
+        };
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(ParamError::TimeStep);
+        }
+        if dt > t_r {
+            return Err(ParamError::TimeStepUnstable);
+        }
+        Ok(dt)
+    }
+}
+
+/// Derived constants of a configured world, in the engine's precision.
+#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
+pub(crate) struct Derived<R: Real> {
+    pub sand_law: PairLaw<R>,
+    pub wall_law: PairLaw<R>,
+    pub width: R,
+    pub height: R,
+    pub gravity: R,
+    pub dt: R,
+    pub max_speed_sq: R,
+    pub min_radius: R,
+    pub max_radius: R,
+    pub density: R,
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct StepReport {
+    /// Live contacts (sphere–sphere and sphere–wall).
+    pub contacts: u32,
+    /// Spheres retired as ejecta during this step.
+    pub ejected: u32,
+}
+
+/// Energy of the world (J).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Energy<R> {
+    /// Translational + rotational kinetic energy of the spheres.
+    pub kinetic: R,
+    /// Gravitational potential energy m g y of the spheres.
+    pub potential: R,
+    /// Elastic energy of the normal springs at the last force evaluation.
+    pub elastic: R,
+}
+
+impl<R: Real> Energy<R> {
+    /// Sum of all parts.
+    pub fn total(&self) -> R {
+        self.kinetic + self.potential + self.elastic
+    }
+}
+
+/// A DEM world with capacity for N spheres, K contacts per sphere and C grid cells.
+///
+/// `World::new()` is a `const fn` so that a world can live in a `static` (`.bss`); on a
+/// host, `bytemuck::zeroed_box` gives one on the heap without touching the stack.
+#[derive(Clone, Copy, bytemuck::Zeroable)]
+pub struct World<R: Real, const N: usize, const K: usize, const C: usize> {
+    /// The spheres.
+    pub grains: Grains<R, N>,
+    pub(crate) contacts: ContactStore<R, N, K>,
+    pub(crate) grid: Grid<R, N, C>,
+    pub(crate) p: Derived<R>,
+    pub(crate) configured: bool,
+    pub(crate) step: u64,
+    pub(crate) ejected: u32,
+    pub(crate) elastic_energy: R,
+}
+
+impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> {
+    /// An empty, unconfigured world.
+    pub const fn new() -> Self {
+        World {
+            grains: Grains::new(),
+            contacts: ContactStore::new(),
+            grid: Grid::new(),
+            p: Derived {
+                sand_law: PairLaw::ZERO,
+                wall_law: PairLaw::ZERO,
+                width: R::ZERO,
+                height: R::ZERO,
+                gravity: R::ZERO,
+                dt: R::ZERO,
+                max_speed_sq: R::ZERO,
+                min_radius: R::ZERO,
+                max_radius: R::ZERO,
+                density: R::ZERO,
+            },
+            configured: false,
+            step: 0,
+            ejected: 0,
+            elastic_energy: R::ZERO,
+        }
+    }
+
+    /// Validate `cfg`, derive the contact constants and the grid, and empty the world.
+    ///
+    /// # Errors
+    /// An invalid parameter, or C too small for the domain.
+    pub fn configure(&mut self, cfg: &WorldConfig) -> Result<(), SetupError> {
+        let dt = cfg.dt()?;
+        check_radius(cfg.max_radius)?;
+        if cfg.max_radius < cfg.min_radius {
+            return Err(ParamError::Radius.into());
+        }
+        if !(cfg.width.is_finite() && cfg.width >= 4.0 * cfg.max_radius) {
+            return Err(ParamError::BoxWidth.into());
+        }
+        if !(cfg.height.is_finite() && cfg.height >= 4.0 * cfg.max_radius) {
+            return Err(ParamError::DomainHeight.into());
+        }
+        if !(cfg.gravity.is_finite() && cfg.gravity >= 0.0) {
+            return Err(ParamError::Gravity.into());
+        }
+        if !(cfg.max_speed.is_finite() && cfg.max_speed > 0.0) {
+            return Err(ParamError::Threshold.into());
+        }
+        let sand_law = PairLaw::between(&cfg.sand, &cfg.sand, cfg.damping)?;
+        let wall_law = PairLaw::between(&cfg.sand, &cfg.wall, cfg.damping)?;
+        let width = lit(cfg.width);
+        let height = lit(cfg.height);
+        self.grid
+            .configure(width, height, lit(2.0 * cfg.max_radius))?;
+        self.p = Derived {
+            sand_law,
+            wall_law,
+            width,
+            height,
+            gravity: lit(cfg.gravity),
+            dt: lit(dt),
+            max_speed_sq: lit(cfg.max_speed * cfg.max_speed),
+            min_radius: lit(cfg.min_radius),
+            max_radius: lit(cfg.max_radius),
+            density: lit(cfg.sand.density),
+        };
+        self.grains.clear();
+        self.contacts = ContactStore::new();
+        self.configured = true;
+        self.step = 0;
+        self.ejected = 0;
+        self.elastic_energy = R::ZERO;
+        Ok(())
+    }
+
+    /// Add a sphere at rest.
+    ///
+    /// # Errors
+    /// Not configured, a radius outside the configured range, a position outside the
+    /// box, or N exceeded.
+    pub fn add_sphere(&mut self, pos: Vec2<R>, radius: R) -> Result<u32, SetupError> {
+        if !self.configured {
+            return Err(ParamError::NotFinite.into());
+        }
+        check_radius(radius)?;
+        if radius < self.p.min_radius * lit(0.999_999)
+            || radius > self.p.max_radius * lit(1.000_001)
+        {
+            return Err(ParamError::Radius.into());
+        }
+        if !(pos.x.is_finite() && pos.y.is_finite()) {
+            return Err(ParamError::NotFinite.into());
+        }
+        if pos.x < R::ZERO || pos.x > self.p.width || pos.y < R::ZERO || pos.y > self.p.height {
+            return Err(ParamError::BoxWidth.into());
+        }
+        let i = self.grains.push(pos, radius, self.p.density)?;
+        self.contacts.retain(i as usize, 0);
+        Ok(i)
+    }
+
+    /// Switch gravity (e.g. from preparation to scenario gravity).
+    ///
+    /// # Errors
+    /// [`ParamError::Gravity`] for a negative or non-finite value.
+    pub fn set_gravity(&mut self, g: R) -> Result<(), ParamError> {
+        if !(g.is_finite() && g >= R::ZERO) {
+            return Err(ParamError::Gravity);
+        }
+        self.p.gravity = g;
+        Ok(())
+    }
+
+    /// Gravity magnitude (m/s²).
+    pub fn gravity(&self) -> R {
+        self.p.gravity
+    }
+
+    /// Time step (s).
+    pub fn dt(&self) -> R {
+        self.p.dt
+    }
+
+    /// Box width (m).
+    pub fn width(&self) -> R {
+        self.p.width
+    }
+
+    /// Domain height (m).
+    pub fn height(&self) -> R {
+        self.p.height
+    }
+
+    /// Steps taken since configuration.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Simulated time, derived from the integer step count (never accumulated).
+    pub fn time(&self) -> R {
+        R::from_f64(self.step as f64) * self.p.dt
+    }
+
+    /// Spheres retired as ejecta so far.
+    pub fn ejected(&self) -> u32 {
+        self.ejected
+    }
+
+    /// Live contacts.
+    pub fn contact_count(&self) -> usize {
+        self.contacts.live()
+    }
+
+    /// Contact history slots of sphere `i`.
+    pub fn contact_slots(&self, i: usize) -> &[crate::contact::ContactSlot<R>] {
+        self.contacts.slots(i)
+    }
+
+    /// Energy of the spheres (kinetic, gravitational, elastic at the last evaluation).
+    pub fn energy(&self) -> Energy<R> {
+        let n = self.grains.len();
+        let mut potential = R::ZERO;
+        for ((p, m), a) in self
+            .grains
+            .pos
+            .iter()
+            .zip(&self.grains.mass)
+            .zip(&self.grains.active)
+            .take(n)
+        {
+            if *a {
+                potential += *m * self.p.gravity * p.y;
+            }
+        }
+        Energy {
+            kinetic: self.grains.kinetic_energy(),
+            potential,
+            elastic: self.elastic_energy,
+        }
+    }
+
+    /// FNV-1a digest of the full dynamic state (bit-identity checks across targets).
+    pub fn digest(&self) -> u64 {
+        let mut d = Digest::default();
+        let g = &self.grains;
+        let n = g.len();
+        d.push(n as u64);
+        d.push(self.step);
+        for i in 0..n {
+            if let (Some(p), Some(v), Some(a), Some(w)) =
+                (g.pos.get(i), g.vel.get(i), g.angle.get(i), g.omega.get(i))
+            {
+                d.push_real(p.x);
+                d.push_real(p.y);
+                d.push_real(v.x);
+                d.push_real(v.y);
+                d.push_real(*a);
+                d.push_real(*w);
+            }
+            for s in self.contacts.slots(i) {
+                d.push(s.partner as u64);
+                d.push_real(s.history.tangential_spring);
+                d.push_real(s.history.rolling_moment);
+            }
+        }
+        d.0
+    }
+
+    /// Advance one time step.
+    ///
+    /// # Errors
+    /// Non-finite state, runaway speed, excessive overlap or a full contact store. The
+    /// world is left in the failed state (for inspection); reconfigure to reuse it.
+    pub fn step(&mut self) -> Result<StepReport, StepError> {
+        if !self.configured {
+            return Err(StepError::NonFinite { body: u32::MAX });
+        }
+        let ejected = self.kick_drift();
+        let n = self.grains.len();
+        self.grid.rebuild(&self.grains.pos, &self.grains.active, n);
+        self.evaluate_forces()?;
+        self.kick();
+        self.check_state()?;
+        self.step += 1;
+        Ok(StepReport {
+            contacts: self.contacts.live() as u32,
+            ejected,
+        })
+    }
+
+    /// First half of velocity Verlet: v += a Δt/2, x += v Δt; retire spheres above the top.
+    #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
+    fn kick_drift(&mut self) -> u32 {
+        let dt = self.p.dt;
+        let h = R::HALF * dt;
+        let g = &mut self.grains;
+        let mut ejected = 0;
+        for i in 0..g.len() {
+            if !g.active[i] {
+                continue;
+            }
+            g.vel[i] += g.force[i] * (g.inv_mass[i] * h);
+            g.omega[i] += g.torque[i] * g.inv_inertia[i] * h;
+            g.pos[i] += g.vel[i] * dt;
+            g.angle[i] += g.omega[i] * dt;
+            if g.pos[i].y - g.radius[i] > self.p.height {
+                g.active[i] = false;
+                ejected += 1;
+            }
+        }
+        if ejected > 0 {
+            for i in 0..g.len() {
+                if !g.active[i] && self.contacts.slots(i).iter().any(|s| s.partner != 0) {
+                    self.contacts.forget(i);
+                }
+            }
+            // A live sphere's slot may still name a retired one: those are cleared by
+            // `forget` above, since it scans every row.
+        }
+        self.ejected += ejected;
+        ejected
+    }
+
+    /// Second half of velocity Verlet: v += a Δt/2 with the new forces.
+    #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
+    fn kick(&mut self) {
+        let h = R::HALF * self.p.dt;
+        let g = &mut self.grains;
+        for i in 0..g.len() {
+            if g.active[i] {
+                g.vel[i] += g.force[i] * (g.inv_mass[i] * h);
+                g.omega[i] += g.torque[i] * g.inv_inertia[i] * h;
+            }
+        }
+    }
+
+    #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
+    fn check_state(&self) -> Result<(), StepError> {
+        let g = &self.grains;
+        for i in 0..g.len() {
+            if !g.active[i] {
+                continue;
+            }
+            let (p, v, w) = (g.pos[i], g.vel[i], g.omega[i]);
+            if !(p.x.is_finite()
+                && p.y.is_finite()
+                && v.x.is_finite()
+                && v.y.is_finite()
+                && w.is_finite())
+            {
+                return Err(StepError::NonFinite { body: i as u32 });
+            }
+            if v.dot(&v) > self.p.max_speed_sq {
+                return Err(StepError::Runaway { body: i as u32 });
+            }
+            let r = g.radius[i];
+            if p.y < -r || p.x < -r || p.x > self.p.width + r {
+                return Err(StepError::Penetration { body: i as u32 });
+            }
+        }
+        Ok(())
+    }
+
+    /// Gravity plus every contact, in canonical order: for each sphere i, its partners
+    /// j > i from the 3 × 3 cells around it (cells in row order, indices increasing),
+    /// then floor, left wall, right wall.
+    #[allow(
+        clippy::indexing_slicing,
+        reason = "sphere indices come from the grid, < len() <= N"
+    )]
+    fn evaluate_forces(&mut self) -> Result<(), StepError> {
+        let n = self.grains.len();
+        let dt = self.p.dt;
+        let gvec = Vec2::new(R::ZERO, -self.p.gravity);
+        {
+            let g = &mut self.grains;
+            for i in 0..n {
+                g.force[i] = gvec * g.mass[i];
+                g.torque[i] = R::ZERO;
+            }
+        }
+        let mut elastic = R::ZERO;
+        let penetration_ratio: R = lit(0.5);
+        for i in 0..n {
+            if !self.grains.active[i] {
+                continue;
+            }
+            let mut touched = 0u32;
+            let (cx, cy) = self.grid.cell_of(i);
+            let pi = self.grains.pos[i];
+            let ri = self.grains.radius[i];
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let cell = self.grid.cell(cx + dx, cy + dy);
+                    for &j in cell {
+                        let j = j as usize;
+                        if j <= i {
+                            continue;
+                        }
+                        let pj = self.grains.pos[j];
+                        let rj = self.grains.radius[j];
+                        let d = pi - pj;
+                        let reach = ri + rj;
+                        let dist_sq = d.dot(&d);
+                        if dist_sq >= reach * reach {
+                            continue;
+                        }
+                        let dist = dist_sq.sqrt();
+                        if dist <= R::ZERO {
+                            return Err(StepError::Penetration { body: i as u32 });
+                        }
+                        let normal = d / dist;
+                        let overlap = reach - dist;
+                        let r_star = ri * rj / reach;
+                        if overlap > penetration_ratio * r_star {
+                            return Err(StepError::Penetration { body: i as u32 });
+                        }
+                        let (mi, mj) = (self.grains.mass[i], self.grains.mass[j]);
+                        let geom = ContactGeometry {
+                            normal,
+                            overlap,
+                            r_star,
+                            m_star: mi * mj / (mi + mj),
+                            lever_i: normal * -(ri - R::HALF * overlap),
+                            lever_j: normal * (rj - R::HALF * overlap),
+                        };
+                        let kin = Kinematics {
+                            v_i: self.grains.vel[i],
+                            omega_i: self.grains.omega[i],
+                            v_j: self.grains.vel[j],
+                            omega_j: self.grains.omega[j],
+                        };
+                        let (slot, hist) =
+                            self.contacts.find_or_insert(i, Partner::Sphere(j as u32))?;
+                        touched |= 1 << slot;
+                        let out = resolve(&geom, &kin, &self.p.sand_law, hist, dt);
+                        elastic += out.elastic_energy;
+                        self.grains.force[i] += out.force_on_i;
+                        self.grains.force[j] -= out.force_on_i;
+                        self.grains.torque[i] += out.torque_on_i;
+                        self.grains.torque[j] += out.torque_on_j;
+                    }
+                }
+            }
+            // Walls: half-planes with outward normals into the box.
+            let walls = [
+                (Vec2::new(R::ZERO, R::ONE), pi.y),
+                (Vec2::new(R::ONE, R::ZERO), pi.x),
+                (Vec2::new(-R::ONE, R::ZERO), self.p.width - pi.x),
+            ];
+            for (w, (normal, gap)) in walls.iter().enumerate() {
+                let overlap = ri - *gap;
+                if overlap <= R::ZERO {
+                    continue;
+                }
+                if overlap > penetration_ratio * ri {
+                    return Err(StepError::Penetration { body: i as u32 });
+                }
+                let geom = ContactGeometry {
+                    normal: *normal,
+                    overlap,
+                    r_star: ri,
+                    m_star: self.grains.mass[i],
+                    lever_i: normal * -(ri - overlap),
+                    lever_j: Vec2::zeros(),
+                };
+                let kin = Kinematics {
+                    v_i: self.grains.vel[i],
+                    omega_i: self.grains.omega[i],
+                    v_j: Vec2::zeros(),
+                    omega_j: R::ZERO,
+                };
+                let (slot, hist) = self.contacts.find_or_insert(i, Partner::Wall(w as u8))?;
+                touched |= 1 << slot;
+                let out = resolve(&geom, &kin, &self.p.wall_law, hist, dt);
+                elastic += out.elastic_energy;
+                self.grains.force[i] += out.force_on_i;
+                self.grains.torque[i] += out.torque_on_i;
+            }
+            self.contacts.retain(i, touched);
+        }
+        self.elastic_energy = elastic;
+        Ok(())
+    }
+
+    /// Call `f(i, partner, overlap)` for every geometric overlap (sphere–sphere pairs with
+    /// i < j from the grid of the last step, then walls).
+    pub fn for_each_overlap(&self, mut f: impl FnMut(usize, Partner, R)) {
+        let g = &self.grains;
+        for i in 0..g.len() {
+            let (Some(&pi), Some(&ri), Some(&ai)) =
+                (g.pos.get(i), g.radius.get(i), g.active.get(i))
+            else {
+                continue;
+            };
+            if !ai {
+                continue;
+            }
+            let (cx, cy) = self.grid.cell_of(i);
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    for &j in self.grid.cell(cx + dx, cy + dy) {
+                        let j = j as usize;
+                        if j <= i {
+                            continue;
+                        }
+                        if let (Some(&pj), Some(&rj)) = (g.pos.get(j), g.radius.get(j)) {
+                            let overlap = ri + rj - crate::math::norm(&(pi - pj));
+                            if overlap > R::ZERO {
+                                f(i, Partner::Sphere(j as u32), overlap);
+                            }
+                        }
+                    }
+                }
+            }
+            for (w, gap) in [pi.y, pi.x, self.p.width - pi.x].into_iter().enumerate() {
+                if ri - gap > R::ZERO {
+                    f(i, Partner::Wall(w as u8), ri - gap);
+                }
+            }
+        }
+    }
+
+    /// Borrow the contact store's history for (owner, partner) if the contact is live.
+    pub fn history(&self, owner: usize, partner: Partner) -> Option<ContactHistory<R>> {
+        self.contacts
+            .slots(owner)
+            .iter()
+            .find(|s| s.partner == partner.code())
+            .map(|s| s.history)
+    }
+}
+
+impl<R: Real, const N: usize, const K: usize, const C: usize> Default for World<R, N, K, C> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
