@@ -48,7 +48,7 @@ impl<R: Real, const N: usize, const C: usize> Grid<R, N, C> {
         };
         let nx = (width / min_cell).floor().to_f64().max(1.0);
         let ny = (height / min_cell).floor().to_f64().max(1.0);
-        if !(nx * ny <= C as f64) {
+        if nx * ny > C as f64 || nx.is_nan() || ny.is_nan() {
             return Err(err);
         }
         self.nx = nx as u32;

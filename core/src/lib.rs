@@ -10,6 +10,8 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+// bytemuck's Zeroable derive repeats the struct's `R: Real` bound in a where-clause.
+#![allow(clippy::multiple_bound_locations)]
 #![cfg_attr(
     not(test),
     deny(

@@ -130,6 +130,19 @@ impl<R: Real> PairLaw<R> {
     }
 }
 
+impl<R: Real> PairLaw<R> {
+    /// All-zero constants (an unconfigured world).
+    pub const ZERO: Self = PairLaw {
+        e_star: R::ZERO,
+        g_star: R::ZERO,
+        damping: R::ZERO,
+        tangential_ratio: R::ZERO,
+        friction: R::ZERO,
+        rolling_friction: R::ZERO,
+        rolling_stiffness_factor: R::ZERO,
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -200,17 +213,4 @@ mod tests {
         }
         assert_eq!(ok.validate(), Ok(()));
     }
-}
-
-impl<R: Real> PairLaw<R> {
-    /// All-zero constants (an unconfigured world).
-    pub const ZERO: Self = PairLaw {
-        e_star: R::ZERO,
-        g_star: R::ZERO,
-        damping: R::ZERO,
-        tangential_ratio: R::ZERO,
-        friction: R::ZERO,
-        rolling_friction: R::ZERO,
-        rolling_stiffness_factor: R::ZERO,
-    };
 }

@@ -50,8 +50,10 @@ pub fn damping_beta(e: f64, model: DampingModel) -> Result<f64, ParamError> {
     Ok(match model {
         DampingModel::Seed => seed_beta(e),
         DampingModel::Calibrated => {
-            // achieved_restitution decreases monotonically as β goes from 0 to −1.
-            let (mut lo, mut hi) = (-1.0 + 1e-12, 0.0);
+            // achieved_restitution decreases monotonically as β goes from 0 down; β < −1 is
+            // allowed here (it is only a damping coefficient), since the clamped law needs
+            // it for e below ≈ 0.2.
+            let (mut lo, mut hi) = (-20.0, 0.0);
             for _ in 0..48 {
                 let mid = 0.5 * (lo + hi);
                 if achieved_restitution(mid) > e {
@@ -102,10 +104,20 @@ pub fn achieved_restitution(beta: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
     #[test]
     fn elastic_impact_rebounds_at_one() {
         assert!((achieved_restitution(0.0) - 1.0).abs() < 1e-6);
+    }
+    #[test]
+    fn print_seed_mapping() {
+        for e in [0.1, 0.3, 0.5, 0.7, 0.9] {
+            std::println!(
+                "e={e} seed achieves {:.5}",
+                achieved_restitution(seed_beta(e))
+            );
+        }
     }
     #[test]
     fn calibrated_mapping_hits_e() {

@@ -155,7 +155,10 @@ mod tests {
         };
         let a = resolve(&g, &k, &law, &mut ContactHistory::default(), 1e-6);
         let b = resolve(&gs, &swapped, &law, &mut ContactHistory::default(), 1e-6);
-        assert!((a.force_on_i + b.force_on_i).norm() < 1e-15 * a.force_on_i.norm().max(1.0));
+        assert!(
+            crate::math::norm(&(a.force_on_i + b.force_on_i))
+                < 1e-15 * crate::math::norm(&a.force_on_i).max(1.0)
+        );
         assert!((a.torque_on_i - b.torque_on_j).abs() < 1e-18);
     }
 }
