@@ -36,3 +36,5 @@ pub use error::{Capacity, CapacityError, ParamError, SetupError, StepError};
 pub use material::Material;
 pub use world::{World, WorldConfig};
 pub mod bed;
+pub mod hop;
+pub mod rover;

@@ -7,7 +7,7 @@ use crate::math::{Real, lit};
 /// Elastic and frictional properties of a solid (a sand grain, a wall, the rover's skin).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(serde::Serialize, serde::Deserialize, Default, bytemuck::Zeroable)]
 pub struct Material {
     /// Young's modulus E (Pa).
     pub young: f64,
@@ -24,6 +24,16 @@ pub struct Material {
 }
 
 impl Material {
+    /// All zeros (not a valid material; the unconfigured state).
+    pub const ZERO: Self = Material {
+        young: 0.0,
+        poisson: 0.0,
+        density: 0.0,
+        restitution: 0.0,
+        friction: 0.0,
+        rolling_friction: 0.0,
+    };
+
     /// The sand of the study (DESIGN §2.7): E = 5e7 Pa, ν = 0.2, ρ = 2650 kg/m³, e = 0.5,
     /// with friction μ and rolling friction μ_r given.
     pub const fn sand(friction: f64, rolling_friction: f64) -> Self {

@@ -13,6 +13,7 @@ use crate::grains::{Grains, check_radius};
 use crate::grid::Grid;
 use crate::material::{Material, PairLaw};
 use crate::math::{Digest, Real, Vec2, lit};
+use crate::rover::{RoverBody, TorquerParams};
 
 /// How the time step is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -116,6 +117,9 @@ pub(crate) struct Derived<R: Real> {
     pub min_radius: R,
     pub max_radius: R,
     pub density: R,
+    pub sand: Material,
+    pub wall: Material,
+    pub calibrated: bool,
 }
 
 /// What one step did.
@@ -161,6 +165,8 @@ pub struct World<R: Real, const N: usize, const K: usize, const C: usize> {
     pub(crate) step: u64,
     pub(crate) ejected: u32,
     pub(crate) elastic_energy: R,
+    /// The rover slab (absent unless placed).
+    pub rover: RoverBody<R>,
 }
 
 impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> {
@@ -181,11 +187,15 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 min_radius: R::ZERO,
                 max_radius: R::ZERO,
                 density: R::ZERO,
+                sand: Material::ZERO,
+                wall: Material::ZERO,
+                calibrated: false,
             },
             configured: false,
             step: 0,
             ejected: 0,
             elastic_energy: R::ZERO,
+            rover: RoverBody::ABSENT,
         }
     }
 
@@ -228,6 +238,9 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             min_radius: lit(cfg.min_radius),
             max_radius: lit(cfg.max_radius),
             density: lit(cfg.sand.density),
+            sand: cfg.sand,
+            wall: cfg.wall,
+            calibrated: cfg.damping == DampingModel::Calibrated,
         };
         self.grains.clear();
         self.contacts = ContactStore::new();
@@ -235,7 +248,78 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.step = 0;
         self.ejected = 0;
         self.elastic_energy = R::ZERO;
+        self.rover = RoverBody::ABSENT;
         Ok(())
+    }
+
+    /// Put the rover slab `body` (from [`crate::rover::rover_slab`]) at `pos`, at rest,
+    /// rotated by `angle`.
+    ///
+    /// # Errors
+    /// [`ParamError::RoverWiderThanBed`] if it does not fit between the walls,
+    /// [`ParamError::NotFinite`] for a NaN position.
+    pub fn place_rover(
+        &mut self,
+        body: RoverBody<R>,
+        pos: Vec2<R>,
+        angle: R,
+    ) -> Result<(), ParamError> {
+        if !(pos.x.is_finite() && pos.y.is_finite() && angle.is_finite()) {
+            return Err(ParamError::NotFinite);
+        }
+        if pos.x - body.bound_radius < R::ZERO || pos.x + body.bound_radius > self.p.width {
+            return Err(ParamError::RoverWiderThanBed);
+        }
+        self.rover = RoverBody {
+            enabled: true,
+            pos,
+            angle,
+            rot: (angle.cos(), angle.sin()),
+            ..body
+        };
+        let n = self.grains.len();
+        for i in 0..n {
+            self.contacts.drop_partner(i, Partner::Rover);
+        }
+        Ok(())
+    }
+
+    /// Start the torquer now: the body feels −I_w,slab ω / t_s for the next t_s / Δt
+    /// evaluations (rounded; the torque is scaled so the angular impulse is exactly
+    /// I_w,slab ω).
+    ///
+    /// # Errors
+    /// Invalid torquer, or no rover placed.
+    pub fn start_torquer(&mut self, torquer: &TorquerParams) -> Result<(), ParamError> {
+        torquer.validate()?;
+        if !self.rover.enabled {
+            return Err(ParamError::Rover);
+        }
+        let dt = self.p.dt.to_f64();
+        let steps = libm::round(torquer.spin_up_time / dt).max(1.0);
+        let impulse = torquer.angular_impulse() * self.rover.slab_factor.to_f64();
+        self.rover.torquer_torque = lit(-impulse / (steps * dt));
+        self.rover.torquer_start = self.step + 1;
+        self.rover.torquer_steps = steps as u64;
+        Ok(())
+    }
+
+    /// True if the next step's force evaluation carries the torquer's torque.
+    pub fn torquer_running_next(&self) -> bool {
+        let next = self.step + 1;
+        self.rover.torquer_steps > 0
+            && next >= self.rover.torquer_start
+            && next < self.rover.torquer_start + self.rover.torquer_steps
+    }
+
+    /// Materials and damping model the world was configured with: (sand, wall, damping).
+    pub fn materials(&self) -> (Material, Material, DampingModel) {
+        let d = if self.p.calibrated {
+            DampingModel::Calibrated
+        } else {
+            DampingModel::Seed
+        };
+        (self.p.sand, self.p.wall, d)
     }
 
     /// Add a sphere at rest.
@@ -351,6 +435,12 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let n = g.len();
         d.push(n as u64);
         d.push(self.step);
+        if self.rover.enabled {
+            let r = &self.rover;
+            for x in [r.pos.x, r.pos.y, r.vel.x, r.vel.y, r.angle, r.omega] {
+                d.push_real(x);
+            }
+        }
         for i in 0..n {
             if let (Some(p), Some(v), Some(a), Some(w)) =
                 (g.pos.get(i), g.vel.get(i), g.angle.get(i), g.omega.get(i))
@@ -423,6 +513,14 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             // `forget` above, since it scans every row.
         }
         self.ejected += ejected;
+        let r = &mut self.rover;
+        if r.enabled {
+            r.vel += r.force * (h / r.mass);
+            r.omega += r.torque * h / r.inertia;
+            r.pos += r.vel * dt;
+            r.angle += r.omega * dt;
+            r.rot = (r.angle.cos(), r.angle.sin());
+        }
         ejected
     }
 
@@ -437,10 +535,31 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 g.omega[i] += g.torque[i] * g.inv_inertia[i] * h;
             }
         }
+        let r = &mut self.rover;
+        if r.enabled {
+            r.vel += r.force * (h / r.mass);
+            r.omega += r.torque * h / r.inertia;
+        }
     }
 
     #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
     fn check_state(&self) -> Result<(), StepError> {
+        let r = &self.rover;
+        if r.enabled {
+            let rover = u32::MAX;
+            if !(r.pos.x.is_finite()
+                && r.pos.y.is_finite()
+                && r.vel.x.is_finite()
+                && r.vel.y.is_finite()
+                && r.omega.is_finite())
+            {
+                return Err(StepError::NonFinite { body: rover });
+            }
+            let rim = r.omega * r.bound_radius;
+            if r.vel.dot(&r.vel) + rim * rim > self.p.max_speed_sq {
+                return Err(StepError::Runaway { body: rover });
+            }
+        }
         let g = &self.grains;
         for i in 0..g.len() {
             if !g.active[i] {
@@ -486,6 +605,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         }
         let mut elastic = R::ZERO;
         let penetration_ratio: R = lit(0.5);
+        let rover_on = self.rover.enabled;
+        let mut rover_force = Vec2::zeros();
+        let mut rover_torque = R::ZERO;
+        let mut rover_contacts = 0u32;
         for i in 0..n {
             if !self.grains.active[i] {
                 continue;
@@ -582,10 +705,117 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 self.grains.force[i] += out.force_on_i;
                 self.grains.torque[i] += out.torque_on_i;
             }
+            if rover_on {
+                let reach = self.rover.bound_radius + ri;
+                let d = pi - self.rover.pos;
+                if d.dot(&d) < reach * reach {
+                    let geom = self
+                        .rover
+                        .sphere_contact(&pi, ri, self.grains.mass[i])
+                        .map_err(|()| StepError::Penetration { body: i as u32 })?;
+                    if let Some(geom) = geom {
+                        if geom.overlap > penetration_ratio * ri {
+                            return Err(StepError::Penetration { body: i as u32 });
+                        }
+                        let kin = Kinematics {
+                            v_i: self.grains.vel[i],
+                            omega_i: self.grains.omega[i],
+                            v_j: self.rover.vel,
+                            omega_j: self.rover.omega,
+                        };
+                        let (slot, hist) = self.contacts.find_or_insert(i, Partner::Rover)?;
+                        touched |= 1 << slot;
+                        let out = resolve(&geom, &kin, &self.rover.sand_law, hist, dt);
+                        elastic += out.elastic_energy;
+                        self.grains.force[i] += out.force_on_i;
+                        self.grains.torque[i] += out.torque_on_i;
+                        rover_force -= out.force_on_i;
+                        rover_torque += out.torque_on_j;
+                        rover_contacts += 1;
+                    }
+                }
+            }
             self.contacts.retain(i, touched);
+        }
+        if rover_on {
+            let (f, t, c, e) = self.rover_wall_contacts()?;
+            rover_force += f;
+            rover_torque += t;
+            rover_contacts += c;
+            elastic += e;
+            let r = &mut self.rover;
+            r.contacts = rover_contacts;
+            r.contact_force = rover_force;
+            r.contact_torque = rover_torque;
+            let next = self.step + 1;
+            let spinning = r.torquer_steps > 0
+                && next >= r.torquer_start
+                && next < r.torquer_start + r.torquer_steps;
+            let drive = if spinning { r.torquer_torque } else { R::ZERO };
+            r.force = rover_force + gvec * r.mass;
+            r.torque = rover_torque + drive;
         }
         self.elastic_energy = elastic;
         Ok(())
+    }
+
+    /// Corner–wall contacts of the rover: (force, torque, count, elastic energy).
+    fn rover_wall_contacts(&mut self) -> Result<(Vec2<R>, R, u32, R), StepError> {
+        let dt = self.p.dt;
+        let r = self.rover;
+        let mut force = Vec2::zeros();
+        let mut torque = R::ZERO;
+        let mut count = 0;
+        let mut elastic = R::ZERO;
+        let mut live = 0u32;
+        for k in 0..4 {
+            let c = r.corner(k);
+            let walls = [
+                (Vec2::new(R::ZERO, R::ONE), c.y),
+                (Vec2::new(R::ONE, R::ZERO), c.x),
+                (Vec2::new(-R::ONE, R::ZERO), self.p.width - c.x),
+            ];
+            for (w, (normal, gap)) in walls.iter().enumerate() {
+                let overlap = r.corner_radius - *gap;
+                let idx = k * 3 + w;
+                if overlap <= R::ZERO {
+                    continue;
+                }
+                if overlap > r.corner_radius {
+                    return Err(StepError::Penetration { body: u32::MAX });
+                }
+                let geom = ContactGeometry {
+                    normal: *normal,
+                    overlap,
+                    r_star: r.corner_radius,
+                    m_star: r.mass,
+                    lever_i: c - r.pos - normal * (r.corner_radius - overlap),
+                    lever_j: Vec2::zeros(),
+                };
+                let kin = Kinematics {
+                    v_i: r.vel,
+                    omega_i: r.omega,
+                    v_j: Vec2::zeros(),
+                    omega_j: R::ZERO,
+                };
+                let hist = self
+                    .rover
+                    .wall_contacts
+                    .get_mut(idx)
+                    .ok_or(StepError::NonFinite { body: u32::MAX })?;
+                if r.wall_live & (1 << idx) == 0 {
+                    *hist = ContactHistory::default();
+                }
+                live |= 1 << idx;
+                let out = resolve(&geom, &kin, &r.wall_law, hist, dt);
+                force += out.force_on_i;
+                torque += out.torque_on_i;
+                elastic += out.elastic_energy;
+                count += 1;
+            }
+        }
+        self.rover.wall_live = live;
+        Ok((force, torque, count, elastic))
     }
 
     /// Call `f(i, partner, overlap)` for every geometric overlap (sphere–sphere pairs with

@@ -174,6 +174,16 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         }
     }
 
+    /// Clear `owner`'s slot naming `partner`, if any.
+    pub fn drop_partner(&mut self, owner: usize, partner: Partner) {
+        let code = partner.code();
+        if let Some(row) = self.slots.get_mut(owner) {
+            for slot in row.iter_mut().filter(|s| s.partner == code) {
+                *slot = Self::EMPTY_SLOT;
+            }
+        }
+    }
+
     /// Overwrite a slot (used when loading a saved state).
     pub fn set(
         &mut self,

@@ -1,0 +1,289 @@
+//! The rover: a rigid rounded square of side a (corners of radius r_c) simulated as its
+//! slab one mean sphere diameter d thick (DESIGN §2.1), and its torquer (DESIGN §2.5).
+//!
+//! Inputs are the full rover's values; the slab carries M d/a, I = (M d/a) a²/6 and a
+//! wheel of inertia I_w d/a. Velocities and angles are those of the full cube.
+
+use crate::contact::ContactGeometry;
+use crate::contact::store::ContactHistory;
+use crate::error::ParamError;
+use crate::material::{Material, PairLaw};
+use crate::math::{Real, Vec2, lit};
+
+/// The rover's body, full-size values (DESIGN §2.7).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct RoverParams {
+    /// Side a of the cube (m).
+    pub side: f64,
+    /// Mass M of the cube (kg).
+    pub mass: f64,
+    /// Radius r_c of the rounded corners (m).
+    pub corner_radius: f64,
+    /// Surface material (default: the sand's).
+    pub material: Material,
+}
+
+impl RoverParams {
+    /// The study's rover: a = 0.05 m, M = 1 kg, r_c = 1 mm, skin of the given material.
+    pub const fn study(material: Material) -> Self {
+        RoverParams {
+            side: 0.05,
+            mass: 1.0,
+            corner_radius: 1.0e-3,
+            material,
+        }
+    }
+
+    /// Check the body.
+    ///
+    /// # Errors
+    /// [`ParamError::Rover`] for non-positive or non-finite values or r_c ≥ a/2.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let ok = |x: f64| x.is_finite() && x > 0.0;
+        if !(ok(self.side)
+            && ok(self.mass)
+            && ok(self.corner_radius)
+            && self.corner_radius < 0.5 * self.side)
+        {
+            return Err(ParamError::Rover);
+        }
+        self.material.validate()
+    }
+}
+
+/// The internal torquer (reaction wheel), full-size values.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct TorquerParams {
+    /// Wheel inertia I_w (kg m²).
+    pub wheel_inertia: f64,
+    /// Spin-up time t_s (s).
+    pub spin_up_time: f64,
+    /// Commanded wheel speed ω (rad/s); its sign sets the hop direction.
+    pub omega: f64,
+}
+
+impl TorquerParams {
+    /// DESIGN §2.7: I_w = 5e-5 kg m², t_s = 10 ms, at speed `omega`.
+    pub const fn study(omega: f64) -> Self {
+        TorquerParams {
+            wheel_inertia: 5.0e-5,
+            spin_up_time: 0.01,
+            omega,
+        }
+    }
+
+    /// Check the torquer.
+    ///
+    /// # Errors
+    /// [`ParamError::Torquer`] for ω = 0 or non-finite, or non-positive I_w or t_s.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if !(self.omega.is_finite() && self.omega != 0.0) {
+            return Err(ParamError::Torquer);
+        }
+        if !(self.wheel_inertia.is_finite() && self.wheel_inertia > 0.0) {
+            return Err(ParamError::Torquer);
+        }
+        if !(self.spin_up_time.is_finite() && self.spin_up_time > 0.0) {
+            return Err(ParamError::Torquer);
+        }
+        Ok(())
+    }
+
+    /// Total angular impulse the wheel takes, I_w ω (full rover, N m s).
+    pub fn angular_impulse(&self) -> f64 {
+        self.wheel_inertia * self.omega
+    }
+}
+
+/// The rover slab in a world: rigid-body state, derived constants and torquer state.
+#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
+pub struct RoverBody<R: Real> {
+    /// Present in the world.
+    pub enabled: bool,
+    /// Centre of mass (m).
+    pub pos: Vec2<R>,
+    /// Velocity of the centre of mass (m/s).
+    pub vel: Vec2<R>,
+    /// Rotation angle about z (rad).
+    pub angle: R,
+    /// Angular velocity of the body (rad/s).
+    pub omega: R,
+    /// Force of the last evaluation (N, slab).
+    pub force: Vec2<R>,
+    /// Torque of the last evaluation (N m, slab).
+    pub torque: R,
+    /// Slab mass M d/a (kg).
+    pub mass: R,
+    /// Slab moment of inertia (M d/a) a²/6 (kg m²).
+    pub inertia: R,
+    /// Half side of the inner square, a/2 − r_c (m).
+    pub half_inner: R,
+    /// Corner radius r_c (m).
+    pub corner_radius: R,
+    /// Radius of the circumscribed circle, (a/2 − r_c)√2 + r_c (m).
+    pub bound_radius: R,
+    /// Slab factor d/a.
+    pub slab_factor: R,
+    /// Reaction torque on the body while the torquer spins up (N m, slab).
+    pub torquer_torque: R,
+    /// First step whose force evaluation carries the torquer torque.
+    pub torquer_start: u64,
+    /// Number of evaluations carrying it (t_s / Δt, rounded).
+    pub torquer_steps: u64,
+    /// Rover–sphere contact law.
+    pub sand_law: PairLaw<R>,
+    /// Rover–wall contact law.
+    pub wall_law: PairLaw<R>,
+    /// Histories of the corner–wall contacts: index corner × 3 + wall.
+    pub wall_contacts: [ContactHistory<R>; 12],
+    /// Live corner–wall contacts (bit mask over `wall_contacts`).
+    pub wall_live: u32,
+    /// Contacts with spheres and walls at the last evaluation.
+    pub contacts: u32,
+    /// Sum of contact forces on the rover at the last evaluation (N, slab).
+    pub contact_force: Vec2<R>,
+    /// Sum of contact torques on the rover at the last evaluation (N m, slab).
+    pub contact_torque: R,
+    /// cos and sin of the angle at the last drift.
+    pub(crate) rot: (R, R),
+}
+
+impl<R: Real> RoverBody<R> {
+    /// An absent rover.
+    pub const ABSENT: Self = RoverBody {
+        enabled: false,
+        pos: Vec2::new(R::ZERO, R::ZERO),
+        vel: Vec2::new(R::ZERO, R::ZERO),
+        angle: R::ZERO,
+        omega: R::ZERO,
+        force: Vec2::new(R::ZERO, R::ZERO),
+        torque: R::ZERO,
+        mass: R::ZERO,
+        inertia: R::ZERO,
+        half_inner: R::ZERO,
+        corner_radius: R::ZERO,
+        bound_radius: R::ZERO,
+        slab_factor: R::ZERO,
+        torquer_torque: R::ZERO,
+        torquer_start: 0,
+        torquer_steps: 0,
+        sand_law: PairLaw::ZERO,
+        wall_law: PairLaw::ZERO,
+        wall_contacts: [ContactHistory {
+            tangential_spring: R::ZERO,
+            rolling_moment: R::ZERO,
+        }; 12],
+        wall_live: 0,
+        contacts: 0,
+        contact_force: Vec2::new(R::ZERO, R::ZERO),
+        contact_torque: R::ZERO,
+        rot: (R::ONE, R::ZERO),
+    };
+
+    /// Kinetic energy of the slab (J).
+    pub fn kinetic_energy(&self) -> R {
+        R::HALF * (self.mass * self.vel.dot(&self.vel) + self.inertia * self.omega * self.omega)
+    }
+
+    /// Height of the rover's lowest point (m).
+    pub fn lowest_point(&self) -> R {
+        let (c, s) = (self.angle.cos(), self.angle.sin());
+        self.pos.y - self.half_inner * (c.abs() + s.abs()) - self.corner_radius
+    }
+
+    /// Centre of corner `k` (0..4) of the inner square, in the world frame.
+    pub fn corner(&self, k: usize) -> Vec2<R> {
+        let h = self.half_inner;
+        let (sx, sy) = match k {
+            0 => (-h, -h),
+            1 => (h, -h),
+            2 => (h, h),
+            _ => (-h, h),
+        };
+        let (c, s) = self.rot;
+        self.pos + Vec2::new(c * sx - s * sy, s * sx + c * sy)
+    }
+
+    /// Contact geometry between this rover (body j) and a sphere (body i) at `p` of
+    /// radius `r` and mass `m`; `None` when apart. `Err(())` when the sphere's centre is
+    /// inside the rover's inner square (deep penetration).
+    #[allow(
+        clippy::result_unit_err,
+        reason = "the caller maps it to its own StepError"
+    )]
+    pub fn sphere_contact(
+        &self,
+        p: &Vec2<R>,
+        r: R,
+        m: R,
+    ) -> Result<Option<ContactGeometry<R>>, ()> {
+        let d = *p - self.pos;
+        let (c, s) = self.rot;
+        let q = Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
+        let h = self.half_inner;
+        let cl = Vec2::new(q.x.clamp_to(-h, h), q.y.clamp_to(-h, h));
+        let e = q - cl;
+        let reach = self.corner_radius + r;
+        let dist_sq = e.dot(&e);
+        if dist_sq >= reach * reach {
+            return Ok(None);
+        }
+        let dist = dist_sq.sqrt();
+        if dist <= R::EPSILON * reach {
+            return Err(());
+        }
+        let nb = e / dist;
+        let normal = Vec2::new(c * nb.x - s * nb.y, s * nb.x + c * nb.y);
+        let overlap = reach - dist;
+        let at_corner = q.x.abs() > h && q.y.abs() > h;
+        // A flat face has R = ∞, so R* = r there; a corner has R = r_c.
+        let r_star = if at_corner {
+            r * self.corner_radius / (r + self.corner_radius)
+        } else {
+            r
+        };
+        let lever_i = normal * -(r - R::HALF * overlap);
+        Ok(Some(ContactGeometry {
+            normal,
+            overlap,
+            r_star,
+            m_star: m * self.mass / (m + self.mass),
+            lever_i,
+            lever_j: *p + lever_i - self.pos,
+        }))
+    }
+}
+
+/// Build the rover slab for a world whose spheres have mean radius `mean_radius`.
+///
+/// # Errors
+/// Invalid rover or torquer parameters.
+pub fn rover_slab<R: Real>(
+    rover: &RoverParams,
+    sand: &Material,
+    wall: &Material,
+    damping: crate::contact::damping::DampingModel,
+    mean_radius: f64,
+) -> Result<RoverBody<R>, ParamError> {
+    rover.validate()?;
+    if !(mean_radius.is_finite() && mean_radius > 0.0) {
+        return Err(ParamError::Radius);
+    }
+    let slab = 2.0 * mean_radius / rover.side;
+    let mass = rover.mass * slab;
+    let h = 0.5 * rover.side - rover.corner_radius;
+    Ok(RoverBody {
+        enabled: true,
+        mass: lit(mass),
+        inertia: lit(mass * rover.side * rover.side / 6.0),
+        half_inner: lit(h),
+        corner_radius: lit(rover.corner_radius),
+        bound_radius: lit(h * core::f64::consts::SQRT_2 + rover.corner_radius),
+        slab_factor: lit(slab),
+        sand_law: PairLaw::between(sand, &rover.material, damping)?,
+        wall_law: PairLaw::between(&rover.material, wall, damping)?,
+        ..RoverBody::ABSENT
+    })
+}
