@@ -1,0 +1,47 @@
+//! The command line: one file per subcommand.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+pub mod build_table;
+pub mod inspect;
+pub mod merge;
+pub mod plan;
+pub mod plot;
+
+/// hopdem ground tools: build lookup tables of hop angle and speed by DEM sweeps,
+/// inspect and plot them, and run the rover's hop planner on the host.
+#[derive(Debug, Parser)]
+#[command(name = "host-tools", version, about, long_about = None)]
+pub struct Cli {
+    /// The job to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Sweep hop simulations over ω, μ, μ_r and g and write a lookup table
+    /// (resumable, shardable).
+    BuildTable(build_table::Args),
+    /// Join the folders of a sharded sweep into the table a single run gives.
+    Merge(merge::Args),
+    /// Show a table's header, axes, provenance, CRC status and values.
+    Inspect(inspect::Args),
+    /// Draw the study's figures (PNG and SVG) from a table.
+    Plot(plot::Args),
+    /// Plan a hop with the onboard planner: pick ω for a desired distance.
+    Plan(plan::Args),
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::BuildTable(a) => build_table::run(a),
+        Command::Merge(a) => merge::run(a),
+        Command::Inspect(a) => inspect::run(a),
+        Command::Plot(a) => plot::run(a),
+        Command::Plan(a) => plan::run(a),
+    }
+}

@@ -1,0 +1,16 @@
+//! # host-tools
+//!
+//! Ground tools for hopdem: table sweeps (`build-table`, `merge`), table inspection,
+//! plots and the planner on the host. The binary `host-tools` is a thin command-line
+//! layer over this library; tests drive the library directly with their own evaluators.
+
+pub mod cmd;
+pub mod evaluator;
+pub mod output;
+pub mod plot;
+pub mod sweep;
+pub mod table_file;
+pub mod util;
+
+/// `git describe --always --dirty` of the source tree at build time.
+pub const GIT_DESCRIBE: &str = env!("HOPDEM_GIT_DESCRIBE");

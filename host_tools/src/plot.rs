@@ -1,0 +1,542 @@
+//! The study's figures from a table, as PNG and SVG.
+//!
+//! Text is drawn with DejaVu Sans compiled into the binary (the `dejavu` crate, plotters'
+//! `ab_glyph` feature), so PNGs show their labels on a machine without fonts or
+//! fontconfig.
+
+use crate::table_file::HostTable;
+use anyhow::{Context, anyhow};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+/// One curve: points `(x, y, spread)`; a NaN `y` is a gap (invalid cell).
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// Colour index.
+    pub color: usize,
+    /// Dashed instead of solid.
+    pub dashed: bool,
+    /// The points.
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+/// How x tick labels read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum XScale {
+    /// The value.
+    Linear,
+    /// x holds log₁₀ of the value; ticks read `1e-4`.
+    Log10,
+}
+
+/// One chart.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    /// Title above the chart.
+    pub title: String,
+    /// x axis label with unit.
+    pub x_label: String,
+    /// y axis label with unit.
+    pub y_label: String,
+    /// x scale.
+    pub x_scale: XScale,
+    /// Curves.
+    pub series: Vec<Series>,
+}
+
+/// A figure: one or two panels side by side and a caption line.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// File stem (`theta_vs_mu` → `theta_vs_mu.png`, `theta_vs_mu.svg`).
+    pub stem: String,
+    /// Panels.
+    pub panels: Vec<Panel>,
+    /// The caption line (provenance).
+    pub caption: String,
+}
+
+const COLORS: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 120, 120),
+    RGBColor(0, 0, 0),
+];
+/// Colour index of reference (rigid-ground) curves: black.
+pub const REF_COLOR: usize = 7;
+
+const WIDTH: u32 = 1100;
+const HEIGHT: u32 = 720;
+const CAPTION_H: u32 = 34;
+
+fn register_fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // Cannot fail for the font the crate ships; if it did, text would be missing and
+        // the figure still drawn.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
+    });
+}
+
+/// Draws a figure to `dir/stem.png` and `dir/stem.svg`; returns both paths.
+pub fn render(fig: &Figure, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    register_fonts();
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let width = if fig.panels.len() > 1 {
+        WIDTH * 3 / 2
+    } else {
+        WIDTH
+    };
+    let png = dir.join(format!("{}.png", fig.stem));
+    let svg = dir.join(format!("{}.svg", fig.stem));
+    {
+        let root = BitMapBackend::new(&png, (width, HEIGHT)).into_drawing_area();
+        draw(&root, fig).with_context(|| format!("drawing {}", png.display()))?;
+        root.present()
+            .map_err(|e| anyhow!("writing {}: {e}", png.display()))?;
+    }
+    {
+        let root = SVGBackend::new(&svg, (width, HEIGHT)).into_drawing_area();
+        draw(&root, fig).with_context(|| format!("drawing {}", svg.display()))?;
+        root.present()
+            .map_err(|e| anyhow!("writing {}: {e}", svg.display()))?;
+    }
+    Ok(vec![png, svg])
+}
+
+fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("{e}")
+}
+
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> anyhow::Result<()> {
+    root.fill(&WHITE).map_err(err)?;
+    let (_, h) = root.dim_in_pixel();
+    let (top, bottom) = root.split_vertically(h - CAPTION_H);
+    bottom
+        .draw(&Text::new(
+            fig.caption.clone(),
+            (12, 8),
+            ("sans-serif", 15).into_font().color(&RGBColor(60, 60, 60)),
+        ))
+        .map_err(err)?;
+    let areas = top.split_evenly((1, fig.panels.len().max(1)));
+    for (area, panel) in areas.iter().zip(&fig.panels) {
+        draw_panel(area, panel)?;
+    }
+    Ok(())
+}
+
+fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in vals.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-12 * hi.abs().max(1e-300) {
+        let d = if lo == 0.0 { 1.0 } else { lo.abs() * 0.1 };
+        return (lo - d, hi + d);
+    }
+    (lo, hi)
+}
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> anyhow::Result<()> {
+    let (x0, x1) = range(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0)));
+    let (y0, y1) = range(p.series.iter().flat_map(|s| {
+        s.points.iter().flat_map(|&(_, y, sp)| {
+            let sp = if sp.is_finite() { sp } else { 0.0 };
+            [y - sp, y + sp]
+        })
+    }));
+    let xpad = (x1 - x0) * 0.04;
+    let ypad = (y1 - y0) * 0.08;
+    let y_lo = if y0 >= 0.0 && y0 - ypad < 0.0 {
+        0.0
+    } else {
+        y0 - ypad
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.title, ("sans-serif", 24))
+        .margin(14)
+        .x_label_area_size(52)
+        .y_label_area_size(78)
+        .build_cartesian_2d((x0 - xpad)..(x1 + xpad), y_lo..(y1 + ypad))
+        .map_err(err)?;
+    let log = p.x_scale == XScale::Log10;
+    let fmt_x = move |x: &f64| {
+        if log {
+            format!("{:.0e}", 10f64.powf(*x))
+        } else {
+            format!("{}", (x * 1e6).round() / 1e6)
+        }
+    };
+    chart
+        .configure_mesh()
+        .x_desc(p.x_label.as_str())
+        .y_desc(p.y_label.as_str())
+        .axis_desc_style(("sans-serif", 19))
+        .label_style(("sans-serif", 15))
+        .x_label_formatter(&fmt_x)
+        .x_labels(8)
+        .y_labels(8)
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(err)?;
+    for s in &p.series {
+        let color = COLORS[s.color % COLORS.len()];
+        let style = ShapeStyle::from(&color).stroke_width(2);
+        // Contiguous runs of valid points, so that an invalid cell is a gap.
+        let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        for &(x, y, _) in &s.points {
+            if y.is_finite() {
+                if let Some(r) = runs.last_mut() {
+                    r.push((x, y));
+                }
+            } else if runs.last().is_some_and(|r| !r.is_empty()) {
+                runs.push(Vec::new());
+            }
+        }
+        let mut labelled = false;
+        for run in runs.iter().filter(|r| !r.is_empty()) {
+            let anno = if s.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(run.clone(), 10, 6, style))
+                    .map_err(err)?
+            } else {
+                chart
+                    .draw_series(LineSeries::new(run.clone(), style))
+                    .map_err(err)?
+            };
+            if !labelled {
+                let dashed = s.dashed;
+                anno.label(s.label.as_str()).legend(move |(x, y)| {
+                    if dashed {
+                        PathElement::new(vec![(x, y), (x + 8, y)], style)
+                    } else {
+                        PathElement::new(vec![(x, y), (x + 22, y)], style)
+                    }
+                });
+                labelled = true;
+            }
+            if !s.dashed || s.color != REF_COLOR {
+                chart
+                    .draw_series(
+                        run.iter()
+                            .map(|&(x, y)| Circle::new((x, y), 4, color.filled())),
+                    )
+                    .map_err(err)?;
+            }
+        }
+        chart
+            .draw_series(
+                s.points
+                    .iter()
+                    .filter(|q| q.1.is_finite() && q.2.is_finite() && q.2 > 0.0)
+                    .map(|&(x, y, sp)| ErrorBar::new_vertical(x, y - sp, y, y + sp, style, 8)),
+            )
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 16))
+        .border_style(RGBColor(150, 150, 150))
+        .background_style(WHITE.mix(0.85))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+/// Rigid-ground hop speed for (ω, μ), if this build has the rigid-ground model.
+fn rigid_speed(_omega: f64, _mu: f64) -> Option<f64> {
+    // hop_core's rigid-ground reference (DESIGN §2.6) is not in this build yet.
+    None
+}
+
+/// Picks at most `max` indices out of `n`, evenly, including both ends.
+fn pick(n: usize, max: usize) -> Vec<usize> {
+    if n <= max {
+        return (0..n).collect();
+    }
+    let mut v: Vec<usize> = (0..max).map(|i| i * (n - 1) / (max - 1)).collect();
+    v.dedup();
+    v
+}
+
+/// The figures a table's axes support, each a pure function of the table.
+pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
+    let p = &t.params;
+    let [no, nm, nr, ng] = t.dims();
+    let omegas = pick(no, 6);
+    let kr = nr / 2;
+    let lg = 0;
+    let jm = nm / 2;
+    let (mu_r, g, mu_mid) = (p.mu_r.values[kr], p.g.values[lg], p.mu.values[jm]);
+    let caption = format!(
+        "hopdem table {} · bed {} · {} seeds/cell · {} · host-tools {} ({}) · points: seed mean, bars: ±1 s.d.",
+        t.params_hash,
+        p.bed,
+        p.seeds,
+        t.engine(),
+        env!("CARGO_PKG_VERSION"),
+        crate::GIT_DESCRIBE
+    );
+    let deg = |c: &crate::sweep::aggregate::CellStats| {
+        if c.is_valid() {
+            (c.theta_rad.to_degrees(), c.theta_spread_rad.to_degrees())
+        } else {
+            (f64::NAN, f64::NAN)
+        }
+    };
+    let val = |c: &crate::sweep::aggregate::CellStats, v: f64, sp: f64| {
+        if c.is_valid() {
+            (v, sp)
+        } else {
+            (f64::NAN, f64::NAN)
+        }
+    };
+    let omega_label = |i: usize| format!("ω = {} rad/s", p.omega.values[i]);
+    let mut figs = Vec::new();
+    let mut skipped = Vec::new();
+    let rigid_theta = Series {
+        label: "rigid ground: θ = atan μ".into(),
+        color: REF_COLOR,
+        dashed: true,
+        points: crate::sweep::axis::linspace(p.mu.values[0], p.mu.values[nm - 1], 50.max(nm))
+            .into_iter()
+            .map(|m| (m, m.atan().to_degrees(), f64::NAN))
+            .collect(),
+    };
+
+    if nm >= 2 {
+        let slice = format!("μ_r = {mu_r}, g = {g} m/s²");
+        let theta_series = |with_ref: bool| {
+            let mut v: Vec<Series> = omegas
+                .iter()
+                .enumerate()
+                .map(|(ci, &i)| Series {
+                    label: omega_label(i),
+                    color: ci,
+                    dashed: false,
+                    points: (0..nm)
+                        .map(|j| {
+                            let (y, s) = deg(t.cell([i, j, kr, lg]));
+                            (p.mu.values[j], y, s)
+                        })
+                        .collect(),
+                })
+                .collect();
+            if with_ref {
+                v.push(rigid_theta.clone());
+            }
+            v
+        };
+        figs.push(Figure {
+            stem: "theta_vs_mu".into(),
+            panels: vec![Panel {
+                title: format!("Hop angle against sand friction ({slice})"),
+                x_label: "sand friction μ".into(),
+                y_label: "hop angle θ from vertical (deg)".into(),
+                x_scale: XScale::Linear,
+                series: theta_series(true),
+            }],
+            caption: caption.clone(),
+        });
+        let speed_series =
+            |f: &dyn Fn(&crate::sweep::aggregate::CellStats) -> (f64, f64)| -> Vec<Series> {
+                omegas
+                    .iter()
+                    .enumerate()
+                    .map(|(ci, &i)| Series {
+                        label: omega_label(i),
+                        color: ci,
+                        dashed: false,
+                        points: (0..nm)
+                            .map(|j| {
+                                let (y, s) = f(t.cell([i, j, kr, lg]));
+                                (p.mu.values[j], y, s)
+                            })
+                            .collect(),
+                    })
+                    .collect()
+            };
+        let mut speed = speed_series(&|c| val(c, c.speed_m_s, c.speed_spread_m_s));
+        let mut rigid_note = "";
+        for (ci, &i) in omegas.iter().enumerate() {
+            let pts: Vec<(f64, f64, f64)> =
+                p.mu.values
+                    .iter()
+                    .filter_map(|&m| rigid_speed(p.omega.values[i], m).map(|v| (m, v, f64::NAN)))
+                    .collect();
+            if !pts.is_empty() {
+                speed.push(Series {
+                    label: format!("rigid ground, {}", omega_label(i)),
+                    color: ci,
+                    dashed: true,
+                    points: pts,
+                });
+            }
+        }
+        if rigid_speed(p.omega.values[0], p.mu.values[0]).is_none() {
+            rigid_note = " (rigid-ground speed not available in this build)";
+        }
+        figs.push(Figure {
+            stem: "speed_vs_mu".into(),
+            panels: vec![Panel {
+                title: format!("Hop speed against sand friction ({slice})"),
+                x_label: "sand friction μ".into(),
+                y_label: "hop speed v (m/s)".into(),
+                x_scale: XScale::Linear,
+                series: speed,
+            }],
+            caption: caption.clone(),
+        });
+        figs.push(Figure {
+            stem: "vxvy_vs_mu".into(),
+            panels: vec![
+                Panel {
+                    title: format!("Horizontal launch velocity ({slice})"),
+                    x_label: "sand friction μ".into(),
+                    y_label: "v_x (m/s)".into(),
+                    x_scale: XScale::Linear,
+                    series: speed_series(&|c| val(c, c.vx_m_s, c.vx_spread_m_s)),
+                },
+                Panel {
+                    title: format!("Vertical launch velocity ({slice})"),
+                    x_label: "sand friction μ".into(),
+                    y_label: "v_y (m/s)".into(),
+                    x_scale: XScale::Linear,
+                    series: speed_series(&|c| val(c, c.vy_m_s, c.vy_spread_m_s)),
+                },
+            ],
+            caption: caption.clone(),
+        });
+        // Sand against rigid ground: θ, and v_x / v_y (= μ on slipping rigid ground).
+        let ratio: Vec<Series> = omegas
+            .iter()
+            .enumerate()
+            .map(|(ci, &i)| Series {
+                label: omega_label(i),
+                color: ci,
+                dashed: false,
+                points: (0..nm)
+                    .map(|j| {
+                        let c = t.cell([i, j, kr, lg]);
+                        let r = if c.is_valid() {
+                            c.vx_m_s / c.vy_m_s
+                        } else {
+                            f64::NAN
+                        };
+                        (p.mu.values[j], r, f64::NAN)
+                    })
+                    .collect(),
+            })
+            .chain(std::iter::once(Series {
+                label: "rigid ground: v_x / v_y = μ".into(),
+                color: REF_COLOR,
+                dashed: true,
+                points: p.mu.values.iter().map(|&m| (m, m, f64::NAN)).collect(),
+            }))
+            .collect();
+        figs.push(Figure {
+            stem: "sand_vs_rigid".into(),
+            panels: vec![
+                Panel {
+                    title: format!("θ on sand and on rigid ground ({slice})"),
+                    x_label: "friction μ".into(),
+                    y_label: "hop angle θ (deg)".into(),
+                    x_scale: XScale::Linear,
+                    series: theta_series(true),
+                },
+                Panel {
+                    title: format!("Launch ratio v_x / v_y{rigid_note}"),
+                    x_label: "friction μ".into(),
+                    y_label: "v_x / v_y (1)".into(),
+                    x_scale: XScale::Linear,
+                    series: ratio,
+                },
+            ],
+            caption: caption.clone(),
+        });
+    } else {
+        skipped.push(
+            "θ, v, v_x, v_y against μ and sand against rigid ground: the table has one μ value"
+                .into(),
+        );
+    }
+
+    if nr >= 2 {
+        figs.push(Figure {
+            stem: "theta_vs_mu_r".into(),
+            panels: vec![Panel {
+                title: format!("Hop angle against rolling friction (μ = {mu_mid}, g = {g} m/s²)"),
+                x_label: "rolling friction μ_r".into(),
+                y_label: "hop angle θ from vertical (deg)".into(),
+                x_scale: XScale::Linear,
+                series: omegas
+                    .iter()
+                    .enumerate()
+                    .map(|(ci, &i)| Series {
+                        label: omega_label(i),
+                        color: ci,
+                        dashed: false,
+                        points: (0..nr)
+                            .map(|k| {
+                                let (y, s) = deg(t.cell([i, jm, k, lg]));
+                                (p.mu_r.values[k], y, s)
+                            })
+                            .collect(),
+                    })
+                    .collect(),
+            }],
+            caption: caption.clone(),
+        });
+    } else {
+        skipped.push("θ against μ_r: the table has one μ_r value".into());
+    }
+
+    if ng >= 2 {
+        figs.push(Figure {
+            stem: "theta_vs_g".into(),
+            panels: vec![Panel {
+                title: format!("Hop angle against gravity (μ = {mu_mid}, μ_r = {mu_r})"),
+                x_label: "gravity g (m/s², log scale)".into(),
+                y_label: "hop angle θ from vertical (deg)".into(),
+                x_scale: XScale::Log10,
+                series: omegas
+                    .iter()
+                    .enumerate()
+                    .map(|(ci, &i)| Series {
+                        label: omega_label(i),
+                        color: ci,
+                        dashed: false,
+                        points: (0..ng)
+                            .map(|l| {
+                                let (y, s) = deg(t.cell([i, jm, kr, l]));
+                                (p.g.values[l].log10(), y, s)
+                            })
+                            .collect(),
+                    })
+                    .collect(),
+            }],
+            caption: caption.clone(),
+        });
+    } else {
+        skipped.push("θ against g: the table has one g value".into());
+    }
+    (figs, skipped)
+}

@@ -1,0 +1,353 @@
+//! The sweep journal, `DIR/journal.jsonl`: one JSON header line naming the parameters,
+//! then one line per finished run (its spec and result), appended and flushed to the OS as
+//! each run finishes.
+//!
+//! * Resume: runs already in the journal are not recomputed.
+//! * A journal whose header names other parameters (a different parameter hash) or
+//!   another shard is refused with an error.
+//! * A run line that does not parse, or whose spec is not the spec that run has under the
+//!   header's parameters, is reported as a warning and that run is recomputed; nothing
+//!   else is lost. A half-written last line (the process was killed mid-write) is such a
+//!   line.
+//! * A journal that cannot be read, or whose header is unreadable, is an error.
+
+use super::params::{Shard, SweepParams};
+use super::run::{Grid, RunResult, RunSpec};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// File name of the journal inside an output folder.
+pub const JOURNAL_FILE: &str = "journal.jsonl";
+
+/// The `format` string of a journal header.
+pub const JOURNAL_FORMAT: &str = "hopdem-sweep-journal/1";
+
+/// The first line of a journal.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JournalHeader {
+    /// Always [`JOURNAL_FORMAT`].
+    pub format: String,
+    /// Hash of everything that determines the table ([`params_hash`]).
+    pub params_hash: String,
+    /// The sweep parameters.
+    pub params: SweepParams,
+    /// The evaluator's description ([`super::Evaluator::describe`]).
+    pub evaluator: serde_json::Value,
+    /// The share of the sweep this journal is for.
+    pub shard: Shard,
+}
+
+impl JournalHeader {
+    /// The header for a sweep.
+    pub fn new(params: &SweepParams, evaluator: serde_json::Value, shard: Shard) -> Self {
+        JournalHeader {
+            format: JOURNAL_FORMAT.to_string(),
+            params_hash: params_hash(params, &evaluator),
+            params: params.clone(),
+            evaluator,
+            shard,
+        }
+    }
+}
+
+/// One run line.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct RunLine {
+    run: usize,
+    spec: RunSpec,
+    result: RunResult,
+}
+
+/// Hash of everything that determines a sweep's table: the axes, seeds, seed base, bed and
+/// the evaluator's description — not the preset name, thread count, shard or folder.
+/// FNV-1a (64 bit) over the canonical JSON of those values, as `fnv1a64:` and 16 hex
+/// digits.
+pub fn params_hash(params: &SweepParams, evaluator: &serde_json::Value) -> String {
+    let canon = serde_json::json!({
+        "omega": params.omega.values,
+        "mu": params.mu.values,
+        "mu_r": params.mu_r.values,
+        "g": params.g.values,
+        "seeds": params.seeds,
+        "seed_base": params.seed_base,
+        "bed": params.bed,
+        "evaluator": evaluator,
+    });
+    // serde_json's Map is ordered by key (no `preserve_order`), so this text is canonical.
+    let text = canon.to_string();
+    format!("fnv1a64:{:016x}", fnv1a64(text.as_bytes()))
+}
+
+/// FNV-1a, 64 bit.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Errors that stop a sweep before it runs.
+#[derive(Debug, thiserror::Error)]
+pub enum JournalError {
+    /// The journal exists but cannot be read.
+    #[error("cannot read journal {path}: {source}")]
+    Unreadable {
+        /// The journal.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The journal's first line is not a journal header.
+    #[error(
+        "journal {path} has an unreadable header ({why}); it is not a hopdem sweep journal or it is damaged — move it away to start the sweep afresh"
+    )]
+    BadHeader {
+        /// The journal.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// The journal was written for other parameters.
+    #[error(
+        "journal {path} was written for different parameters ({found}, this sweep is {expected}); use another --out folder, or delete the journal to discard its runs"
+    )]
+    OtherParams {
+        /// The journal.
+        path: PathBuf,
+        /// Its hash.
+        found: String,
+        /// This sweep's hash.
+        expected: String,
+    },
+    /// The journal was written for another shard.
+    #[error(
+        "journal {path} is for shard {found}, this run is shard {expected}; use one --out folder per shard"
+    )]
+    OtherShard {
+        /// The journal.
+        path: PathBuf,
+        /// Its shard.
+        found: Shard,
+        /// This run's shard.
+        expected: Shard,
+    },
+    /// The journal cannot be written.
+    #[error("cannot write journal {path}: {source}")]
+    Write {
+        /// The journal.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// What a journal file held.
+#[derive(Debug)]
+pub struct LoadedJournal {
+    /// Its header, if the file was not empty.
+    pub header: Option<JournalHeader>,
+    /// Valid run results, by run index.
+    pub results: BTreeMap<usize, RunResult>,
+    /// One message per line that was ignored (the run will be recomputed).
+    pub warnings: Vec<String>,
+    /// Whether the file's last byte is not a newline (a half-written line).
+    pub ends_mid_line: bool,
+}
+
+/// Reads a journal. A missing file gives `Ok(None)`. The header is parsed but not compared
+/// with anything; run lines are checked against the header's own parameters.
+pub fn read_journal(path: &Path) -> Result<Option<LoadedJournal>, JournalError> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(source) => {
+            return Err(JournalError::Unreadable {
+                path: path.to_path_buf(),
+                source,
+            });
+        }
+    };
+    let mut loaded = LoadedJournal {
+        header: None,
+        results: BTreeMap::new(),
+        warnings: Vec::new(),
+        ends_mid_line: bytes.last().is_some_and(|&b| b != b'\n'),
+    };
+    if bytes.is_empty() {
+        return Ok(Some(loaded));
+    }
+    let mut lines = bytes.split(|&b| b == b'\n');
+    let first = lines.next().unwrap_or_default();
+    let header: JournalHeader = std::str::from_utf8(first)
+        .map_err(|e| e.to_string())
+        .and_then(|t| serde_json::from_str(t).map_err(|e| e.to_string()))
+        .map_err(|why| JournalError::BadHeader {
+            path: path.to_path_buf(),
+            why,
+        })?;
+    if header.format != JOURNAL_FORMAT {
+        return Err(JournalError::BadHeader {
+            path: path.to_path_buf(),
+            why: format!("format `{}`, expected `{JOURNAL_FORMAT}`", header.format),
+        });
+    }
+    if let Err(e) = header.params.validate() {
+        return Err(JournalError::BadHeader {
+            path: path.to_path_buf(),
+            why: e.to_string(),
+        });
+    }
+    let grid = Grid::new(&header.params);
+    let total = grid.runs();
+    for (i, line) in lines.enumerate() {
+        let lineno = i + 2;
+        if line.iter().all(u8::is_ascii_whitespace) {
+            continue;
+        }
+        let parsed: Result<RunLine, String> = std::str::from_utf8(line)
+            .map_err(|e| e.to_string())
+            .and_then(|t| serde_json::from_str(t).map_err(|e| e.to_string()));
+        let warn = |why: String| {
+            format!(
+                "{}:{lineno}: {why}; that run will be recomputed",
+                path.display()
+            )
+        };
+        let rl = match parsed {
+            Ok(rl) => rl,
+            Err(e) => {
+                loaded.warnings.push(warn(format!("corrupted line ({e})")));
+                continue;
+            }
+        };
+        if rl.run >= total {
+            loaded.warnings.push(warn(format!(
+                "run {} is outside the sweep ({total} runs)",
+                rl.run
+            )));
+            continue;
+        }
+        if rl.spec != grid.spec(rl.run) {
+            loaded.warnings.push(warn(format!(
+                "run {} has a spec that does not match the journal's parameters",
+                rl.run
+            )));
+            continue;
+        }
+        let result = rl.result.sanitized();
+        match loaded.results.get(&rl.run) {
+            Some(prev) if *prev != result => loaded.warnings.push(format!(
+                "{}:{lineno}: run {} appears twice with different results; keeping the first",
+                path.display(),
+                rl.run
+            )),
+            Some(_) => {}
+            None => {
+                loaded.results.insert(rl.run, result);
+            }
+        }
+    }
+    loaded.header = Some(header);
+    Ok(Some(loaded))
+}
+
+/// An open journal, appended to from many threads.
+#[derive(Debug)]
+pub struct JournalWriter {
+    path: PathBuf,
+    file: Mutex<File>,
+}
+
+impl JournalWriter {
+    /// Opens the journal of `dir` for this sweep: checks an existing journal against
+    /// `header` and returns its runs, or starts a new one.
+    pub fn open(dir: &Path, header: &JournalHeader) -> Result<(Self, LoadedJournal), JournalError> {
+        let path = dir.join(JOURNAL_FILE);
+        let existing = read_journal(&path)?;
+        let werr = |source| JournalError::Write {
+            path: path.clone(),
+            source,
+        };
+        let mut file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(werr)?;
+        let loaded = match existing {
+            Some(loaded) if loaded.header.is_some() => {
+                let found = loaded
+                    .header
+                    .as_ref()
+                    .map(|h| (h.params_hash.clone(), h.shard));
+                if let Some((hash, shard)) = found {
+                    if hash != header.params_hash {
+                        return Err(JournalError::OtherParams {
+                            path,
+                            found: hash,
+                            expected: header.params_hash.clone(),
+                        });
+                    }
+                    if shard != header.shard {
+                        return Err(JournalError::OtherShard {
+                            path,
+                            found: shard,
+                            expected: header.shard,
+                        });
+                    }
+                }
+                if loaded.ends_mid_line {
+                    file.write_all(b"\n").map_err(werr)?;
+                }
+                loaded
+            }
+            // Missing or empty file: a fresh journal.
+            _ => {
+                let mut line = serde_json::to_string(header).map_err(|e| werr(e.into()))?;
+                line.push('\n');
+                file.write_all(line.as_bytes()).map_err(werr)?;
+                LoadedJournal {
+                    header: Some(header.clone()),
+                    results: BTreeMap::new(),
+                    warnings: Vec::new(),
+                    ends_mid_line: false,
+                }
+            }
+        };
+        Ok((
+            JournalWriter {
+                path,
+                file: Mutex::new(file),
+            },
+            loaded,
+        ))
+    }
+
+    /// Appends one finished run as a single write.
+    pub fn append(&self, spec: &RunSpec, result: &RunResult) -> Result<(), JournalError> {
+        let line = RunLine {
+            run: spec.run,
+            spec: spec.clone(),
+            result: result.clone(),
+        };
+        let werr = |source| JournalError::Write {
+            path: self.path.clone(),
+            source,
+        };
+        let mut text = serde_json::to_string(&line).map_err(|e| werr(e.into()))?;
+        text.push('\n');
+        let mut f = self.file.lock().unwrap_or_else(|p| p.into_inner());
+        f.write_all(text.as_bytes()).map_err(werr)?;
+        f.flush().map_err(werr)
+    }
+
+    /// The journal's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}

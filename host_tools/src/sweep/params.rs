@@ -1,0 +1,399 @@
+//! The parameters of a sweep: axes, seeds, bed preset; presets, sweep files and shards.
+//!
+//! Precedence when building [`SweepParams`]: the preset's values, then the sweep file's,
+//! then the command-line flags.
+
+use super::axis::{Axis, AxisError, AxisKind, AxisSpec};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::path::Path;
+use std::str::FromStr;
+
+/// The sand bed a sweep's hops run on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BedPreset {
+    /// The reduced patch under the rover: small and fast.
+    Patch,
+    /// The study's full bed (16 081 spheres, ≈0.40 m wide).
+    Paper,
+}
+
+impl fmt::Display for BedPreset {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BedPreset::Patch => "patch",
+            BedPreset::Paper => "paper",
+        })
+    }
+}
+
+impl FromStr for BedPreset {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "patch" => Ok(BedPreset::Patch),
+            "paper" => Ok(BedPreset::Paper),
+            other => Err(format!("unknown bed `{other}` (known: patch, paper)")),
+        }
+    }
+}
+
+/// A named set of defaults for the whole sweep.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preset {
+    /// The default: patch bed, a handful of ω and μ values, two seeds.
+    Quick,
+    /// The study's grid on the full bed: ω 500–2000 rad/s, μ 0.1–0.7, μ_r 0.1–0.3,
+    /// g 10⁻⁵ and 10⁻³ m/s².
+    Paper,
+}
+
+impl Preset {
+    /// The preset's parameters.
+    pub fn params(self) -> SweepParams {
+        let ax = |k, v: &[f64]| Axis {
+            kind: k,
+            values: v.to_vec(),
+        };
+        match self {
+            Preset::Quick => SweepParams {
+                preset: Some(self),
+                omega: ax(AxisKind::Omega, &[500.0, 1000.0, 2000.0]),
+                mu: ax(AxisKind::Mu, &[0.1, 0.3, 0.5, 0.7]),
+                mu_r: ax(AxisKind::MuR, &[0.2]),
+                g: ax(AxisKind::G, &[1e-4]),
+                seeds: 2,
+                seed_base: 0,
+                bed: BedPreset::Patch,
+            },
+            Preset::Paper => SweepParams {
+                preset: Some(self),
+                omega: ax(AxisKind::Omega, &[500.0, 1000.0, 1500.0, 2000.0]),
+                mu: ax(AxisKind::Mu, &[0.1, 0.3, 0.5, 0.7]),
+                mu_r: ax(AxisKind::MuR, &[0.1, 0.2, 0.3]),
+                g: ax(AxisKind::G, &[1e-5, 1e-3]),
+                seeds: 3,
+                seed_base: 0,
+                bed: BedPreset::Paper,
+            },
+        }
+    }
+}
+
+impl fmt::Display for Preset {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Preset::Quick => "quick",
+            Preset::Paper => "paper",
+        })
+    }
+}
+
+impl FromStr for Preset {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "quick" => Ok(Preset::Quick),
+            "paper" => Ok(Preset::Paper),
+            other => Err(format!("unknown preset `{other}` (known: quick, paper)")),
+        }
+    }
+}
+
+/// Everything that determines a sweep's table. Thread count, shard and output folder are
+/// deliberately not in here: they do not change the result.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepParams {
+    /// The preset the values started from, if any (recorded, not used after resolution).
+    pub preset: Option<Preset>,
+    /// Torquer speeds ω, rad/s.
+    pub omega: Axis,
+    /// Sand friction μ.
+    pub mu: Axis,
+    /// Rolling friction μ_r.
+    pub mu_r: Axis,
+    /// Scenario gravity g, m/s².
+    pub g: Axis,
+    /// Seeds per cell.
+    pub seeds: u32,
+    /// The first seed; the seeds of a cell are `seed_base .. seed_base + seeds`.
+    pub seed_base: u64,
+    /// The sand bed.
+    pub bed: BedPreset,
+}
+
+impl SweepParams {
+    /// The axes in table order.
+    pub fn axes(&self) -> [&Axis; 4] {
+        [&self.omega, &self.mu, &self.mu_r, &self.g]
+    }
+
+    /// Replaces one axis.
+    pub fn set_axis(&mut self, axis: Axis) {
+        match axis.kind {
+            AxisKind::Omega => self.omega = axis,
+            AxisKind::Mu => self.mu = axis,
+            AxisKind::MuR => self.mu_r = axis,
+            AxisKind::G => self.g = axis,
+        }
+    }
+
+    /// A one-line summary for logs and CSV comments.
+    pub fn summary(&self) -> String {
+        let list = |a: &Axis| {
+            a.values
+                .iter()
+                .map(|v| format!("{v}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        format!(
+            "preset={} bed={} omega_rad_s=[{}] mu=[{}] mu_r=[{}] g_m_s2=[{}] seeds={} seed_base={}",
+            self.preset.map_or("none".to_string(), |p| p.to_string()),
+            self.bed,
+            list(&self.omega),
+            list(&self.mu),
+            list(&self.mu_r),
+            list(&self.g),
+            self.seeds,
+            self.seed_base
+        )
+    }
+
+    /// Checks the values that axes do not check themselves.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if self.seeds == 0 {
+            return Err(ParamError::NoSeeds);
+        }
+        for a in self.axes() {
+            Axis::new(a.kind, a.values.clone())?;
+        }
+        Ok(())
+    }
+}
+
+/// Why sweep parameters were refused.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamError {
+    /// A bad axis.
+    #[error(transparent)]
+    Axis(#[from] AxisError),
+    /// `--seeds 0`.
+    #[error("--seeds must be at least 1")]
+    NoSeeds,
+    /// The sweep file could not be read.
+    #[error("cannot read sweep file {path}: {source}")]
+    ReadFile {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The sweep file is not valid TOML for a sweep.
+    #[error("sweep file {path} is not a valid sweep: {message}")]
+    ParseFile {
+        /// The file.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+}
+
+/// A sweep file (TOML). Every key is optional; keys set here override the preset, and
+/// command-line flags override the file.
+///
+/// ```toml
+/// preset = "quick"          # or "paper"
+/// omega = "500:2000:4"      # or [500, 1000, 2000]
+/// mu = [0.1, 0.3, 0.5, 0.7]
+/// mu_r = [0.2]
+/// g = [1e-4]
+/// seeds = 3
+/// seed_base = 0
+/// bed = "patch"             # or "paper"
+/// ```
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Preset to start from.
+    pub preset: Option<String>,
+    /// ω axis.
+    pub omega: Option<AxisSpec>,
+    /// μ axis.
+    pub mu: Option<AxisSpec>,
+    /// μ_r axis.
+    pub mu_r: Option<AxisSpec>,
+    /// g axis.
+    pub g: Option<AxisSpec>,
+    /// Seeds per cell.
+    pub seeds: Option<u32>,
+    /// First seed.
+    pub seed_base: Option<u64>,
+    /// Bed preset.
+    pub bed: Option<String>,
+}
+
+impl SweepFile {
+    /// Reads and parses a sweep file.
+    pub fn load(path: &Path) -> Result<Self, ParamError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ParamError::ReadFile {
+            path: path.display().to_string(),
+            source,
+        })?;
+        toml::from_str(&text).map_err(|e| ParamError::ParseFile {
+            path: path.display().to_string(),
+            message: e.message().to_string(),
+        })
+    }
+}
+
+/// The command line's share of the parameters (all optional), as raw text.
+#[derive(Clone, Debug, Default)]
+pub struct ParamOverrides {
+    /// `--preset`.
+    pub preset: Option<String>,
+    /// `--omega`.
+    pub omega: Option<String>,
+    /// `--mu`.
+    pub mu: Option<String>,
+    /// `--mu-r`.
+    pub mu_r: Option<String>,
+    /// `--g`.
+    pub g: Option<String>,
+    /// `--seeds`.
+    pub seeds: Option<u32>,
+    /// `--seed-base`.
+    pub seed_base: Option<u64>,
+    /// `--bed`.
+    pub bed: Option<String>,
+}
+
+/// Resolves preset → sweep file → flags into checked parameters.
+pub fn resolve_params(
+    file: Option<&SweepFile>,
+    flags: &ParamOverrides,
+) -> Result<SweepParams, anyhow::Error> {
+    let preset_name = flags
+        .preset
+        .as_deref()
+        .or(file.and_then(|f| f.preset.as_deref()))
+        .unwrap_or("quick");
+    let preset: Preset = preset_name.parse().map_err(anyhow::Error::msg)?;
+    let mut p = preset.params();
+    if let Some(f) = file {
+        for (kind, spec) in [
+            (AxisKind::Omega, &f.omega),
+            (AxisKind::Mu, &f.mu),
+            (AxisKind::MuR, &f.mu_r),
+            (AxisKind::G, &f.g),
+        ] {
+            if let Some(spec) = spec {
+                p.set_axis(spec.resolve(kind)?);
+            }
+        }
+        if let Some(s) = f.seeds {
+            p.seeds = s;
+        }
+        if let Some(s) = f.seed_base {
+            p.seed_base = s;
+        }
+        if let Some(b) = &f.bed {
+            p.bed = b.parse().map_err(anyhow::Error::msg)?;
+        }
+    }
+    for (kind, text) in [
+        (AxisKind::Omega, &flags.omega),
+        (AxisKind::Mu, &flags.mu),
+        (AxisKind::MuR, &flags.mu_r),
+        (AxisKind::G, &flags.g),
+    ] {
+        if let Some(t) = text {
+            p.set_axis(Axis::parse(kind, t)?);
+        }
+    }
+    if let Some(s) = flags.seeds {
+        p.seeds = s;
+    }
+    if let Some(s) = flags.seed_base {
+        p.seed_base = s;
+    }
+    if let Some(b) = &flags.bed {
+        p.bed = b.parse().map_err(anyhow::Error::msg)?;
+    }
+    p.validate()?;
+    Ok(p)
+}
+
+/// One share of a sweep: shard `k` of `n`, 1-based (`--shard 2/4`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// This shard, 1 ..= n.
+    pub k: u32,
+    /// Number of shards.
+    pub n: u32,
+}
+
+impl Shard {
+    /// The whole sweep.
+    pub const ALL: Shard = Shard { k: 1, n: 1 };
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.k, self.n)
+    }
+}
+
+impl FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = || format!("bad shard `{s}`: the form is K/N with 1 ≤ K ≤ N, e.g. 2/4");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let k: u32 = k.trim().parse().map_err(|_| bad())?;
+        let n: u32 = n.trim().parse().map_err(|_| bad())?;
+        if n == 0 || k == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn precedence() {
+        let file: SweepFile =
+            toml::from_str("preset = 'paper'\nmu = '0.2:0.4:3'\nseeds = 5").unwrap();
+        let flags = ParamOverrides {
+            seeds: Some(1),
+            ..Default::default()
+        };
+        let p = resolve_params(Some(&file), &flags).unwrap();
+        assert_eq!(p.bed, BedPreset::Paper);
+        assert_eq!(p.mu.values.len(), 3);
+        assert_eq!(p.seeds, 1);
+        assert_eq!(p.omega, Preset::Paper.params().omega);
+    }
+
+    #[test]
+    fn shard_parse() {
+        assert_eq!("2/4".parse::<Shard>().unwrap(), Shard { k: 2, n: 4 });
+        assert!("0/4".parse::<Shard>().is_err());
+        assert!("5/4".parse::<Shard>().is_err());
+        assert!("x".parse::<Shard>().is_err());
+    }
+
+    #[test]
+    fn unknown_preset() {
+        let flags = ParamOverrides {
+            preset: Some("fast".into()),
+            ..Default::default()
+        };
+        let e = resolve_params(None, &flags).unwrap_err().to_string();
+        assert!(e.contains("unknown preset `fast`"), "{e}");
+    }
+}
