@@ -1,12 +1,9 @@
-//! The real evaluator: one DEM hop via hop-core per run.
-//!
-//! **Not wired yet.** The DEM engine and rover hop (`hop_core::hop`) are being written on
-//! `main`. To wire them, implement [`crate::sweep::Evaluator`] for a type here (one hop per
-//! [`crate::sweep::RunSpec`], a settled bed per [`crate::sweep::RunSpec::bed_key`] cached
-//! under `ctx.bed_cache_dir` and reused across ω and g) and return it from
-//! [`make_evaluator`].
+//! The real evaluator: one DEM hop via hop-core per run, on a settled bed per
+//! (bed preset, μ, μ_r, seed) cached on disk and reused across ω and g.
 
-use crate::sweep::{Evaluator, SweepParams};
+use crate::scenario::{BedCache, Ground, bed_params, engine_version, hop_params, simulate_hop};
+use crate::sweep::{Evaluator, FailKind, HopOutcome, RunResult, RunSpec, SweepParams};
+use hop_core::hop::{self, NoHop};
 use std::path::PathBuf;
 
 /// Where an evaluator may keep files.
@@ -16,14 +13,55 @@ pub struct EvalContext {
     pub bed_cache_dir: PathBuf,
 }
 
+/// One DEM hop per run (f64, the host reference precision).
+#[derive(Debug)]
+pub struct DemEvaluator {
+    cache: BedCache,
+}
+
+impl DemEvaluator {
+    /// An evaluator caching beds in `dir`.
+    pub fn new(dir: PathBuf) -> Self {
+        DemEvaluator { cache: BedCache::new(dir) }
+    }
+}
+
+impl Evaluator for DemEvaluator {
+    fn evaluate(&self, spec: &RunSpec) -> RunResult {
+        let bed = bed_params(spec.bed, spec.mu, spec.mu_r, spec.seed);
+        let hop = hop_params(spec.mu, spec.mu_r, spec.omega_rad_s);
+        match simulate_hop(&self.cache, Ground::Sand, &bed, &hop, spec.g_m_s2, &mut |_| {}, &mut |_, _| {}) {
+            Err(e) => RunResult::failed(FailKind::Other, format!("{e:#}")),
+            Ok((report, _, _)) => match report.outcome {
+                hop::HopOutcome::Hop(h) => RunResult::Hop(HopOutcome::from_velocity(h.vx, h.vy)),
+                hop::HopOutcome::NoHop(NoHop::Stuck) => RunResult::failed(FailKind::Stuck, ""),
+                hop::HopOutcome::NoHop(NoHop::Timeout) => {
+                    RunResult::failed(FailKind::Timeout, format!("not released within {} s", hop.max_time))
+                }
+                hop::HopOutcome::NoHop(NoHop::Numerical(e)) => RunResult::failed(FailKind::Numerical, e.to_string()),
+            },
+        }
+    }
+
+    fn describe(&self) -> serde_json::Value {
+        // The scenario fixed for every run; μ, μ_r, ω, g and the seed come from the run.
+        let bed = bed_params(crate::sweep::BedPreset::Patch, 0.0, 0.0, 0);
+        let hop = hop_params(0.0, 0.0, 1.0);
+        serde_json::json!({
+            "engine": engine_version(),
+            "rover": { "side_m": hop.rover.side, "mass_kg": hop.rover.mass, "corner_radius_m": hop.rover.corner_radius, "skin": "sand material" },
+            "torquer": { "wheel_inertia_kg_m2": hop.torquer.wheel_inertia, "spin_up_time_s": hop.torquer.spin_up_time },
+            "hop": { "rest_time_s": hop.rest_time, "max_time_s": hop.max_time, "horizon_s": hop.horizon, "stuck_speed_m_s": hop.stuck_speed },
+            "sand": { "young_pa": bed.sand.young, "poisson": bed.sand.poisson, "density_kg_m3": bed.sand.density, "restitution": bed.sand.restitution,
+                      "mean_radius_m": bed.mean_radius, "radius_spread": bed.radius_spread, "damping": format!("{:?}", bed.damping) },
+            "bed": { "patch": { "spheres": 2000, "width_m": 0.12 }, "paper": { "spheres": 16081, "width_m": 0.40 },
+                     "prep_gravity_m_s2": bed.prep_gravity, "relax_gravity_m_s2": bed.gravity, "time_step": format!("{:?}", bed.time_step) },
+            "slab_factor": 2.0 * bed.mean_radius / hop.rover.side,
+        })
+    }
+}
+
 /// Builds the evaluator for a sweep.
-pub fn make_evaluator(
-    _params: &SweepParams,
-    _ctx: &EvalContext,
-) -> anyhow::Result<Box<dyn Evaluator>> {
-    anyhow::bail!(
-        "the DEM hop evaluator is not wired into host-tools yet (it needs hop_core's hop \
-         simulation; see host_tools/src/evaluator.rs). The sweep parameters are valid; \
-         nothing was computed."
-    )
+pub fn make_evaluator(_params: &SweepParams, ctx: &EvalContext) -> anyhow::Result<Box<dyn Evaluator>> {
+    Ok(Box::new(DemEvaluator::new(ctx.bed_cache_dir.clone())))
 }

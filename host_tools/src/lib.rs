@@ -8,6 +8,7 @@ pub mod cmd;
 pub mod evaluator;
 pub mod output;
 pub mod plot;
+pub mod scenario;
 pub mod sweep;
 pub mod table_file;
 pub mod util;

@@ -1,0 +1,156 @@
+//! Hop scenarios on the host: bed presets, the host world type, and the on-disk cache of
+//! settled beds shared by `simulate` and `build-table`.
+
+use crate::sweep::BedPreset;
+use anyhow::{Context, anyhow};
+use hop_core::World;
+use hop_core::bed::{self, BedParams, BedReport};
+use hop_core::hop::{HopParams, HopReport, HopSample, RigidGround, run_hop, run_rigid_hop};
+use hop_core::rover::RoverParams;
+use hop_core::Material;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// The host's world: room for the study's 16 081-sphere bed (f64 reference precision).
+pub type HostWorld = World<f64, 16384, 8, 65536>;
+
+/// A zeroed host world on the heap (never built on the stack: it is ≈5 MB).
+pub fn new_world() -> Box<HostWorld> {
+    bytemuck::zeroed_box()
+}
+
+/// Scenario gravity the cached beds are relaxed under; each run then switches to its own
+/// g before placing the rover (beds are shared across g, DESIGN §2.4).
+pub const BED_GRAVITY: f64 = 1.0e-4;
+
+/// Bed parameters of a preset for sand of friction `mu`, rolling friction `mu_r`.
+///
+/// * `patch`: 2 000 spheres in a 0.12 m wide box (2.4 rover widths), ≈2.6 cm deep.
+/// * `paper`: the study's 16 081 spheres, 0.40 m wide (DESIGN §2.7).
+pub fn bed_params(preset: BedPreset, mu: f64, mu_r: f64, seed: u64) -> BedParams {
+    let mut p = match preset {
+        BedPreset::Patch => BedParams::new(2000, 0.12, mu, mu_r, seed),
+        BedPreset::Paper => BedParams::paper(mu, mu_r, seed),
+    };
+    p.gravity = BED_GRAVITY;
+    p.headroom = 0.1;
+    p
+}
+
+/// The hop parameters of the study at (μ, μ_r, ω): the rover's skin is the sand's material.
+pub fn hop_params(mu: f64, mu_r: f64, omega: f64) -> HopParams {
+    HopParams::study(RoverParams::study(Material::sand(mu, mu_r)), omega)
+}
+
+/// Version tag of the engine, part of every cache key and output.
+pub fn engine_version() -> String {
+    format!("hop-core {} (f64, bed format v{})", env!("CARGO_PKG_VERSION"), bed::BED_FORMAT_VERSION)
+}
+
+/// FNV-1a of a string (stable across runs and machines, unlike `std::hash`).
+pub fn stable_hash(s: &str) -> u64 {
+    let mut d = hop_core::math::Digest::default();
+    for b in s.as_bytes() {
+        d.push(*b as u64);
+    }
+    d.0
+}
+
+/// Settled beds on disk, keyed by the hash of their parameters and the engine version.
+#[derive(Debug)]
+pub struct BedCache {
+    dir: PathBuf,
+    locks: Mutex<HashMap<u64, Arc<Mutex<()>>>>,
+}
+
+impl BedCache {
+    /// A cache in `dir` (created on first use).
+    pub fn new(dir: impl Into<PathBuf>) -> Self {
+        BedCache { dir: dir.into(), locks: Mutex::new(HashMap::new()) }
+    }
+
+    /// The default cache folder: `$HOPDEM_CACHE`, else `.hopdem-cache/beds` in the
+    /// working directory.
+    pub fn default_dir() -> PathBuf {
+        std::env::var_os("HOPDEM_CACHE").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(".hopdem-cache/beds"))
+    }
+
+    /// Folder of the cache.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn key(params: &BedParams) -> anyhow::Result<(u64, String)> {
+        let json = serde_json::to_string(params)?;
+        Ok((stable_hash(&format!("{}|{json}", engine_version())), json))
+    }
+
+    /// A world holding the settled bed for `params`: loaded from the cache, or built (with
+    /// `progress(simulated_time)`) and stored. Concurrent callers for one bed wait for a
+    /// single build.
+    pub fn get(&self, params: &BedParams, progress: &mut dyn FnMut(f64)) -> anyhow::Result<(Box<HostWorld>, Option<BedReport>)> {
+        let (key, json) = Self::key(params)?;
+        let lock = {
+            let mut map = self.locks.lock().map_err(|_| anyhow!("bed cache lock poisoned"))?;
+            map.entry(key).or_default().clone()
+        };
+        let _guard = lock.lock().map_err(|_| anyhow!("bed cache lock poisoned"))?;
+        let file = self.dir.join(format!("bed-{key:016x}.bin"));
+        let mut world = new_world();
+        if let Ok(bytes) = std::fs::read(&file) {
+            match bed::load(&mut *world, &bytes) {
+                Ok(_) => return Ok((world, None)),
+                Err(e) => eprintln!("warning: cached bed {} unreadable ({e}); rebuilding", file.display()),
+            }
+        }
+        let report = bed::build_bed_with_progress(&mut *world, params, &mut |t, _| progress(t))
+            .map_err(|e| anyhow!("preparing the bed: {e}"))?;
+        let cfg = params.world_config().map_err(|e| anyhow!("{e}"))?;
+        let mut buf = vec![0u8; 1024 + world.grains.len() * 400];
+        let n = bed::save(&*world, &cfg, &mut buf).map_err(|e| anyhow!("saving the bed: {e}"))?;
+        std::fs::create_dir_all(&self.dir).with_context(|| format!("creating {}", self.dir.display()))?;
+        let tmp = file.with_extension(format!("tmp{}", std::process::id()));
+        std::fs::write(&tmp, buf.get(..n).unwrap_or(&[]))?;
+        std::fs::rename(&tmp, &file)?;
+        let meta = serde_json::json!({ "engine": engine_version(), "params": serde_json::from_str::<serde_json::Value>(&json)?, "report": report });
+        std::fs::write(file.with_extension("json"), serde_json::to_string_pretty(&meta)?)?;
+        Ok((world, Some(report)))
+    }
+}
+
+/// Where a hop is run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Ground {
+    /// A settled DEM bed.
+    Sand,
+    /// The rigid-ground reference (DESIGN §2.6).
+    Rigid,
+}
+
+/// Run one hop at (μ, μ_r, ω, g) on a cached bed or on rigid ground.
+pub fn simulate_hop(
+    cache: &BedCache,
+    ground: Ground,
+    bed: &BedParams,
+    hop: &HopParams,
+    g: f64,
+    bed_progress: &mut dyn FnMut(f64),
+    observe: &mut dyn FnMut(&HopSample, &HostWorld),
+) -> anyhow::Result<(HopReport, Option<BedReport>, Box<HostWorld>)> {
+    match ground {
+        Ground::Sand => {
+            let (mut world, report) = cache.get(bed, bed_progress)?;
+            world.set_gravity(g).map_err(|e| anyhow!("{e}"))?;
+            let r = run_hop(&mut *world, hop, bed.mean_radius, observe).map_err(|e| anyhow!("{e}"))?;
+            Ok((r, report, world))
+        }
+        Ground::Rigid => {
+            let mut world = new_world();
+            let rg = RigidGround { ground: Material::sand(bed.sand.friction, bed.sand.rolling_friction), gravity: g, mean_radius: bed.mean_radius };
+            let r = run_rigid_hop(&mut *world, &rg, hop, observe).map_err(|e| anyhow!("{e}"))?;
+            Ok((r, None, world))
+        }
+    }
+}
