@@ -9,6 +9,7 @@ pub mod evaluator;
 pub mod output;
 pub mod plot;
 pub mod scenario;
+pub mod snapshot;
 pub mod sweep;
 pub mod table_file;
 pub mod util;

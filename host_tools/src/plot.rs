@@ -76,7 +76,7 @@ const WIDTH: u32 = 1100;
 const HEIGHT: u32 = 720;
 const CAPTION_H: u32 = 34;
 
-fn register_fonts() {
+pub(crate) fn register_fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // Cannot fail for the font the crate ships; if it did, text would be missing and

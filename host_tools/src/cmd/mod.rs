@@ -8,6 +8,7 @@ pub mod inspect;
 pub mod merge;
 pub mod plan;
 pub mod plot;
+pub mod simulate;
 
 /// hopdem ground tools: build lookup tables of hop angle and speed by DEM sweeps,
 /// inspect and plot them, and run the rover's hop planner on the host.
@@ -31,6 +32,8 @@ pub enum Command {
     Inspect(inspect::Args),
     /// Draw the study's figures (PNG and SVG) from a table.
     Plot(plot::Args),
+    /// Simulate one hop on sand or rigid ground: summary, trajectory, plots, snapshots.
+    Simulate(simulate::Args),
     /// Plan a hop with the onboard planner: pick ω for a desired distance.
     Plan(plan::Args),
 }
@@ -43,5 +46,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Inspect(a) => inspect::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Plan(a) => plan::run(a),
+        Command::Simulate(a) => simulate::run(a),
     }
 }
