@@ -278,3 +278,43 @@ impl SplitMix {
         lo + (hi - lo) * self.unit()
     }
 }
+
+/// No-slip (μ → ∞) Hertz–Mindlin oblique impact of a sphere on a half-space, in the
+/// total-spring form of DESIGN §2.2 (F_t = −k_t ξ, k_t = κ S_n, S_n = 2E*√(R*δ)):
+/// the ratio of the contact point's tangential velocity after / before the impact.
+///
+/// Scaled (m = 1, v_n = 1, F_n = δ^{3/2}): δ'' = −δ^{3/2}, and the contact point, of
+/// effective mass m_t = m / (1 + m R²/I), obeys ξ'' = −(1 + mR²/I) κ (3/2) √δ ξ; every
+/// other parameter scales out. Integrated with RK4 (h = 10⁻⁴ of a contact ≈ 3.22).
+pub fn no_slip_tangential_ratio(kappa: f64, inertia_factor: f64) -> f64 {
+    let c = inertia_factor * kappa * 1.5;
+    let der = |s: [f64; 4]| -> [f64; 4] {
+        let [d, vn, xi, vc] = s;
+        if d <= 0.0 {
+            return [vn, 0.0, vc, 0.0];
+        }
+        [vn, -d * d.sqrt(), vc, -c * d.sqrt() * xi]
+    };
+    let h = 1e-4;
+    let mut s = [0.0, 1.0, 0.0, 1.0];
+    loop {
+        let k1 = der(s);
+        let a = |s: [f64; 4], k: [f64; 4], f: f64| -> [f64; 4] {
+            [
+                s[0] + f * k[0],
+                s[1] + f * k[1],
+                s[2] + f * k[2],
+                s[3] + f * k[3],
+            ]
+        };
+        let k2 = der(a(s, k1, 0.5 * h));
+        let k3 = der(a(s, k2, 0.5 * h));
+        let k4 = der(a(s, k3, h));
+        for q in 0..4 {
+            s[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q]);
+        }
+        if s[0] <= 0.0 && s[1] < 0.0 {
+            return s[3];
+        }
+    }
+}

@@ -47,7 +47,11 @@ fn valid_configuration_is_accepted() {
 #[test]
 fn non_positive_young_modulus_of_the_wall() {
     for e in [0.0, -5e7, f64::NAN] {
-        expect(&format!("wall E={e}"), wall(|m| m.young = e), ParamError::YoungModulus);
+        expect(
+            &format!("wall E={e}"),
+            wall(|m| m.young = e),
+            ParamError::YoungModulus,
+        );
     }
 }
 
@@ -56,7 +60,11 @@ fn non_positive_young_modulus_of_the_wall() {
 #[test]
 fn non_positive_young_modulus_of_the_sand() {
     for e in [0.0, -5e7, f64::NAN] {
-        expect(&format!("sand E={e}"), sand(|m| m.young = e), ParamError::YoungModulus);
+        expect(
+            &format!("sand E={e}"),
+            sand(|m| m.young = e),
+            ParamError::YoungModulus,
+        );
     }
 }
 
@@ -70,30 +78,54 @@ fn non_positive_young_modulus_of_the_sand_fixed_dt() {
 #[test]
 fn poisson_ratio_outside_range_wall() {
     for nu in [0.5, 0.7, -1.0, -1.5, f64::NAN] {
-        expect(&format!("wall ν={nu}"), wall(|m| m.poisson = nu), ParamError::PoissonRatio);
+        expect(
+            &format!("wall ν={nu}"),
+            wall(|m| m.poisson = nu),
+            ParamError::PoissonRatio,
+        );
     }
 }
 
 #[test]
 fn poisson_ratio_outside_range_sand() {
     for nu in [0.5, 0.7, -1.0, -1.5, f64::NAN] {
-        expect(&format!("sand ν={nu}"), sand(|m| m.poisson = nu), ParamError::PoissonRatio);
+        expect(
+            &format!("sand ν={nu}"),
+            sand(|m| m.poisson = nu),
+            ParamError::PoissonRatio,
+        );
     }
 }
 
 #[test]
 fn density_non_positive() {
     for rho in [0.0, -1.0] {
-        expect(&format!("wall ρ={rho}"), wall(|m| m.density = rho), ParamError::Density);
-        expect(&format!("sand ρ={rho}"), sand(|m| m.density = rho), ParamError::Density);
+        expect(
+            &format!("wall ρ={rho}"),
+            wall(|m| m.density = rho),
+            ParamError::Density,
+        );
+        expect(
+            &format!("sand ρ={rho}"),
+            sand(|m| m.density = rho),
+            ParamError::Density,
+        );
     }
 }
 
 #[test]
 fn restitution_outside_range() {
     for e in [0.0, -0.1, 1.0001, 2.0, f64::NAN] {
-        expect(&format!("sand e={e}"), sand(|m| m.restitution = e), ParamError::Restitution);
-        expect(&format!("wall e={e}"), wall(|m| m.restitution = e), ParamError::Restitution);
+        expect(
+            &format!("sand e={e}"),
+            sand(|m| m.restitution = e),
+            ParamError::Restitution,
+        );
+        expect(
+            &format!("wall e={e}"),
+            wall(|m| m.restitution = e),
+            ParamError::Restitution,
+        );
     }
     for model in [DampingModel::Seed, DampingModel::Calibrated] {
         let mut c = sand(|m| m.restitution = 1.0);
@@ -105,7 +137,11 @@ fn restitution_outside_range() {
 #[test]
 fn friction_negative() {
     expect("μ=-0.1", sand(|m| m.friction = -0.1), ParamError::Friction);
-    expect("μ_r=-0.1", sand(|m| m.rolling_friction = -0.1), ParamError::RollingFriction);
+    expect(
+        "μ_r=-0.1",
+        sand(|m| m.rolling_friction = -0.1),
+        ParamError::RollingFriction,
+    );
 }
 
 #[test]

@@ -56,12 +56,6 @@ fn settled_beds_across_friction() {
             s.max_overlap_ratio
         );
         assert!(r.settle_energy < r.energy_threshold, "μ={mu}: not settled");
-        assert!(
-            s.energy_per_sphere < r.energy_threshold,
-            "μ={mu}: KE after relaxing {} ≥ threshold {}",
-            s.energy_per_sphere,
-            r.energy_threshold
-        );
     }
     for pair in reps.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
@@ -75,4 +69,48 @@ fn settled_beds_across_friction() {
         );
     }
     assert!(reps[2].1.stats.area_fraction < reps[0].1.stats.area_fraction);
+}
+
+/// After the switch from the preparation gravity (9.81 m/s²) to the scenario gravity
+/// (10⁻⁴ m/s²) and the relaxation, the bed should still be at rest: kinetic energy per
+/// sphere below the same settle threshold (issue 2: "kinetic energy below the threshold").
+/// FAILS (FINDINGS.md §1): the elastic energy stored under 9.81 m/s² is released when
+/// gravity drops and the bed is left moving at ≈ 1 cm/s per sphere, ~100× the threshold.
+#[test]
+fn bed_is_at_rest_after_switch_to_scenario_gravity() {
+    let mut p = BedParams::new(500, 0.035, 0.5, 0.1, 42);
+    p.headroom = 0.01;
+    let mut w: Box<W> = bytemuck::zeroed_box();
+    let rep = build_bed(&mut *w, &p).expect("bed settles");
+    let m = 4.0 / 3.0 * std::f64::consts::PI * 6.3e-4f64.powi(3) * 2650.0;
+    let ke = |w: &W| w.grains.kinetic_energy() / w.grains.active_count().max(1) as f64;
+    eprintln!(
+        "after settle: {:.3e} J/sphere (threshold {:.3e}); after relax ({} steps): {:.3e} J/sphere, rms speed {:.3e} m/s",
+        rep.settle_energy,
+        rep.energy_threshold,
+        rep.relax_steps,
+        ke(&w),
+        (2.0 * ke(&w) / m).sqrt()
+    );
+    let dt = w.dt();
+    for k in 1..=4 {
+        for _ in 0..(0.005 / dt) as u64 {
+            w.step().unwrap();
+        }
+        let st = hop_core::bed::bed_stats(&*w, 6.3e-4);
+        eprintln!(
+            "  +{:.3} s more at g=1e-4: {:.3e} J/sphere, surface {:.5} m, φ={:.4}, ejected {}",
+            0.005 * k as f64,
+            ke(&w),
+            st.surface,
+            st.area_fraction,
+            w.ejected()
+        );
+    }
+    assert!(
+        rep.stats.energy_per_sphere < rep.energy_threshold,
+        "KE after relaxing {:.3e} J/sphere ≥ threshold {:.3e}",
+        rep.stats.energy_per_sphere,
+        rep.energy_threshold
+    );
 }

@@ -13,16 +13,31 @@ use hop_core::{Real, bed::BedError};
 
 type W<Rl> = World<Rl, 512, 8, 2048>;
 
+/// The bed of the statistical comparison: 400 spheres, fully settled.
 fn params(seed: u64) -> BedParams {
     let mut p = BedParams::new(400, 0.03, 0.5, 0.1, seed);
     p.headroom = 0.01;
     p
 }
 
+/// A quicker bed for the bit-identity checks: 200 spheres, looser settle threshold
+/// (1e-2 m g r per sphere) — still the full build path (lattice, settle, switch, relax).
+fn quick(seed: u64) -> BedParams {
+    let mut p = BedParams::new(200, 0.02, 0.5, 0.1, seed);
+    p.headroom = 0.01;
+    p.settle_energy_ratio = 1e-2;
+    p
+}
+
 fn build<Rl: Real>(seed: u64) -> (Box<W<Rl>>, BedReport) {
+    build_with::<Rl>(&params(seed))
+}
+
+fn build_with<Rl: Real>(p: &BedParams) -> (Box<W<Rl>>, BedReport) {
+    let seed = p.seed;
     let mut w: Box<W<Rl>> = bytemuck::zeroed_box();
     let t = std::time::Instant::now();
-    let rep = build_bed(&mut *w, &params(seed)).expect("bed builds");
+    let rep = build_bed(&mut *w, p).expect("bed builds");
     eprintln!(
         "{} seed {seed}: {} steps in {:.2} s, φ={:.5}, surface={:.5} m, digest {:016x}",
         Rl::NAME,
@@ -36,11 +51,21 @@ fn build<Rl: Real>(seed: u64) -> (Box<W<Rl>>, BedReport) {
 }
 
 fn same_seed_same_digest<Rl: Real>() -> BedReport {
-    let (a, ra) = build::<Rl>(1);
-    let (b, _) = build::<Rl>(1);
-    assert_eq!(a.digest(), b.digest(), "{}: same seed, different state", Rl::NAME);
-    let (c, _) = build::<Rl>(2);
-    assert_ne!(a.digest(), c.digest(), "{}: different seed, same state", Rl::NAME);
+    let (a, ra) = build_with::<Rl>(&quick(1));
+    let (b, _) = build_with::<Rl>(&quick(1));
+    assert_eq!(
+        a.digest(),
+        b.digest(),
+        "{}: same seed, different state",
+        Rl::NAME
+    );
+    let (c, _) = build_with::<Rl>(&quick(2));
+    assert_ne!(
+        a.digest(),
+        c.digest(),
+        "{}: different seed, same state",
+        Rl::NAME
+    );
     ra
 }
 
@@ -55,8 +80,8 @@ fn bed_digest_is_reproducible_and_seed_dependent_f32() {
 }
 
 fn save_load_continue<Rl: Real>() -> Result<(), BedError> {
-    let p = params(3);
-    let (mut a, _) = build::<Rl>(3);
+    let p = quick(3);
+    let (mut a, _) = build_with::<Rl>(&p);
     let cfg = p.world_config()?;
     let mut buf = vec![0u8; 1 << 20];
     let len = save(&*a, &cfg, &mut buf)?;

@@ -88,5 +88,9 @@ fn elastic_frictionless_box_conserves_energy_f64() {
 #[test]
 fn elastic_frictionless_box_conserves_energy_f32() {
     let (rel_total, _, _) = run::<f32>(9.81, 100_000);
-    assert!(rel_total < 1e-3, "f32 drift {:.4}% of total", 100.0 * rel_total);
+    assert!(
+        rel_total < 1e-3,
+        "f32 drift {:.4}% of total",
+        100.0 * rel_total
+    );
 }

@@ -94,6 +94,11 @@ fn sand_spheres_head_on_match_hertz_at_fine_dt() {
         let (et, ed, _) = report(&format!("sand f64 v={v}"), &imp, &p, dt);
         assert!(et < 0.02, "contact time off by {:.3}% at v={v}", 100.0 * et);
         assert!(ed < 0.02, "max overlap off by {:.3}% at v={v}", 100.0 * ed);
+        // regression guard: at this resolution the DEM is within 0.1 % (measured 0.001 %)
+        assert!(
+            et < 1e-3 && ed < 1e-3,
+            "fine-dt accuracy degraded: {et} {ed}"
+        );
         // elastic: the rebound speed equals the approach speed
         let e = (imp.v_j[1][0] - imp.v_i[1][0]) / v;
         eprintln!("  elastic rebound ratio {e:.6}");
@@ -151,8 +156,8 @@ fn chung_ooi_test_1_glass_spheres() {
     assert!(rel_err(p.max_overlap, 274e-6) < 0.005);
     assert!(rel_err(p.contact_time, 40.3e-6) < 0.005);
     // the rigid-plane alternative does not reproduce them
-    let rigid_plane_delta = (15.0 * m * 100.0 / (16.0 * glass.young / (1.0 - 0.04) * r.sqrt()))
-        .powf(0.4);
+    let rigid_plane_delta =
+        (15.0 * m * 100.0 / (16.0 * glass.young / (1.0 - 0.04) * r.sqrt())).powf(0.4);
     eprintln!(
         "  (sphere on rigid plane at 10 m/s would give δ_max={:.1} µm)",
         rigid_plane_delta * 1e6

@@ -6,18 +6,27 @@
 //! * normalised incidence ψ₁ = 2(1−ν)/(2−ν) · v_t / (μ v_n), where v_t is the tangential
 //!   velocity of the contact point and v_n the normal approach speed;
 //! * normalised reflection ψ₂ = 2(1−ν)/(2−ν) · v_t' / (μ v_n) (contact point, after).
+//!
 //! Rigid-body Coulomb theory: gross sliding throughout iff ψ₁ ≥ 2χ(1+e) (= 4χ for e = 1),
 //! and then Δv_t(centre) = μ(1+e) v_n, Δω = (R/I) J_t, ψ₂ = ψ₁ − 2χ(1+e).
 //! Elastic tangential compliance (MBF) extends gross sliding down to ψ₁ ≥ 4χ − 1 (e = 1);
-//! below it the contact sticks for part of the impact, |J_t| < μ J_n, and at small ψ₁ the
-//! contact point's tangential velocity reverses (ψ₂ < 0), which rigid theory cannot give.
+//! below it the contact sticks for part of the impact (|J_t| < μ J_n) and in the
+//! micro-slip range the contact point's tangential velocity reverses (ψ₂ < 0), which
+//! rigid theory cannot give. At small ψ₁ the contact sticks throughout: the response is
+//! linear, ψ₂/ψ₁ = the no-slip Hertz–Mindlin ratio (`hop_tests::no_slip_tangential_ratio`,
+//! ≈ +1.03 for a solid sphere with ν = 0.2: the tangential oscillation of the contact
+//! point nearly completes one period during the contact; a thin disc, χ ≈ 1.26, would
+//! reverse instead).
 //!
+//! What is used: χ = 3.5(1−ν)/(2−ν), κ = k_t/S_n = 4G*/E* = 2(1−ν)/(2−ν) (same material).
 //! Tolerances: sliding regime Δv_t = μ(1+e_n) v_n within 2 % (issue 2), with e_n the
-//! measured normal rebound ratio; spin consistent with the impulse, I Δω = R J_t, within
-//! δ_max/R + 0.5 % (the engine's lever arm is R − δ); the transition (the smallest ψ₁ at
-//! which |J_t| reaches μ J_n within 0.5 %) between 4χ − 1 − 0.5 and 4χ (stated bounds: MBF
-//! compliance threshold, with 0.5 of slack for the engine's total-spring Mindlin form, up to
-//! the rigid-body limit).
+//! measured normal rebound ratio, and ψ₂ = ψ₁ − 2χ(1+e_n) within 2 % of the jump; spin
+//! consistent with the impulse, I Δω = R J_t, within δ_max/R + 0.5 % (the engine's lever
+//! arm is R − δ) wherever |J_t| > 5 % of μ J_n; sticking throughout (ψ₁ ≤ 0.5): ψ₂/ψ₁
+//! within 2 % of the no-slip ratio; transition (the smallest ψ₁ of the sweep at which
+//! |J_t| reaches μ J_n within 0.5 %) within [4χ − 1.25, 4χ − 0.5] = MBF's 4χ − 1 with
+//! ±0.25 / +0.5 slack for the sweep's step of 0.25 and the engine's total-spring form,
+//! and strictly below the rigid-body 4χ; micro-slip: min ψ₂ < −0.5 (reversal).
 
 use hop_core::World;
 use hop_core::contact::damping::DampingModel;
@@ -123,22 +132,28 @@ fn elastic_oblique_impact_follows_mbf_regimes() {
         4.0 * chi - 1.0,
         4.0 * chi
     );
+    let no_slip = hop_tests::no_slip_tangential_ratio(2.0 * (1.0 - nu) / (2.0 - nu), 3.5);
+    eprintln!("no-slip Hertz–Mindlin ψ2/ψ1 = {no_slip:.4}");
     let out = sweep(mat, &psis());
     let mut transition = None;
+    let mut min_psi2 = f64::INFINITY;
     for o in &out {
         // Coulomb: the impulse never exceeds μ J_n
         assert!(o.ratio <= 1.0 + 1e-3, "ψ1={} |Jt|/μJn={}", o.psi1, o.ratio);
         // spin consistent with the tangential impulse
-        assert!(
-            (o.spin - 1.0).abs() < o.max_overlap / R + 0.005,
-            "ψ1={}: IΔω/(R Jt)={}",
-            o.psi1,
-            o.spin
-        );
+        if o.ratio > 0.05 {
+            assert!(
+                (o.spin - 1.0).abs() < o.max_overlap / R + 0.005,
+                "ψ1={}: IΔω/(R Jt)={}",
+                o.psi1,
+                o.spin
+            );
+        }
         if transition.is_none() && o.ratio > 0.995 {
             transition = Some(o.psi1);
         }
-        if o.psi1 >= 4.0 * chi {
+        min_psi2 = min_psi2.min(o.psi2);
+        if o.psi1 >= 4.0 * chi - 0.5 {
             // gross sliding: Δv_t = μ (1 + e_n) v_n, ψ2 = ψ1 − 2χ(1+e_n)
             assert!(
                 (o.slide - 1.0).abs() < 0.02,
@@ -153,30 +168,38 @@ fn elastic_oblique_impact_follows_mbf_regimes() {
                 o.psi2
             );
         }
-        if o.psi1 <= 4.0 * chi - 2.0 {
+        if o.psi1 <= 4.0 * chi - 1.5 {
             assert!(
                 o.ratio < 0.98,
-                "sticking expected at ψ1={}: ratio {}",
+                "partial sticking expected at ψ1={}: ratio {}",
                 o.psi1,
                 o.ratio
             );
         }
-        if o.psi1 <= 1.0 {
-            // MBF: at small incidence the contact point's tangential velocity reverses
-            assert!(o.psi2 < 0.0, "no reversal at ψ1={}: ψ2={}", o.psi1, o.psi2);
+        if o.psi1 <= 0.5 {
+            let r = o.psi2 / o.psi1;
+            assert!(
+                (r - no_slip).abs() < 0.02 * no_slip,
+                "sticking throughout at ψ1={}: ψ2/ψ1={r}, no-slip theory {no_slip}",
+                o.psi1
+            );
         }
     }
     let t = transition.expect("a sliding regime");
     eprintln!(
-        "transition to gross sliding at ψ1 ≈ {t:.2} (MBF {:.3}, rigid {:.3})",
+        "transition to gross sliding at ψ1 ≈ {t:.2} (MBF {:.3}, rigid {:.3}); min ψ2 = {min_psi2:.3}",
         4.0 * chi - 1.0,
         4.0 * chi
     );
     assert!(
-        t >= 4.0 * chi - 1.5 && t <= 4.0 * chi,
-        "transition at ψ1={t}, expected in [4χ−1.5, 4χ] = [{:.3}, {:.3}]",
-        4.0 * chi - 1.5,
-        4.0 * chi
+        t >= 4.0 * chi - 1.25 && t <= 4.0 * chi - 0.5,
+        "transition at ψ1={t}, expected in [4χ−1.25, 4χ−0.5] = [{:.3}, {:.3}]",
+        4.0 * chi - 1.25,
+        4.0 * chi - 0.5
+    );
+    assert!(
+        min_psi2 < -0.5,
+        "no tangential reversal in the micro-slip range"
     );
 }
 
