@@ -109,7 +109,13 @@ fn admissible(cands: &[(f64, f64, f64)]) -> (Vec<(f64, f64)>, Vec<f64>) {
     (pos, rad)
 }
 
-fn check<Rl: Real>(width: f64, height: f64, r_min: f64, r_max: f64, cands: &[(f64, f64, f64)]) {
+fn check<Rl: Real>(
+    width: f64,
+    height: f64,
+    r_min: f64,
+    r_max: f64,
+    cands: &[(f64, f64, f64)],
+) -> (usize, usize) {
     let cands: Vec<(f64, f64, f64)> = cands
         .iter()
         .map(|&(u, v, s)| (u * width, v * height, r_min + s * (r_max - r_min)))
@@ -141,6 +147,7 @@ fn check<Rl: Real>(width: f64, height: f64, r_min: f64, r_max: f64, cands: &[(f6
     }
     assert_eq!(slots, expected, "contact slots vs brute force");
     assert_eq!(w.contact_count(), expected.len());
+    (pos.len(), expected.len())
 }
 
 fn cand() -> impl Strategy<Value = (f64, f64, f64)> {
@@ -148,7 +155,7 @@ fn cand() -> impl Strategy<Value = (f64, f64, f64)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 128, failure_persistence: None, ..ProptestConfig::default() })]
 
     /// Sparse to dense random configurations in boxes of random size.
     #[test]
@@ -219,6 +226,20 @@ fn grid_edge_cases() {
     }
     c.push((0.04, 0.3, 0.0)); // crossing the left wall
     c.push((0.96, 0.3, 0.0)); // crossing the right wall
-    check::<f64>(width, height, r_min, r_max, &c);
+    let (n, k) = check::<f64>(width, height, r_min, r_max, &c);
+    eprintln!("edge cases: {n} spheres, {k} contacts");
+    assert!(k >= 10, "edge-case configuration has too few contacts");
     check::<f32>(width, height, r_min, r_max, &c);
+}
+
+/// The random configurations are not vacuous: a dense draw keeps many spheres and contacts.
+#[test]
+fn random_configurations_have_contacts() {
+    let mut rng = hop_tests::SplitMix(5);
+    let c: Vec<(f64, f64, f64)> = (0..250)
+        .map(|_| (rng.unit(), rng.unit(), rng.unit()))
+        .collect();
+    let (n, k) = check::<f64>(0.012, 0.012, 4e-4, 8e-4, &c);
+    eprintln!("dense random draw: {n} spheres kept of 250, {k} contacts");
+    assert!(n > 40 && k >= 10, "{n} spheres, {k} contacts");
 }
