@@ -75,7 +75,7 @@ impl BedParams {
             settle_energy_ratio: 1.0e-4,
             min_settle_time: 0.02,
             max_settle_time: 2.0,
-            relax_time: 0.005,
+            relax_time: 0.05,
         }
     }
 
@@ -346,11 +346,24 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
         }
     }
     let settle_steps = world.steps();
-    world.set_gravity(lit(params.gravity))?;
+    // Unload gently: gravity falls geometrically from the preparation value to the
+    // scenario value over the first half of the relaxation (a sudden switch releases the
+    // contacts' elastic energy at once and launches the surface layer), then holds.
     let relax_steps = libm::ceil(params.relax_time / dt) as u64;
-    for _ in 0..relax_steps {
+    let ramp_steps = (relax_steps / 2).max(1);
+    let (g0, g1) = (params.prep_gravity, params.gravity.max(0.0));
+    for k in 0..relax_steps {
+        let g = if k < ramp_steps && g1 > 0.0 {
+            g0 * libm::pow(g1 / g0, (k + 1) as f64 / ramp_steps as f64)
+        } else if k < ramp_steps {
+            g0 * (1.0 - (k + 1) as f64 / ramp_steps as f64)
+        } else {
+            g1
+        };
+        world.set_gravity(lit(g))?;
         world.step()?;
     }
+    world.set_gravity(lit(g1))?;
     Ok(BedReport {
         settle_steps,
         relax_steps,

@@ -204,6 +204,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// # Errors
     /// An invalid parameter, or C too small for the domain.
     pub fn configure(&mut self, cfg: &WorldConfig) -> Result<(), SetupError> {
+        cfg.sand.validate()?;
+        cfg.wall.validate()?;
         let dt = cfg.dt()?;
         check_radius(cfg.max_radius)?;
         if cfg.max_radius < cfg.min_radius {

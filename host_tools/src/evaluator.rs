@@ -22,7 +22,9 @@ pub struct DemEvaluator {
 impl DemEvaluator {
     /// An evaluator caching beds in `dir`.
     pub fn new(dir: PathBuf) -> Self {
-        DemEvaluator { cache: BedCache::new(dir) }
+        DemEvaluator {
+            cache: BedCache::new(dir),
+        }
     }
 }
 
@@ -30,15 +32,26 @@ impl Evaluator for DemEvaluator {
     fn evaluate(&self, spec: &RunSpec) -> RunResult {
         let bed = bed_params(spec.bed, spec.mu, spec.mu_r, spec.seed);
         let hop = hop_params(spec.mu, spec.mu_r, spec.omega_rad_s);
-        match simulate_hop(&self.cache, Ground::Sand, &bed, &hop, spec.g_m_s2, &mut |_| {}, &mut |_, _| {}) {
+        match simulate_hop(
+            &self.cache,
+            Ground::Sand,
+            &bed,
+            &hop,
+            spec.g_m_s2,
+            &mut |_| {},
+            &mut |_, _| {},
+        ) {
             Err(e) => RunResult::failed(FailKind::Other, format!("{e:#}")),
             Ok((report, _, _)) => match report.outcome {
                 hop::HopOutcome::Hop(h) => RunResult::Hop(HopOutcome::from_velocity(h.vx, h.vy)),
                 hop::HopOutcome::NoHop(NoHop::Stuck) => RunResult::failed(FailKind::Stuck, ""),
-                hop::HopOutcome::NoHop(NoHop::Timeout) => {
-                    RunResult::failed(FailKind::Timeout, format!("not released within {} s", hop.max_time))
+                hop::HopOutcome::NoHop(NoHop::Timeout) => RunResult::failed(
+                    FailKind::Timeout,
+                    format!("not released within {} s", hop.max_time),
+                ),
+                hop::HopOutcome::NoHop(NoHop::Numerical(e)) => {
+                    RunResult::failed(FailKind::Numerical, e.to_string())
                 }
-                hop::HopOutcome::NoHop(NoHop::Numerical(e)) => RunResult::failed(FailKind::Numerical, e.to_string()),
             },
         }
     }
@@ -62,6 +75,9 @@ impl Evaluator for DemEvaluator {
 }
 
 /// Builds the evaluator for a sweep.
-pub fn make_evaluator(_params: &SweepParams, ctx: &EvalContext) -> anyhow::Result<Box<dyn Evaluator>> {
+pub fn make_evaluator(
+    _params: &SweepParams,
+    ctx: &EvalContext,
+) -> anyhow::Result<Box<dyn Evaluator>> {
     Ok(Box::new(DemEvaluator::new(ctx.bed_cache_dir.clone())))
 }

@@ -3,11 +3,11 @@
 
 use crate::sweep::BedPreset;
 use anyhow::{Context, anyhow};
+use hop_core::Material;
 use hop_core::World;
 use hop_core::bed::{self, BedParams, BedReport};
 use hop_core::hop::{HopParams, HopReport, HopSample, RigidGround, run_hop, run_rigid_hop};
 use hop_core::rover::RoverParams;
-use hop_core::Material;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -45,7 +45,11 @@ pub fn hop_params(mu: f64, mu_r: f64, omega: f64) -> HopParams {
 
 /// Version tag of the engine, part of every cache key and output.
 pub fn engine_version() -> String {
-    format!("hop-core {} (f64, bed format v{})", env!("CARGO_PKG_VERSION"), bed::BED_FORMAT_VERSION)
+    format!(
+        "hop-core {} (f64, bed format v{})",
+        env!("CARGO_PKG_VERSION"),
+        bed::BED_FORMAT_VERSION
+    )
 }
 
 /// FNV-1a of a string (stable across runs and machines, unlike `std::hash`).
@@ -67,13 +71,18 @@ pub struct BedCache {
 impl BedCache {
     /// A cache in `dir` (created on first use).
     pub fn new(dir: impl Into<PathBuf>) -> Self {
-        BedCache { dir: dir.into(), locks: Mutex::new(HashMap::new()) }
+        BedCache {
+            dir: dir.into(),
+            locks: Mutex::new(HashMap::new()),
+        }
     }
 
     /// The default cache folder: `$HOPDEM_CACHE`, else `.hopdem-cache/beds` in the
     /// working directory.
     pub fn default_dir() -> PathBuf {
-        std::env::var_os("HOPDEM_CACHE").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(".hopdem-cache/beds"))
+        std::env::var_os("HOPDEM_CACHE")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from(".hopdem-cache/beds"))
     }
 
     /// Folder of the cache.
@@ -89,19 +98,31 @@ impl BedCache {
     /// A world holding the settled bed for `params`: loaded from the cache, or built (with
     /// `progress(simulated_time)`) and stored. Concurrent callers for one bed wait for a
     /// single build.
-    pub fn get(&self, params: &BedParams, progress: &mut dyn FnMut(f64)) -> anyhow::Result<(Box<HostWorld>, Option<BedReport>)> {
+    pub fn get(
+        &self,
+        params: &BedParams,
+        progress: &mut dyn FnMut(f64),
+    ) -> anyhow::Result<(Box<HostWorld>, Option<BedReport>)> {
         let (key, json) = Self::key(params)?;
         let lock = {
-            let mut map = self.locks.lock().map_err(|_| anyhow!("bed cache lock poisoned"))?;
+            let mut map = self
+                .locks
+                .lock()
+                .map_err(|_| anyhow!("bed cache lock poisoned"))?;
             map.entry(key).or_default().clone()
         };
-        let _guard = lock.lock().map_err(|_| anyhow!("bed cache lock poisoned"))?;
+        let _guard = lock
+            .lock()
+            .map_err(|_| anyhow!("bed cache lock poisoned"))?;
         let file = self.dir.join(format!("bed-{key:016x}.bin"));
         let mut world = new_world();
         if let Ok(bytes) = std::fs::read(&file) {
             match bed::load(&mut *world, &bytes) {
                 Ok(_) => return Ok((world, None)),
-                Err(e) => eprintln!("warning: cached bed {} unreadable ({e}); rebuilding", file.display()),
+                Err(e) => eprintln!(
+                    "warning: cached bed {} unreadable ({e}); rebuilding",
+                    file.display()
+                ),
             }
         }
         let report = bed::build_bed_with_progress(&mut *world, params, &mut |t, _| progress(t))
@@ -109,18 +130,24 @@ impl BedCache {
         let cfg = params.world_config().map_err(|e| anyhow!("{e}"))?;
         let mut buf = vec![0u8; 1024 + world.grains.len() * 400];
         let n = bed::save(&*world, &cfg, &mut buf).map_err(|e| anyhow!("saving the bed: {e}"))?;
-        std::fs::create_dir_all(&self.dir).with_context(|| format!("creating {}", self.dir.display()))?;
+        std::fs::create_dir_all(&self.dir)
+            .with_context(|| format!("creating {}", self.dir.display()))?;
         let tmp = file.with_extension(format!("tmp{}", std::process::id()));
         std::fs::write(&tmp, buf.get(..n).unwrap_or(&[]))?;
         std::fs::rename(&tmp, &file)?;
         let meta = serde_json::json!({ "engine": engine_version(), "params": serde_json::from_str::<serde_json::Value>(&json)?, "report": report });
-        std::fs::write(file.with_extension("json"), serde_json::to_string_pretty(&meta)?)?;
+        std::fs::write(
+            file.with_extension("json"),
+            serde_json::to_string_pretty(&meta)?,
+        )?;
         Ok((world, Some(report)))
     }
 }
 
 /// Where a hop is run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Ground {
     /// A settled DEM bed.
@@ -143,12 +170,17 @@ pub fn simulate_hop(
         Ground::Sand => {
             let (mut world, report) = cache.get(bed, bed_progress)?;
             world.set_gravity(g).map_err(|e| anyhow!("{e}"))?;
-            let r = run_hop(&mut *world, hop, bed.mean_radius, observe).map_err(|e| anyhow!("{e}"))?;
+            let r =
+                run_hop(&mut *world, hop, bed.mean_radius, observe).map_err(|e| anyhow!("{e}"))?;
             Ok((r, report, world))
         }
         Ground::Rigid => {
             let mut world = new_world();
-            let rg = RigidGround { ground: Material::sand(bed.sand.friction, bed.sand.rolling_friction), gravity: g, mean_radius: bed.mean_radius };
+            let rg = RigidGround {
+                ground: Material::sand(bed.sand.friction, bed.sand.rolling_friction),
+                gravity: g,
+                mean_radius: bed.mean_radius,
+            };
             let r = run_rigid_hop(&mut *world, &rg, hop, observe).map_err(|e| anyhow!("{e}"))?;
             Ok((r, None, world))
         }

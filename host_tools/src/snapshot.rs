@@ -32,8 +32,16 @@ impl Snapshot {
             .map(|(p, r, v)| (p.x, p.y, *r, hop_core::math::norm(v)))
             .collect();
         let r = &world.rover;
-        let rover = r.enabled.then(|| (r.pos.x, r.pos.y, r.angle, r.half_inner + r.corner_radius));
-        Snapshot { spheres, rover, label: label.into(), time, width: world.width() }
+        let rover = r
+            .enabled
+            .then(|| (r.pos.x, r.pos.y, r.angle, r.half_inner + r.corner_radius));
+        Snapshot {
+            spheres,
+            rover,
+            label: label.into(),
+            time,
+            width: world.width(),
+        }
     }
 }
 
@@ -44,35 +52,69 @@ pub fn draw_snapshot(snap: &Snapshot, path: &Path, caption: &str) -> anyhow::Res
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing {}: {e}", path.display());
     root.fill(&WHITE).map_err(e)?;
-    let (cx, cy) = snap.rover.map(|r| (r.0, r.1)).unwrap_or((0.5 * snap.width, 0.03));
+    let (cx, cy) = snap
+        .rover
+        .map(|r| (r.0, r.1))
+        .unwrap_or((0.5 * snap.width, 0.03));
     // A window 0.16 m wide around the rover (the whole box if narrower), aspect 1:1.
     let half_w = (0.5 * snap.width).min(0.08);
     let x0 = (cx - half_w).max(0.0);
     let x1 = x0 + 2.0 * half_w;
     let span_y = (x1 - x0) * (h as f64 - 80.0) / (w as f64 - 80.0);
     // Show the floor when the view is deep enough to include it.
-    let y0 = if cy < 0.6 * span_y { 0.0 } else { cy - 0.6 * span_y };
+    let y0 = if cy < 0.6 * span_y {
+        0.0
+    } else {
+        cy - 0.6 * span_y
+    };
     let y1 = y0 + span_y;
     let vmax = {
         let mut s: Vec<f64> = snap.spheres.iter().map(|s| s.3).collect();
         s.sort_by(f64::total_cmp);
-        s.get(s.len().saturating_sub(1) * 99 / 100).copied().unwrap_or(0.0).max(1e-9)
+        s.get(s.len().saturating_sub(1) * 99 / 100)
+            .copied()
+            .unwrap_or(0.0)
+            .max(1e-9)
     };
     let mut chart = ChartBuilder::on(&root)
-        .caption(format!("{} — t = {:.2} ms (colour: sphere speed, yellow ≥ {:.3} m/s)", snap.label, snap.time * 1e3, vmax), ("sans-serif", 20))
+        .caption(
+            format!(
+                "{} — t = {:.2} ms (colour: sphere speed, yellow ≥ {:.3} m/s)",
+                snap.label,
+                snap.time * 1e3,
+                vmax
+            ),
+            ("sans-serif", 20),
+        )
         .margin(12)
         .margin_bottom(36)
         .x_label_area_size(40)
         .y_label_area_size(60)
         .build_cartesian_2d(x0 * 100.0..x1 * 100.0, y0 * 100.0..y1 * 100.0)
         .map_err(e)?;
-    chart.configure_mesh().x_desc("x (cm)").y_desc("y (cm)").axis_desc_style(("sans-serif", 16)).disable_mesh().draw().map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (cm)")
+        .y_desc("y (cm)")
+        .axis_desc_style(("sans-serif", 16))
+        .disable_mesh()
+        .draw()
+        .map_err(e)?;
     let px_per_m = (w as f64 - 80.0) / (x1 - x0);
     chart
-        .draw_series(snap.spheres.iter().filter(|s| s.0 > x0 - s.2 && s.0 < x1 + s.2 && s.1 > y0 - s.2 && s.1 < y1 + s.2).map(|&(x, y, r, v)| {
-            let c = ViridisRGB::get_color_normalized((v / vmax).min(1.0), 0.0, 1.0);
-            Circle::new((x * 100.0, y * 100.0), ((r * px_per_m) as i32).max(1), c.filled())
-        }))
+        .draw_series(
+            snap.spheres
+                .iter()
+                .filter(|s| s.0 > x0 - s.2 && s.0 < x1 + s.2 && s.1 > y0 - s.2 && s.1 < y1 + s.2)
+                .map(|&(x, y, r, v)| {
+                    let c = ViridisRGB::get_color_normalized((v / vmax).min(1.0), 0.0, 1.0);
+                    Circle::new(
+                        (x * 100.0, y * 100.0),
+                        ((r * px_per_m) as i32).max(1),
+                        c.filled(),
+                    )
+                }),
+        )
         .map_err(e)?;
     if let Some((x, y, a, hs)) = snap.rover {
         let (c, s) = (a.cos(), a.sin());
@@ -80,10 +122,26 @@ pub fn draw_snapshot(snap: &Snapshot, path: &Path, caption: &str) -> anyhow::Res
             .iter()
             .map(|&(u, v)| ((x + c * u - s * v) * 100.0, (y + s * u + c * v) * 100.0))
             .collect();
-        chart.draw_series(std::iter::once(Polygon::new(pts.clone(), RGBAColor(200, 60, 40, 0.35).filled()))).map_err(e)?;
-        chart.draw_series(std::iter::once(PathElement::new(pts, RGBColor(160, 30, 20).stroke_width(2)))).map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                pts.clone(),
+                RGBAColor(200, 60, 40, 0.35).filled(),
+            )))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                pts,
+                RGBColor(160, 30, 20).stroke_width(2),
+            )))
+            .map_err(e)?;
     }
-    root.draw(&Text::new(caption.to_string(), (12, h as i32 - 22), ("sans-serif", 15))).map_err(e)?;
-    root.present().map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+    root.draw(&Text::new(
+        caption.to_string(),
+        (12, h as i32 - 22),
+        ("sans-serif", 15),
+    ))
+    .map_err(e)?;
+    root.present()
+        .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
     Ok(())
 }

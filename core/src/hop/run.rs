@@ -176,8 +176,12 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
             },
             world,
         );
-        if let Some((kl, l)) = launch {
-            if l.vel.y > R::ZERO && k % 8 == 0 && clear_ahead(world, swept, horizon) {
+        if let Some((kl, l)) = launch
+            && l.vel.y > R::ZERO
+            && k.is_multiple_of(8)
+            && clear_ahead(world, swept, horizon)
+        {
+            {
                 let (vx, vy) = (l.vel.x.to_f64(), l.vel.y.to_f64());
                 let speed = libm::sqrt(vx * vx + vy * vy);
                 let ke = l.kinetic_energy().to_f64() / slab;

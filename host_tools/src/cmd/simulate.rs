@@ -96,7 +96,8 @@ impl Scenario {
     fn resolve(a: &Args) -> anyhow::Result<Self> {
         let f: ScenarioFile = match &a.scenario {
             Some(p) => {
-                let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+                let text = std::fs::read_to_string(p)
+                    .with_context(|| format!("reading {}", p.display()))?;
                 toml::from_str(&text).with_context(|| format!("parsing {}", p.display()))?
             }
             None => ScenarioFile::default(),
@@ -112,7 +113,14 @@ impl Scenario {
             max_time: a.max_time.or(f.max_time).unwrap_or(2.0),
             rest_time: f.rest_time.unwrap_or(0.005),
         };
-        for (name, v) in [("mu", s.mu), ("mu-r", s.mu_r), ("omega", s.omega), ("g", s.g), ("max-time", s.max_time), ("rest-time", s.rest_time)] {
+        for (name, v) in [
+            ("mu", s.mu),
+            ("mu-r", s.mu_r),
+            ("omega", s.omega),
+            ("g", s.g),
+            ("max-time", s.max_time),
+            ("rest-time", s.rest_time),
+        ] {
             if !v.is_finite() {
                 bail!("{name} must be a finite number, got {v}");
             }
@@ -138,25 +146,45 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let mut hop = hop_params(s.mu, s.mu_r, s.omega);
     hop.max_time = s.max_time;
     hop.rest_time = s.rest_time;
-    hop.validate().map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?;
+    hop.validate()
+        .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?;
     if s.ground == Ground::Sand {
-        bed.world_config().map_err(|e| anyhow::anyhow!("invalid bed: {e}"))?;
+        bed.world_config()
+            .map_err(|e| anyhow::anyhow!("invalid bed: {e}"))?;
         if hop.rover.side * std::f64::consts::SQRT_2 >= bed.width {
-            bail!("invalid scenario: the rover ({} m) is wider than the bed ({} m)", hop.rover.side, bed.width);
+            bail!(
+                "invalid scenario: the rover ({} m) is wider than the bed ({} m)",
+                hop.rover.side,
+                bed.width
+            );
         }
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let cache = BedCache::new(a.bed_cache.clone().unwrap_or_else(BedCache::default_dir));
 
-    let bar = if a.quiet { ProgressBar::hidden() } else { ProgressBar::new(1000) };
-    bar.set_style(ProgressStyle::with_template("{prefix:>8} [{bar:40}] {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let bar = if a.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1000)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>8} [{bar:40}] {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     bar.set_prefix("bed");
     let max_settle = bed.max_settle_time;
     let mut bed_progress = |t: f64| {
         bar.set_position((t / max_settle * 1000.0) as u64);
         bar.set_message(format!("settling: {:.3} s simulated", t));
     };
-    let mut rec = Recorder { rows: Vec::new(), stride: 10, step: 0, peak_sinkage: f64::MIN, peak: None, last_peak_step: 0 };
+    let mut rec = Recorder {
+        rows: Vec::new(),
+        stride: 10,
+        step: 0,
+        peak_sinkage: f64::MIN,
+        peak: None,
+        last_peak_step: 0,
+    };
     let mut start: Option<Snapshot> = None;
     let max_time = hop.max_time;
     let started = std::time::Instant::now();
@@ -166,22 +194,43 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             bar.set_position(0);
             start = Some(Snapshot::capture(world, "start (torquer on)", sample.time));
         }
-        if rec.step % rec.stride == 0 {
+        if rec.step.is_multiple_of(rec.stride) {
             rec.rows.push(*sample);
             bar.set_position((sample.time / max_time * 1000.0) as u64);
-            bar.set_message(format!("t = {:.4} s, contacts {}, v = ({:+.4}, {:+.4}) m/s", sample.time, sample.contacts, sample.vx, sample.vy));
+            bar.set_message(format!(
+                "t = {:.4} s, contacts {}, v = ({:+.4}, {:+.4}) m/s",
+                sample.time, sample.contacts, sample.vx, sample.vy
+            ));
         }
-        if sample.sinkage > rec.peak_sinkage && (rec.step - rec.last_peak_step >= 20 || rec.peak.is_none()) {
+        if sample.sinkage > rec.peak_sinkage
+            && (rec.step - rec.last_peak_step >= 20 || rec.peak.is_none())
+        {
             rec.peak_sinkage = sample.sinkage;
             rec.last_peak_step = rec.step;
             rec.peak = Some(Snapshot::capture(world, "peak sinkage", sample.time));
         }
         rec.step += 1;
     };
-    let (report, bed_report, world) = simulate_hop(&cache, s.ground, &bed, &hop, s.g, &mut bed_progress, &mut observe)?;
+    let (report, bed_report, world) = simulate_hop(
+        &cache,
+        s.ground,
+        &bed,
+        &hop,
+        s.g,
+        &mut bed_progress,
+        &mut observe,
+    )?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    let end = Snapshot::capture(&*world, if report.outcome.hop().is_some() { "release (end of run)" } else { "end of run" }, report.simulated_time);
+    let end = Snapshot::capture(
+        &world,
+        if report.outcome.hop().is_some() {
+            "release (end of run)"
+        } else {
+            "end of run"
+        },
+        report.simulated_time,
+    );
 
     // Files.
     let scenario_json = serde_json::json!({
@@ -205,47 +254,105 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     });
     let mut text = format!(
         "hop on {} (μ = {}, μ_r = {}, ω = {} rad/s, g = {} m/s², bed {} seed {}): {}\n",
-        match s.ground { Ground::Sand => "sand", Ground::Rigid => "rigid ground" },
-        s.mu, s.mu_r, s.omega, s.g, s.bed, s.seed, report.outcome.name()
+        match s.ground {
+            Ground::Sand => "sand",
+            Ground::Rigid => "rigid ground",
+        },
+        s.mu,
+        s.mu_r,
+        s.omega,
+        s.g,
+        s.bed,
+        s.seed,
+        report.outcome.name()
     );
     match &report.outcome {
         HopOutcome::Hop(h) => {
             let m = summary.as_object_mut().context("summary object")?;
             for (k, v) in [
-                ("theta_deg", h.theta_deg), ("speed_m_s", h.speed), ("vx_m_s", h.vx), ("vy_m_s", h.vy),
-                ("omega_body_rad_s", h.omega_body), ("spin_ratio", h.spin_ratio), ("rotation_in_contact_rad", h.rotation_in_contact),
-                ("release_time_s", h.release_time), ("sinkage_m", h.sinkage), ("contact_impulse_n_s", h.contact_impulse),
-                ("torquer_energy_j", h.torquer_energy), ("kinetic_energy_j", h.kinetic_energy),
+                ("theta_deg", h.theta_deg),
+                ("speed_m_s", h.speed),
+                ("vx_m_s", h.vx),
+                ("vy_m_s", h.vy),
+                ("omega_body_rad_s", h.omega_body),
+                ("spin_ratio", h.spin_ratio),
+                ("rotation_in_contact_rad", h.rotation_in_contact),
+                ("release_time_s", h.release_time),
+                ("sinkage_m", h.sinkage),
+                ("contact_impulse_n_s", h.contact_impulse),
+                ("torquer_energy_j", h.torquer_energy),
+                ("kinetic_energy_j", h.kinetic_energy),
             ] {
                 m.insert(k.into(), serde_json::json!(v));
             }
             m.insert("strikes".into(), serde_json::json!(h.strikes));
             text += &format!(
                 "  θ = {:.2}° from vertical (rigid-ground atan μ = {:.2}°), v = {:.4} m/s (v_x {:+.4}, v_y {:+.4})\n  body spin {:.1} rad/s, spin ratio {:.3}, {} strike(s), rotation in contact {:.2} rad\n  released {:.4} s after torquer start, peak sinkage {:.2} mm, contact impulse {:.4} N s\n  torquer work on body {:.4} J, kinetic energy at release {:.4} J (full rover; slab factor {:.4})\n",
-                h.theta_deg, s.mu.atan().to_degrees(), h.speed, h.vx, h.vy, h.omega_body, h.spin_ratio, h.strikes, h.rotation_in_contact,
-                h.release_time, h.sinkage * 1e3, h.contact_impulse, h.torquer_energy, h.kinetic_energy, h.slab_factor
+                h.theta_deg,
+                s.mu.atan().to_degrees(),
+                h.speed,
+                h.vx,
+                h.vy,
+                h.omega_body,
+                h.spin_ratio,
+                h.strikes,
+                h.rotation_in_contact,
+                h.release_time,
+                h.sinkage * 1e3,
+                h.contact_impulse,
+                h.torquer_energy,
+                h.kinetic_energy,
+                h.slab_factor
             );
         }
         HopOutcome::NoHop(r) => {
             text += &format!("  no hop: {r:?}\n");
-            summary.as_object_mut().context("summary object")?.insert("failure".into(), serde_json::json!(format!("{r:?}")));
+            summary
+                .as_object_mut()
+                .context("summary object")?
+                .insert("failure".into(), serde_json::json!(format!("{r:?}")));
         }
     }
-    text += &format!("  {} steps, {:.4} s simulated in {:.1} s wall\n", report.steps, report.simulated_time, wall);
-    std::fs::write(a.out.join("summary.json"), serde_json::to_string_pretty(&summary)?)?;
+    text += &format!(
+        "  {} steps, {:.4} s simulated in {:.1} s wall\n",
+        report.steps, report.simulated_time, wall
+    );
+    std::fs::write(
+        a.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )?;
     std::fs::write(a.out.join("summary.txt"), &text)?;
 
     let mut csv = std::io::BufWriter::new(std::fs::File::create(a.out.join("trajectory.csv"))?);
-    writeln!(csv, "# hopdem simulate: {}", serde_json::to_string(&scenario_json)?)?;
-    writeln!(csv, "time_s,x_m,y_m,angle_rad,vx_m_s,vy_m_s,omega_rad_s,contacts,contact_force_n,sinkage_m")?;
+    writeln!(
+        csv,
+        "# hopdem simulate: {}",
+        serde_json::to_string(&scenario_json)?
+    )?;
+    writeln!(
+        csv,
+        "time_s,x_m,y_m,angle_rad,vx_m_s,vy_m_s,omega_rad_s,contacts,contact_force_n,sinkage_m"
+    )?;
     for r in &rec.rows {
-        writeln!(csv, "{},{},{},{},{},{},{},{},{},{}", r.time, r.x, r.y, r.angle, r.vx, r.vy, r.omega, r.contacts, r.contact_force, r.sinkage)?;
+        writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{},{}",
+            r.time, r.x, r.y, r.angle, r.vx, r.vy, r.omega, r.contacts, r.contact_force, r.sinkage
+        )?;
     }
     csv.flush()?;
 
     let caption = format!(
         "{} | μ={} μ_r={} ω={} rad/s g={} m/s² | bed {} seed {} | {} | slab d/a={:.4}",
-        report.outcome.name(), s.mu, s.mu_r, s.omega, s.g, s.bed, s.seed, engine_version(), report.slab_factor
+        report.outcome.name(),
+        s.mu,
+        s.mu_r,
+        s.omega,
+        s.g,
+        s.bed,
+        s.seed,
+        engine_version(),
+        report.slab_factor
     );
     let line = |label: &str, color: usize, f: &dyn Fn(&HopSample) -> f64| Series {
         label: label.into(),
@@ -268,13 +375,20 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 x_label: "time since torquer start (ms)".into(),
                 y_label: "ω_body (rad/s), contacts".into(),
                 x_scale: XScale::Linear,
-                series: vec![line("ω_body", 2, &|r| r.omega), line("contacts", 6, &|r| r.contacts as f64)],
+                series: vec![
+                    line("ω_body", 2, &|r| r.omega),
+                    line("contacts", 6, &|r| r.contacts as f64),
+                ],
             },
         ],
         caption: caption.clone(),
     };
     render(&fig, &a.out)?;
-    for (snap, name) in [(start, "snapshot_start"), (rec.peak, "snapshot_peak_sinkage"), (Some(end), "snapshot_release")] {
+    for (snap, name) in [
+        (start, "snapshot_start"),
+        (rec.peak, "snapshot_peak_sinkage"),
+        (Some(end), "snapshot_release"),
+    ] {
         if let Some(snap) = snap {
             draw_snapshot(&snap, &a.out.join(format!("{name}.png")), &caption)?;
         }
