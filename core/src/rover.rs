@@ -179,7 +179,7 @@ impl<R: Real> RoverBody<R> {
         contacts: 0,
         contact_force: Vec2::new(R::ZERO, R::ZERO),
         contact_torque: R::ZERO,
-        rot: (R::ONE, R::ZERO),
+        rot: (R::ZERO, R::ZERO),
     };
 
     /// Kinetic energy of the slab (J).
