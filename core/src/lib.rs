@@ -21,5 +21,7 @@
 )]
 
 pub mod math;
+pub mod planner;
+pub mod table;
 
 pub use math::{Real, Vec2};
