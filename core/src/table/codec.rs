@@ -310,6 +310,10 @@ impl<const CELLS: usize> Table<CELLS> {
             if !cell.is_well_formed() {
                 return Err(TableError::BadCell { index });
             }
+            // Refuse overlong varints (one byte string per table).
+            if postcard_len(&cell).ok() != Some(rest.len() - r.len()) {
+                return Err(TableError::Malformed(Part::Cells));
+            }
             rest = r;
         }
         if !rest.is_empty() {

@@ -180,6 +180,16 @@ fn parse_header(body: &[u8]) -> Result<ParsedHeader<'_>, TableError> {
             expected,
         });
     }
+    // Postcard accepts overlong varints; refuse them so that bytes ↔ table is one to one.
+    let canonical = postcard_len(&HeaderRef {
+        axes: &axes,
+        provenance: &wire.provenance,
+        cell_count: wire.cell_count,
+    })
+    .map_err(|_| TableError::Malformed(Part::Header))?;
+    if canonical != body.len() - cells.len() {
+        return Err(TableError::Malformed(Part::Header));
+    }
     Ok((axes, wire.provenance, wire.cell_count, cells))
 }
 

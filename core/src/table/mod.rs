@@ -24,7 +24,9 @@
 //! postcard [`Cell`]: six f32 (θ, v, v_x, v_y, θ spread, v spread), `seeds_used` (one
 //! byte) and the [`Validity`] variant index (varint, one byte) — 26 bytes per cell.
 //! Cells are in the order of [`Axes::flat_index`] (ω fastest). No `usize` is ever
-//! serialized.
+//! serialized. Varints must be canonical (postcard would accept overlong ones; the
+//! decoder refuses them, [`TableError::Malformed`]), so a table has exactly one encoding:
+//! `encode(decode(bytes)) == bytes`.
 //!
 //! # Decoding
 //!

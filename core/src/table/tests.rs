@@ -330,6 +330,32 @@ fn unsorted_axes_behind_a_valid_crc_are_refused() {
 }
 
 #[test]
+fn overlong_varints_behind_a_valid_crc_are_refused() {
+    // The fuzzer's find: the g axis length 1 written as the overlong varint 0x81 0x00.
+    let mut b = std::vec::Vec::from(&TINY_GOLDEN[..117]);
+    b.insert(25, 0x81);
+    b[26] = 0x00;
+    b[6] += 1;
+    b.extend_from_slice(&[0; 4]);
+    reseal(&mut b);
+    assert_eq!(
+        Table::<1>::decode(&b),
+        Err(TableError::Malformed(Part::Header))
+    );
+    // The Stuck validity of the cell as 0x82 0x00.
+    let mut b = std::vec::Vec::from(&TINY_GOLDEN[..117]);
+    b[116] = 0x82;
+    b.push(0x00);
+    b[6] += 1;
+    b.extend_from_slice(&[0; 4]);
+    reseal(&mut b);
+    assert_eq!(
+        Table::<1>::decode(&b),
+        Err(TableError::Malformed(Part::Cells))
+    );
+}
+
+#[test]
 fn decode_into_leaves_the_table_unchanged_on_error() {
     let good = sample_table();
     let mut t = good.clone();
