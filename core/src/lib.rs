@@ -10,6 +10,8 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+// bytemuck's Zeroable derive repeats the struct's `R: Real` bound in a where-clause.
+#![allow(clippy::multiple_bound_locations)]
 #![cfg_attr(
     not(test),
     deny(
@@ -25,3 +27,16 @@ pub mod planner;
 pub mod table;
 
 pub use math::{Real, Vec2};
+pub mod contact;
+pub mod error;
+pub mod grains;
+pub mod grid;
+pub mod material;
+pub mod world;
+
+pub use error::{Capacity, CapacityError, ParamError, SetupError, StepError};
+pub use material::Material;
+pub use world::{World, WorldConfig};
+pub mod bed;
+pub mod hop;
+pub mod rover;
