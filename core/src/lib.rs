@@ -23,6 +23,8 @@
 )]
 
 pub mod math;
+pub mod planner;
+pub mod table;
 
 pub use math::{Real, Vec2};
 pub mod contact;
