@@ -177,6 +177,12 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         .build_cartesian_2d((x0 - xpad)..(x1 + xpad), y_lo..(y1 + ypad))
         .map_err(err)?;
     let log = p.x_scale == XScale::Log10;
+    // Log axes: one tick per decade.
+    let x_ticks = if log {
+        ((x1.floor() - x0.ceil()) as usize + 1).clamp(2, 12)
+    } else {
+        8
+    };
     let fmt_x = move |x: &f64| {
         if log {
             format!("{:.0e}", 10f64.powf(*x))
@@ -191,7 +197,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         .axis_desc_style(("sans-serif", 19))
         .label_style(("sans-serif", 15))
         .x_label_formatter(&fmt_x)
-        .x_labels(8)
+        .x_labels(x_ticks)
         .y_labels(8)
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
@@ -376,6 +382,7 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
             };
         let mut speed = speed_series(&|c| val(c, c.speed_m_s, c.speed_spread_m_s));
         let mut rigid_note = "";
+        // Written so that wiring hop-core's rigid-ground model is one function body.
         for (ci, &i) in omegas.iter().enumerate() {
             let pts: Vec<(f64, f64, f64)> =
                 p.mu.values
@@ -392,12 +399,12 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
             }
         }
         if rigid_speed(p.omega.values[0], p.mu.values[0]).is_none() {
-            rigid_note = " (rigid-ground speed not available in this build)";
+            rigid_note = "; no rigid-ground speed in this build";
         }
         figs.push(Figure {
             stem: "speed_vs_mu".into(),
             panels: vec![Panel {
-                title: format!("Hop speed against sand friction ({slice})"),
+                title: format!("Hop speed against sand friction ({slice}){rigid_note}"),
                 x_label: "sand friction μ".into(),
                 y_label: "hop speed v (m/s)".into(),
                 x_scale: XScale::Linear,
@@ -463,7 +470,7 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
                     series: theta_series(true),
                 },
                 Panel {
-                    title: format!("Launch ratio v_x / v_y{rigid_note}"),
+                    title: "Launch ratio v_x / v_y on sand and on rigid ground".into(),
                     x_label: "friction μ".into(),
                     y_label: "v_x / v_y (1)".into(),
                     x_scale: XScale::Linear,

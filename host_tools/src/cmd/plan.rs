@@ -13,7 +13,7 @@ pub struct Args {
     #[arg(long)]
     pub table: PathBuf,
     /// Estimated sand friction μ.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub mu: f64,
     /// Standard deviation of the μ estimate (gives the range spread).
     #[arg(long, default_value_t = 0.0)]
@@ -22,10 +22,10 @@ pub struct Args {
     #[arg(long = "mu-r")]
     pub mu_r: Option<f64>,
     /// Local gravity g, m/s².
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub g: f64,
     /// Desired hop distance, m.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub distance: f64,
     /// Hop direction along x: +1 or -1.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = parse_direction)]
