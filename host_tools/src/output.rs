@@ -6,7 +6,7 @@
 //! `provenance.json` only.
 
 use crate::sweep::aggregate::CellStats;
-use crate::table_file::{self, HostTable};
+use crate::table_file::{self, SweepTable};
 use anyhow::Context;
 use serde::Serialize;
 use std::io::Write;
@@ -23,7 +23,7 @@ pub const PROVENANCE_JSON: &str = "provenance.json";
 pub const CSV_HEADER: &str = "omega_rad_s,mu,mu_r,g_m_s2,theta_deg,speed_m_s,vx_m_s,vy_m_s,theta_spread_deg,speed_spread_m_s,valid";
 
 /// The aggregation rule, stated in every output.
-pub const AGGREGATION_RULE: &str = "cell valid when at least half its seeds hopped; theta, speed, vx, vy are means over the seeds that hopped; spreads are sample standard deviations over those seeds (0 for one seed); an invalid cell carries the most frequent failure reason";
+pub const AGGREGATION_RULE: &str = "theta, speed, vx, vy are means over the seeds that hopped, spreads their sample standard deviations (0 for one seed); a cell is valid (hop) when every seed hopped, mixed when some did (values kept, not used by the planner), and otherwise failed with its most frequent reason";
 
 /// Facts about how a table was made that do not change its content.
 #[derive(Clone, Debug, Serialize)]
@@ -48,7 +48,7 @@ pub struct RunFacts {
 
 /// Writes `table.bin`, `table.csv` and `provenance.json` into `dir`. Each file is written
 /// to a temporary name and renamed, so a reader never sees half a file.
-pub fn write_outputs(dir: &Path, table: &HostTable, facts: &RunFacts) -> anyhow::Result<()> {
+pub fn write_outputs(dir: &Path, table: &SweepTable, facts: &RunFacts) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     write_atomic(&dir.join(TABLE_BIN), &table_file::encode(table)?)?;
     write_atomic(&dir.join(TABLE_CSV), csv(table).as_bytes())?;
@@ -78,16 +78,18 @@ fn num(v: f64) -> String {
 }
 
 /// The CSV text: a `#` comment line with the parameters, the header, one row per cell.
-/// Values are the shortest decimal that reads back to the same f64; a cell with no hop
-/// has empty value fields. `valid` is `true` or `false`; the reasons are in
-/// `provenance.json`. Read it with e.g. `pandas.read_csv(path, comment="#")`.
-pub fn csv(table: &HostTable) -> String {
+/// Rows are in table order (ω fastest, then μ, μ_r, g). Values are the shortest decimal
+/// that reads back to the same f64 (`table.bin` holds them as f32); a cell where no seed
+/// hopped has empty value fields. `valid` is `true` only when every seed hopped; mixed
+/// and failed cells and their reasons are listed in `provenance.json`. Read it with e.g.
+/// `pandas.read_csv(path, comment="#")`.
+pub fn csv(table: &SweepTable) -> String {
     let mut s = String::new();
     s.push_str(&format!(
-        "# hopdem table {} | {} | engine: {} | evaluator: {} | {}\n",
+        "# hopdem table {} | {} | provenance: {} | evaluator: {} | {}\n",
         table.params_hash,
         table.params.summary(),
-        table.engine(),
+        serde_json::to_string(&table.provenance).unwrap_or_default(),
         table.evaluator,
         AGGREGATION_RULE
     ));
@@ -95,10 +97,10 @@ pub fn csv(table: &HostTable) -> String {
     s.push('\n');
     let [no, nm, nr, ng] = table.dims();
     let p = &table.params;
-    for i in 0..no {
-        for j in 0..nm {
-            for k in 0..nr {
-                for l in 0..ng {
+    for l in 0..ng {
+        for k in 0..nr {
+            for j in 0..nm {
+                for i in 0..no {
                     let c = table.cell([i, j, k, l]);
                     s.push_str(&format!(
                         "{},{},{},{},{},{},{},{},{},{},{}\n",
@@ -127,40 +129,46 @@ struct InvalidCell {
     mu: f64,
     mu_r: f64,
     g_m_s2: f64,
-    reason: String,
+    validity: String,
     hops: u32,
     seeds: u32,
 }
 
-fn provenance(table: &HostTable, facts: &RunFacts) -> serde_json::Value {
+fn provenance(table: &SweepTable, facts: &RunFacts) -> serde_json::Value {
     let p = &table.params;
     let grid_cells: Vec<(usize, &CellStats)> = table.cells.iter().enumerate().collect();
     let grid = crate::sweep::run::Grid::new(p);
     let invalid: Vec<InvalidCell> = grid_cells
         .iter()
-        .filter_map(|&(i, c)| {
+        .filter(|(_, c)| !c.is_valid())
+        .map(|&(i, c)| {
             let idx = grid.cell_index(i);
-            c.invalid.map(|r| InvalidCell {
+            InvalidCell {
                 omega_rad_s: p.omega.values[idx[0]],
                 mu: p.mu.values[idx[1]],
                 mu_r: p.mu_r.values[idx[2]],
                 g_m_s2: p.g.values[idx[3]],
-                reason: r.to_string(),
+                validity: c.validity_name(),
                 hops: c.hops,
                 seeds: c.seeds,
-            })
+            }
         })
         .collect();
     serde_json::json!({
         "table": TABLE_BIN,
-        "table_format": format!("hopdem interim table v{}", table_file::INTERIM_VERSION),
+        "table_format": format!(
+            "hop-core table `{}` v{}",
+            String::from_utf8_lossy(&hop_core::table::MAGIC),
+            hop_core::table::FORMAT_VERSION
+        ),
         "params_hash": table.params_hash,
         "params": table.params,
+        "provenance": table.provenance,
         "evaluator": table.evaluator,
-        "engine": table.engine(),
+        "engine": table.provenance.engine_version.as_str(),
         "cells": table.cells.len(),
         "valid_cells": table.valid_cells(),
-        "invalid_cells": invalid,
+        "not_valid_cells": invalid,
         "aggregation_rule": AGGREGATION_RULE,
         "host_tools_version": env!("CARGO_PKG_VERSION"),
         "git_describe": crate::GIT_DESCRIBE,

@@ -4,8 +4,9 @@
 //! `ab_glyph` feature), so PNGs show their labels on a machine without fonts or
 //! fontconfig.
 
-use crate::table_file::HostTable;
+use crate::table_file::LoadedTable;
 use anyhow::{Context, anyhow};
+use hop_core::table::{Cell, Validity};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -20,8 +21,10 @@ pub struct Series {
     pub color: usize,
     /// Dashed instead of solid.
     pub dashed: bool,
-    /// The points.
+    /// The points. A NaN spread draws no error bar.
     pub points: Vec<(f64, f64, f64)>,
+    /// Indices of points drawn hollow (mixed cells: not every seed hopped).
+    pub hollow: Vec<usize>,
 }
 
 /// How x tick labels read.
@@ -284,73 +287,85 @@ fn pick(n: usize, max: usize) -> Vec<usize> {
 }
 
 /// The figures a table's axes support, each a pure function of the table.
-pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
-    let p = &t.params;
+pub fn figures(t: &LoadedTable) -> (Vec<Figure>, Vec<String>) {
+    let [om, mu, mur, gv] = t.axis_values();
     let [no, nm, nr, ng] = t.dims();
+    let pv = &t.provenance;
     let omegas = pick(no, 6);
     let kr = nr / 2;
     let lg = 0;
     let jm = nm / 2;
-    let (mu_r, g, mu_mid) = (p.mu_r.values[kr], p.g.values[lg], p.mu.values[jm]);
+    let (mu_r, g, mu_mid) = (mur[kr], gv[lg], mu[jm]);
     let caption = format!(
-        "hopdem table {} · bed {} · {} seeds/cell · {} · host-tools {} ({}) · points: seed mean, bars: ±1 s.d.",
-        t.params_hash,
-        p.bed,
-        p.seeds,
+        "{} · scenario {:016x} · bed {} spheres · {} seeds/cell · points: seed means, bars ±1 s.d., hollow: mixed cell · host-tools {} ({})",
         t.engine(),
+        pv.scenario_hash,
+        pv.bed_spheres,
+        pv.seeds_per_cell,
         env!("CARGO_PKG_VERSION"),
         crate::GIT_DESCRIBE
     );
-    let deg = |c: &crate::sweep::aggregate::CellStats| {
-        if c.is_valid() {
-            (c.theta_rad.to_degrees(), c.theta_spread_rad.to_degrees())
-        } else {
-            (f64::NAN, f64::NAN)
-        }
+    let has = |c: &Cell| c.validity.has_values();
+    // One series per ω along one axis: `at(i, n)` gives the cell index of point n.
+    let per_omega = |xs: &[f64],
+                     at: &dyn Fn(usize, usize) -> [usize; 4],
+                     f: &dyn Fn(&Cell) -> (f64, f64)|
+     -> Vec<Series> {
+        omegas
+            .iter()
+            .enumerate()
+            .map(|(ci, &i)| {
+                let cells: Vec<&Cell> = (0..xs.len()).map(|n| t.cell(at(i, n))).collect();
+                Series {
+                    label: format!("ω = {} rad/s", om[i]),
+                    color: ci,
+                    dashed: false,
+                    points: cells
+                        .iter()
+                        .zip(xs)
+                        .map(|(c, &x)| {
+                            if has(c) {
+                                let (y, sp) = f(c);
+                                (x, y, sp)
+                            } else {
+                                (x, f64::NAN, f64::NAN)
+                            }
+                        })
+                        .collect(),
+                    hollow: cells
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, c)| c.validity == Validity::Mixed)
+                        .map(|(n, _)| n)
+                        .collect(),
+                }
+            })
+            .collect()
     };
-    let val = |c: &crate::sweep::aggregate::CellStats, v: f64, sp: f64| {
-        if c.is_valid() {
-            (v, sp)
-        } else {
-            (f64::NAN, f64::NAN)
-        }
-    };
-    let omega_label = |i: usize| format!("ω = {} rad/s", p.omega.values[i]);
-    let mut figs = Vec::new();
-    let mut skipped = Vec::new();
-    let rigid_theta = Series {
-        label: "rigid ground: θ = atan μ".into(),
+    let theta = |c: &Cell| (f64::from(c.theta_deg), f64::from(c.theta_spread_deg));
+    let speed = |c: &Cell| (f64::from(c.speed_m_s), f64::from(c.speed_spread_m_s));
+    let vx = |c: &Cell| (f64::from(c.vx_m_s), f64::NAN);
+    let vy = |c: &Cell| (f64::from(c.vy_m_s), f64::NAN);
+    let ratio = |c: &Cell| (f64::from(c.vx_m_s) / f64::from(c.vy_m_s), f64::NAN);
+    let along_mu = |i: usize, j: usize| [i, j, kr, lg];
+    let reference = |label: &str, pts: Vec<(f64, f64, f64)>| Series {
+        label: label.into(),
         color: REF_COLOR,
         dashed: true,
-        points: crate::sweep::axis::linspace(p.mu.values[0], p.mu.values[nm - 1], 50.max(nm))
-            .into_iter()
-            .map(|m| (m, m.atan().to_degrees(), f64::NAN))
-            .collect(),
+        points: pts,
+        hollow: Vec::new(),
     };
+    let mut figs = Vec::new();
+    let mut skipped = Vec::new();
 
     if nm >= 2 {
         let slice = format!("μ_r = {mu_r}, g = {g} m/s²");
-        let theta_series = |with_ref: bool| {
-            let mut v: Vec<Series> = omegas
-                .iter()
-                .enumerate()
-                .map(|(ci, &i)| Series {
-                    label: omega_label(i),
-                    color: ci,
-                    dashed: false,
-                    points: (0..nm)
-                        .map(|j| {
-                            let (y, s) = deg(t.cell([i, j, kr, lg]));
-                            (p.mu.values[j], y, s)
-                        })
-                        .collect(),
-                })
-                .collect();
-            if with_ref {
-                v.push(rigid_theta.clone());
-            }
-            v
-        };
+        let atan_mu = crate::sweep::axis::linspace(mu[0], mu[nm - 1], 50)
+            .into_iter()
+            .map(|m| (m, m.atan().to_degrees(), f64::NAN))
+            .collect::<Vec<_>>();
+        let mut theta_series = per_omega(&mu, &along_mu, &theta);
+        theta_series.push(reference("rigid ground: θ = atan μ", atan_mu));
         figs.push(Figure {
             stem: "theta_vs_mu".into(),
             panels: vec![Panel {
@@ -358,48 +373,24 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
                 x_label: "sand friction μ".into(),
                 y_label: "hop angle θ from vertical (deg)".into(),
                 x_scale: XScale::Linear,
-                series: theta_series(true),
+                series: theta_series.clone(),
             }],
             caption: caption.clone(),
         });
-        let speed_series =
-            |f: &dyn Fn(&crate::sweep::aggregate::CellStats) -> (f64, f64)| -> Vec<Series> {
-                omegas
-                    .iter()
-                    .enumerate()
-                    .map(|(ci, &i)| Series {
-                        label: omega_label(i),
-                        color: ci,
-                        dashed: false,
-                        points: (0..nm)
-                            .map(|j| {
-                                let (y, s) = f(t.cell([i, j, kr, lg]));
-                                (p.mu.values[j], y, s)
-                            })
-                            .collect(),
-                    })
-                    .collect()
-            };
-        let mut speed = speed_series(&|c| val(c, c.speed_m_s, c.speed_spread_m_s));
+        let mut speed_series = per_omega(&mu, &along_mu, &speed);
         let mut rigid_note = "";
-        // Written so that wiring hop-core's rigid-ground model is one function body.
         for (ci, &i) in omegas.iter().enumerate() {
-            let pts: Vec<(f64, f64, f64)> =
-                p.mu.values
-                    .iter()
-                    .filter_map(|&m| rigid_speed(p.omega.values[i], m).map(|v| (m, v, f64::NAN)))
-                    .collect();
-            if !pts.is_empty() {
-                speed.push(Series {
-                    label: format!("rigid ground, {}", omega_label(i)),
-                    color: ci,
-                    dashed: true,
-                    points: pts,
-                });
+            let pts: Vec<(f64, f64, f64)> = mu
+                .iter()
+                .filter_map(|&m| rigid_speed(om[i], m).map(|v| (m, v, f64::NAN)))
+                .collect();
+            if pts.is_empty() {
+                rigid_note = "; no rigid-ground speed in this build";
+            } else {
+                let mut r = reference(&format!("rigid ground, ω = {} rad/s", om[i]), pts);
+                r.color = ci;
+                speed_series.push(r);
             }
-        }
-        if rigid_speed(p.omega.values[0], p.mu.values[0]).is_none() {
-            rigid_note = "; no rigid-ground speed in this build";
         }
         figs.push(Figure {
             stem: "speed_vs_mu".into(),
@@ -408,7 +399,7 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
                 x_label: "sand friction μ".into(),
                 y_label: "hop speed v (m/s)".into(),
                 x_scale: XScale::Linear,
-                series: speed,
+                series: speed_series,
             }],
             caption: caption.clone(),
         });
@@ -420,45 +411,23 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
                     x_label: "sand friction μ".into(),
                     y_label: "v_x (m/s)".into(),
                     x_scale: XScale::Linear,
-                    series: speed_series(&|c| val(c, c.vx_m_s, c.vx_spread_m_s)),
+                    series: per_omega(&mu, &along_mu, &vx),
                 },
                 Panel {
                     title: format!("Vertical launch velocity ({slice})"),
                     x_label: "sand friction μ".into(),
                     y_label: "v_y (m/s)".into(),
                     x_scale: XScale::Linear,
-                    series: speed_series(&|c| val(c, c.vy_m_s, c.vy_spread_m_s)),
+                    series: per_omega(&mu, &along_mu, &vy),
                 },
             ],
             caption: caption.clone(),
         });
-        // Sand against rigid ground: θ, and v_x / v_y (= μ on slipping rigid ground).
-        let ratio: Vec<Series> = omegas
-            .iter()
-            .enumerate()
-            .map(|(ci, &i)| Series {
-                label: omega_label(i),
-                color: ci,
-                dashed: false,
-                points: (0..nm)
-                    .map(|j| {
-                        let c = t.cell([i, j, kr, lg]);
-                        let r = if c.is_valid() {
-                            c.vx_m_s / c.vy_m_s
-                        } else {
-                            f64::NAN
-                        };
-                        (p.mu.values[j], r, f64::NAN)
-                    })
-                    .collect(),
-            })
-            .chain(std::iter::once(Series {
-                label: "rigid ground: v_x / v_y = μ".into(),
-                color: REF_COLOR,
-                dashed: true,
-                points: p.mu.values.iter().map(|&m| (m, m, f64::NAN)).collect(),
-            }))
-            .collect();
+        let mut ratio_series = per_omega(&mu, &along_mu, &ratio);
+        ratio_series.push(reference(
+            "rigid ground: v_x / v_y = μ",
+            mu.iter().map(|&m| (m, m, f64::NAN)).collect(),
+        ));
         figs.push(Figure {
             stem: "sand_vs_rigid".into(),
             panels: vec![
@@ -467,14 +436,14 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
                     x_label: "friction μ".into(),
                     y_label: "hop angle θ (deg)".into(),
                     x_scale: XScale::Linear,
-                    series: theta_series(true),
+                    series: theta_series,
                 },
                 Panel {
                     title: "Launch ratio v_x / v_y on sand and on rigid ground".into(),
                     x_label: "friction μ".into(),
                     y_label: "v_x / v_y (1)".into(),
                     x_scale: XScale::Linear,
-                    series: ratio,
+                    series: ratio_series,
                 },
             ],
             caption: caption.clone(),
@@ -494,21 +463,7 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
                 x_label: "rolling friction μ_r".into(),
                 y_label: "hop angle θ from vertical (deg)".into(),
                 x_scale: XScale::Linear,
-                series: omegas
-                    .iter()
-                    .enumerate()
-                    .map(|(ci, &i)| Series {
-                        label: omega_label(i),
-                        color: ci,
-                        dashed: false,
-                        points: (0..nr)
-                            .map(|k| {
-                                let (y, s) = deg(t.cell([i, jm, k, lg]));
-                                (p.mu_r.values[k], y, s)
-                            })
-                            .collect(),
-                    })
-                    .collect(),
+                series: per_omega(&mur, &|i, k| [i, jm, k, lg], &theta),
             }],
             caption: caption.clone(),
         });
@@ -517,6 +472,7 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
     }
 
     if ng >= 2 {
+        let log_g: Vec<f64> = gv.iter().map(|g| g.log10()).collect();
         figs.push(Figure {
             stem: "theta_vs_g".into(),
             panels: vec![Panel {
@@ -524,21 +480,7 @@ pub fn figures(t: &HostTable) -> (Vec<Figure>, Vec<String>) {
                 x_label: "gravity g (m/s², log scale)".into(),
                 y_label: "hop angle θ from vertical (deg)".into(),
                 x_scale: XScale::Log10,
-                series: omegas
-                    .iter()
-                    .enumerate()
-                    .map(|(ci, &i)| Series {
-                        label: omega_label(i),
-                        color: ci,
-                        dashed: false,
-                        points: (0..ng)
-                            .map(|l| {
-                                let (y, s) = deg(t.cell([i, jm, kr, l]));
-                                (p.g.values[l].log10(), y, s)
-                            })
-                            .collect(),
-                    })
-                    .collect(),
+                series: per_omega(&log_g, &|i, l| [i, jm, kr, l], &theta),
             }],
             caption: caption.clone(),
         });

@@ -1,237 +1,241 @@
-//! The table as the host tools hold it, and its file `table.bin`.
+//! Tables on the host: the aggregated result of a sweep ([`SweepTable`]), its file
+//! `table.bin` in hop-core's format (`hop_core::table`, DESIGN §4), and a decoded table
+//! ([`LoadedTable`]) for `inspect`, `plot` and `plan`.
 //!
-//! [`HostTable`] is the std-side view of a finished sweep (axes, per-cell statistics,
-//! parameters, evaluator description). [`encode`] and [`decode`] are the only place that
-//! knows the byte layout of `table.bin`.
-//!
-//! **Interim layout.** hop-core's table format (`hop_core::table`, DESIGN §4) is being
-//! written on another branch. Until it lands, `table.bin` uses this interim layout, which
-//! has the same parts (magic, version, CRC-32 over a postcard payload):
-//!
-//! | bytes | content |
-//! |---|---|
-//! | 0..8 | magic `HOPDEMTI` ("hopdem table, interim") |
-//! | 8..10 | format version, u16 LE ([`INTERIM_VERSION`]) |
-//! | 10..14 | payload length, u32 LE |
-//! | 14..18 | CRC-32/ISO-HDLC of the payload, u32 LE |
-//! | 18.. | postcard payload ([`HostTable`] with the evaluator description as JSON text) |
-//!
-//! Switching to hop-core's format replaces the bodies of `encode` and `decode` only.
+//! [`encode`] and [`decode`] are the only places that touch the byte format.
 
-use crate::sweep::aggregate::CellStats;
+use crate::sweep::aggregate::{CellStats, CellValidity};
 use crate::sweep::params::SweepParams;
-use serde::{Deserialize, Serialize};
+use crate::sweep::run::{FailKind, Grid};
+use anyhow::Context;
+use hop_core::table::{Axes, Cell, HopValues, Provenance, Table, TableError, Validity};
 
-/// Magic bytes of the interim layout.
-pub const INTERIM_MAGIC: &[u8; 8] = b"HOPDEMTI";
-/// Version of the interim layout.
-pub const INTERIM_VERSION: u16 = 1;
-const HEADER_LEN: usize = 18;
-const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+/// The largest table the host tools read or write, in cells. hop-core's tables have a
+/// const-generic capacity; the host uses a large one (each axis is limited to
+/// [`hop_core::table::MAX_AXIS_LEN`] values anyway).
+pub const HOST_CELLS: usize = 1 << 16;
 
-/// A finished table: one [`CellStats`] per cell, in table order (ω slowest, then μ, μ_r,
-/// g fastest).
+/// A finished sweep: one [`CellStats`] per cell in table order (ω fastest, then μ, μ_r,
+/// g), with everything that produced it.
 #[derive(Clone, Debug, PartialEq)]
-pub struct HostTable {
-    /// Hash of the parameters and evaluator that produced it.
+pub struct SweepTable {
+    /// Hash of the parameters, scenario and evaluator.
     pub params_hash: String,
     /// The sweep's parameters (axes, seeds, bed).
     pub params: SweepParams,
-    /// The evaluator's description (engine version, scenario).
+    /// The scenario, as written into the table header.
+    pub provenance: Provenance,
+    /// The evaluator's further description.
     pub evaluator: serde_json::Value,
     /// The cells.
     pub cells: Vec<CellStats>,
 }
 
-impl HostTable {
+impl SweepTable {
     /// Axis lengths `[ω, μ, μ_r, g]`.
     pub fn dims(&self) -> [usize; 4] {
         self.params.axes().map(|a| a.len())
     }
 
-    /// Linear index of a cell from its axis indices.
-    pub fn linear(&self, [i, j, k, l]: [usize; 4]) -> usize {
-        let [_, nm, nr, ng] = self.dims();
-        ((i * nm + j) * nr + k) * ng + l
-    }
-
     /// The cell at axis indices `[ω, μ, μ_r, g]`.
     pub fn cell(&self, idx: [usize; 4]) -> &CellStats {
-        &self.cells[self.linear(idx)]
+        &self.cells[Grid::new(&self.params).linear(idx)]
     }
 
-    /// Number of valid cells.
+    /// Number of cells the planner may use.
     pub fn valid_cells(&self) -> usize {
         self.cells.iter().filter(|c| c.is_valid()).count()
     }
+}
 
-    /// Engine name and version from the evaluator description, if it gives them.
-    pub fn engine(&self) -> String {
-        let get = |k: &str| {
-            self.evaluator
-                .get(k)
-                .and_then(|v| v.as_str())
-                .map(str::to_string)
-        };
-        match (get("engine"), get("engine_version")) {
-            (Some(e), Some(v)) => format!("{e} {v}"),
-            (Some(e), None) => e,
-            _ => "unknown engine".to_string(),
-        }
+/// The table's axes in hop-core's (f32) form; fails if f32 merges two values.
+pub fn core_axes(params: &SweepParams) -> Result<Axes, TableError> {
+    let f = |a: &crate::sweep::Axis| a.values.iter().map(|&v| v as f32).collect::<Vec<f32>>();
+    Axes::new(
+        &f(&params.omega),
+        &f(&params.mu),
+        &f(&params.mu_r),
+        &f(&params.g),
+    )
+}
+
+/// hop-core's cell for aggregated statistics.
+pub fn core_cell(c: &CellStats) -> Cell {
+    let seeds_used = u8::try_from(c.hops).unwrap_or(u8::MAX);
+    let with_values = |validity| {
+        let mut cell = Cell::hop(
+            HopValues {
+                theta_deg: c.theta_rad.to_degrees() as f32,
+                speed_m_s: c.speed_m_s as f32,
+                vx_m_s: c.vx_m_s as f32,
+                vy_m_s: c.vy_m_s as f32,
+            },
+            c.theta_spread_rad.to_degrees() as f32,
+            c.speed_spread_m_s as f32,
+            seeds_used,
+        );
+        cell.validity = validity;
+        cell
+    };
+    match c.validity {
+        CellValidity::Hop => with_values(Validity::Hop),
+        CellValidity::Mixed => with_values(Validity::Mixed),
+        CellValidity::Failed(k) => Cell::no_hop(
+            match k {
+                FailKind::Stuck => Validity::Stuck,
+                FailKind::Timeout => Validity::Timeout,
+                FailKind::Numerical | FailKind::Capacity | FailKind::Other => {
+                    Validity::NumericalFailure
+                }
+            },
+            0,
+        ),
     }
 }
 
-/// Why a `table.bin` was rejected.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum TableFileError {
-    /// Shorter than its header or its stated payload.
-    #[error("truncated table: {got} bytes, expected {need}")]
-    Truncated {
-        /// Bytes present.
-        got: usize,
-        /// Bytes needed.
-        need: usize,
-    },
-    /// Not a hopdem table.
-    #[error("not a hopdem table (bad magic bytes)")]
-    BadMagic,
-    /// A format version this build does not read.
-    #[error("unsupported table format version {found} (this build reads {supported})")]
-    WrongVersion {
-        /// Version in the file.
-        found: u16,
-        /// Version this build reads.
-        supported: u16,
-    },
-    /// Payload damaged.
-    #[error("CRC mismatch: stored {stored:08x}, computed {computed:08x} (the table is corrupted)")]
-    Crc {
-        /// CRC in the header.
-        stored: u32,
-        /// CRC of the payload as read.
-        computed: u32,
-    },
-    /// Extra bytes after the payload.
-    #[error("{0} trailing bytes after the payload")]
-    Trailing(usize),
-    /// The CRC matched but the payload does not decode or is inconsistent.
-    #[error("malformed payload: {0}")]
-    Malformed(String),
+/// Runs `f` on a thread with a large stack: a `Table<HOST_CELLS>` is a few MiB inline.
+fn with_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .stack_size(256 << 20)
+            .spawn_scoped(s, f)
+            .expect("cannot start a thread for the table codec")
+            .join()
+            .unwrap_or_else(|p| std::panic::resume_unwind(p))
+    })
 }
 
-#[derive(Serialize, Deserialize)]
-struct Wire {
-    params_hash: String,
-    params_json: String,
-    evaluator_json: String,
-    cells: Vec<CellStats>,
+/// Encodes a sweep's table into the bytes of `table.bin` (hop-core's format).
+/// Deterministic: the same table gives the same bytes.
+pub fn encode(table: &SweepTable) -> anyhow::Result<Vec<u8>> {
+    let axes =
+        core_axes(&table.params).map_err(|e| anyhow::anyhow!("cannot build the table: {e}"))?;
+    let cells: Vec<Cell> = table.cells.iter().map(core_cell).collect();
+    let provenance = table.provenance.clone();
+    with_big_stack(move || {
+        let t = Box::new(Table::<HOST_CELLS>::new(axes, provenance, &cells)?);
+        let mut buf = vec![0u8; t.encoded_len()?];
+        let n = t.encode(&mut buf)?;
+        buf.truncate(n);
+        Ok::<_, TableError>(buf)
+    })
+    .map_err(|e| anyhow::anyhow!("cannot encode the table: {e}"))
 }
 
-/// Serializes a table into the bytes of `table.bin`. Deterministic: the same table gives
-/// the same bytes.
-pub fn encode(table: &HostTable) -> anyhow::Result<Vec<u8>> {
-    let wire = Wire {
-        params_hash: table.params_hash.clone(),
-        params_json: serde_json::to_string(&table.params)?,
-        evaluator_json: serde_json::to_string(&table.evaluator)?,
-        cells: table.cells.clone(),
-    };
-    let payload = postcard::to_stdvec(&wire)?;
-    let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
-    out.extend_from_slice(INTERIM_MAGIC);
-    out.extend_from_slice(&INTERIM_VERSION.to_le_bytes());
-    out.extend_from_slice(&u32::try_from(payload.len())?.to_le_bytes());
-    out.extend_from_slice(&CRC.checksum(&payload).to_le_bytes());
-    out.extend_from_slice(&payload);
-    Ok(out)
+/// A decoded, verified table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedTable {
+    /// Its axes.
+    pub axes: Axes,
+    /// Its scenario.
+    pub provenance: Provenance,
+    /// Its cells, ω fastest.
+    pub cells: Vec<Cell>,
+}
+
+impl LoadedTable {
+    /// Axis lengths `[ω, μ, μ_r, g]`.
+    pub fn dims(&self) -> [usize; 4] {
+        [
+            self.axes.omega().len(),
+            self.axes.mu().len(),
+            self.axes.mu_r().len(),
+            self.axes.g().len(),
+        ]
+    }
+
+    /// Axis values `[ω, μ, μ_r, g]` as f64: the shortest decimal of each f32, so that
+    /// 0.1f32 reads 0.1, not 0.10000000149011612.
+    pub fn axis_values(&self) -> [Vec<f64>; 4] {
+        let f = |v: &[f32]| {
+            v.iter()
+                .map(|&x| x.to_string().parse::<f64>().unwrap_or(f64::from(x)))
+                .collect()
+        };
+        [
+            f(self.axes.omega()),
+            f(self.axes.mu()),
+            f(self.axes.mu_r()),
+            f(self.axes.g()),
+        ]
+    }
+
+    /// The cell at axis indices `[ω, μ, μ_r, g]`.
+    pub fn cell(&self, [i, j, k, l]: [usize; 4]) -> &Cell {
+        let [no, nm, nr, _] = self.dims();
+        &self.cells[i + no * (j + nm * (k + nr * l))]
+    }
+
+    /// Number of cells the planner may use.
+    pub fn valid_cells(&self) -> usize {
+        self.cells
+            .iter()
+            .filter(|c| c.validity == Validity::Hop)
+            .count()
+    }
+
+    /// `engine_version` of the provenance.
+    pub fn engine(&self) -> &str {
+        self.provenance.engine_version.as_str()
+    }
+
+    /// Re-encodes the table (for checks).
+    pub fn encode(&self) -> Result<Vec<u8>, TableError> {
+        let (axes, provenance, cells) = (
+            self.axes.clone(),
+            self.provenance.clone(),
+            self.cells.clone(),
+        );
+        with_big_stack(move || {
+            let t = Box::new(Table::<HOST_CELLS>::new(axes, provenance, &cells)?);
+            let mut buf = vec![0u8; t.encoded_len()?];
+            let n = t.encode(&mut buf)?;
+            buf.truncate(n);
+            Ok(buf)
+        })
+    }
 }
 
 /// What [`decode`] found besides the table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FileInfo {
-    /// Layout name and version, for `inspect`.
+    /// Format name and version, for `inspect`.
     pub format: String,
     /// Total size, bytes.
     pub size: usize,
-    /// Payload CRC-32 (verified).
+    /// CRC-32 (verified).
     pub crc: u32,
 }
 
 /// Parses and verifies the bytes of `table.bin`.
-pub fn decode(bytes: &[u8]) -> Result<(HostTable, FileInfo), TableFileError> {
-    if bytes.len() < INTERIM_MAGIC.len() {
-        return Err(TableFileError::Truncated {
-            got: bytes.len(),
-            need: HEADER_LEN,
-        });
-    }
-    if &bytes[..8] != INTERIM_MAGIC {
-        return Err(TableFileError::BadMagic);
-    }
-    if bytes.len() < HEADER_LEN {
-        return Err(TableFileError::Truncated {
-            got: bytes.len(),
-            need: HEADER_LEN,
-        });
-    }
-    let u16_at = |i: usize| u16::from_le_bytes([bytes[i], bytes[i + 1]]);
-    let u32_at =
-        |i: usize| u32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
-    let version = u16_at(8);
-    if version != INTERIM_VERSION {
-        return Err(TableFileError::WrongVersion {
-            found: version,
-            supported: INTERIM_VERSION,
-        });
-    }
-    let len = u32_at(10) as usize;
-    let stored = u32_at(14);
-    let need = HEADER_LEN + len;
-    if bytes.len() < need {
-        return Err(TableFileError::Truncated {
-            got: bytes.len(),
-            need,
-        });
-    }
-    let payload = &bytes[HEADER_LEN..need];
-    let computed = CRC.checksum(payload);
-    if computed != stored {
-        return Err(TableFileError::Crc { stored, computed });
-    }
-    if bytes.len() > need {
-        return Err(TableFileError::Trailing(bytes.len() - need));
-    }
-    let bad = |e: &dyn std::fmt::Display| TableFileError::Malformed(e.to_string());
-    let wire: Wire = postcard::from_bytes(payload).map_err(|e| bad(&e))?;
-    let params: SweepParams = serde_json::from_str(&wire.params_json).map_err(|e| bad(&e))?;
-    params.validate().map_err(|e| bad(&e))?;
-    let evaluator = serde_json::from_str(&wire.evaluator_json).map_err(|e| bad(&e))?;
-    let table = HostTable {
-        params_hash: wire.params_hash,
-        params,
-        evaluator,
-        cells: wire.cells,
-    };
-    let expected: usize = table.dims().iter().product();
-    if table.cells.len() != expected {
-        return Err(TableFileError::Malformed(format!(
-            "{} cells for axes of {expected}",
-            table.cells.len()
-        )));
-    }
+pub fn decode(bytes: &[u8]) -> Result<(LoadedTable, FileInfo), TableError> {
+    let header = Table::<HOST_CELLS>::decode_header(bytes)?;
+    let table = with_big_stack(|| {
+        let mut t = Box::new(Table::<HOST_CELLS>::empty());
+        t.decode_into(bytes)?;
+        Ok::<_, TableError>(LoadedTable {
+            axes: t.axes().clone(),
+            provenance: t.provenance().clone(),
+            cells: t.cells().to_vec(),
+        })
+    })?;
     Ok((
         table,
         FileInfo {
-            format: format!("hopdem interim table v{INTERIM_VERSION}"),
+            format: format!(
+                "hop-core table `{}` v{}",
+                String::from_utf8_lossy(&hop_core::table::MAGIC),
+                header.format_version
+            ),
             size: bytes.len(),
-            crc: computed,
+            crc: header.crc_computed,
         },
     ))
 }
 
 /// Reads and decodes a table file; the error is one line naming the file and the reason.
-pub fn read_table(path: &std::path::Path) -> anyhow::Result<(HostTable, FileInfo)> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| anyhow::anyhow!("cannot read table {}: {e}", path.display()))?;
+pub fn read_table(path: &std::path::Path) -> anyhow::Result<(LoadedTable, FileInfo)> {
+    let bytes =
+        std::fs::read(path).with_context(|| format!("cannot read table {}", path.display()))?;
     decode(&bytes).map_err(|e| anyhow::anyhow!("bad table {}: {e}", path.display()))
 }

@@ -146,12 +146,16 @@ fn inspect_shows_the_table() {
     for needle in [
         "CRC-32",
         " ok",
-        "fnv1a64:",
+        "hop-core table `HOPT` v1",
+        "2 stuck",
+        "mixed",
+        "3 seeds per cell",
+        "16081 spheres",
         "synthetic-test-evaluator",
         "omega    3 ×",
         "36 (",
         "μ_r = 0.1, g = 0.00001",
-        "[stuck",
+        "[stuck]",
     ] {
         assert!(s.contains(needle), "`{needle}` missing in:\n{s}");
     }
@@ -178,17 +182,17 @@ fn inspect_rejects_bad_tables_in_one_line() {
         ),
         (
             damaged(&t, "trunc.bin", |b| b.truncate(b.len() - 5)),
-            "truncated table",
+            "table truncated",
         ),
         (
             damaged(&t, "magic.bin", |b| b[0] = b'X'),
             "not a hopdem table",
         ),
         (
-            damaged(&t, "version.bin", |b| b[8] = 99),
-            "unsupported table format version 99",
+            damaged(&t, "version.bin", |b| b[4] = 99),
+            "table format version 99 is not supported",
         ),
-        (damaged(&t, "empty.bin", Vec::clear), "truncated table"),
+        (damaged(&t, "empty.bin", Vec::clear), "table truncated"),
         (t.with_file_name("missing.bin"), "cannot read table"),
     ];
     for (path, needle) in cases {
@@ -217,9 +221,9 @@ fn plot_writes_png_and_svg() {
         let png = read(&out.join(format!("{stem}.png")));
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png");
         let svg = String::from_utf8(read(&out.join(format!("{stem}.svg")))).unwrap();
-        assert!(svg.contains("<svg") && svg.contains("hop"), "{stem}.svg");
+        assert!(svg.contains("<svg") && svg.contains("<text"), "{stem}.svg");
         assert!(
-            svg.contains("fnv1a64:"),
+            svg.contains("synthetic-test-evaluator 1 · scenario"),
             "{stem}.svg has the provenance caption"
         );
     }

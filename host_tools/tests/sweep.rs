@@ -37,12 +37,16 @@ fn writes_all_outputs_with_parameters() {
     let r = run_sweep(&tiny_params(), &ev, &dir, &opts(2)).unwrap();
     let table = r.table.unwrap();
     assert_eq!(table.cells.len(), 36);
-    // Low ω, high μ is stuck in the synthetic model: some invalid cells, most valid.
-    assert!(
-        table.valid_cells() < 36 && table.valid_cells() > 24,
-        "{}",
-        table.valid_cells()
-    );
+    // Low ω, high μ is stuck in the synthetic model: 2 failed cells, some mixed ones.
+    let failed = table.cells.iter().filter(|c| !c.has_values()).count();
+    let mixed = table
+        .cells
+        .iter()
+        .filter(|c| c.has_values() && !c.is_valid())
+        .count();
+    assert_eq!(failed, 2);
+    assert!(mixed >= 1, "{mixed}");
+    assert_eq!(table.valid_cells(), 36 - failed - mixed);
 
     let csv = String::from_utf8(read(&dir.join("table.csv"))).unwrap();
     let mut lines = csv.lines();
@@ -70,7 +74,8 @@ fn writes_all_outputs_with_parameters() {
         "engine",
         "git_describe",
         "date_utc",
-        "invalid_cells",
+        "not_valid_cells",
+        "provenance",
         "aggregation_rule",
     ] {
         assert!(prov.get(key).is_some(), "provenance lacks {key}");
@@ -78,7 +83,19 @@ fn writes_all_outputs_with_parameters() {
     assert_eq!(prov["run"]["threads"], 2);
     assert!(prov["run"]["wall_time_s"].as_f64().unwrap() >= 0.0);
     assert_eq!(prov["params"]["seeds"], 3);
-    assert_eq!(prov["invalid_cells"][0]["reason"], "stuck");
+    let listed: Vec<&str> = prov["not_valid_cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["validity"].as_str().unwrap())
+        .collect();
+    assert_eq!(listed.len(), failed + mixed);
+    assert!(
+        listed.contains(&"stuck") && listed.contains(&"mixed"),
+        "{listed:?}"
+    );
+    assert_eq!(prov["provenance"]["seeds_per_cell"], 3);
+    assert_eq!(prov["engine"], "synthetic-test-evaluator 1");
     // The journal: header plus one line per run.
     let journal = String::from_utf8(read(&dir.join(JOURNAL_FILE))).unwrap();
     assert_eq!(journal.lines().count(), 1 + 108);

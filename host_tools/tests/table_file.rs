@@ -24,10 +24,12 @@ fn round_trip_and_damage() {
     let table = r.table.unwrap();
     let bytes = encode(&table).unwrap();
     assert_eq!(std::fs::read(dir.join("table.bin")).unwrap(), bytes);
-    let (back, _) = decode(&bytes).unwrap();
-    // NaN != NaN, so compare re-encoded bytes.
-    assert_eq!(encode(&back).unwrap(), bytes);
-    assert_eq!(back.params, table.params);
+    let (back, info) = decode(&bytes).unwrap();
+    assert_eq!(back.encode().unwrap(), bytes);
+    assert_eq!(info.size, bytes.len());
+    assert_eq!(back.cells.len(), table.cells.len());
+    assert_eq!(back.axis_values()[0], vec![500.0, 2000.0]);
+    assert_eq!(back.provenance.seeds_per_cell, 2);
     for i in 0..bytes.len() {
         for bit in [0x01u8, 0x80] {
             let mut b = bytes.clone();

@@ -1,7 +1,7 @@
 //! `host-tools inspect`.
 
-use crate::sweep::aggregate::CellStats;
-use crate::table_file::{HostTable, read_table};
+use crate::table_file::{LoadedTable, read_table};
+use hop_core::table::{Cell, Validity};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -26,59 +26,82 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 /// The text `inspect` prints.
-pub fn render(name: &str, t: &HostTable, info: &crate::table_file::FileInfo) -> String {
+pub fn render(name: &str, t: &LoadedTable, info: &crate::table_file::FileInfo) -> String {
     let mut s = String::new();
-    let p = &t.params;
+    let p = &t.provenance;
     let _ = writeln!(s, "table      {name}");
     let _ = writeln!(s, "format     {}, {} bytes", info.format, info.size);
     let _ = writeln!(s, "CRC-32     {:08x} ok", info.crc);
-    let _ = writeln!(s, "params     {}", t.params_hash);
     let _ = writeln!(s, "engine     {}", t.engine());
-    let _ = writeln!(s, "evaluator  {}", t.evaluator);
     let _ = writeln!(
         s,
-        "sweep      bed {}, {} seeds per cell from seed {}{}",
-        p.bed,
-        p.seeds,
-        p.seed_base,
-        p.preset.map_or(String::new(), |x| format!(", preset {x}"))
+        "scenario   hash {:016x}, {} seeds per cell",
+        p.scenario_hash, p.seeds_per_cell
+    );
+    let _ = writeln!(
+        s,
+        "rover      side {} m, mass {} kg, corner radius {} m; torquer I_w {} kg m², spin-up {} s",
+        p.rover_side_m, p.rover_mass_kg, p.corner_radius_m, p.wheel_inertia_kg_m2, p.spin_up_s
+    );
+    let _ = writeln!(
+        s,
+        "material   E {} Pa, ν {}, ρ {} kg/m³, e {}",
+        p.youngs_modulus_pa, p.poisson_ratio, p.density_kg_m3, p.restitution
+    );
+    let _ = writeln!(
+        s,
+        "bed        {} spheres, width {} m, mean radius {} m ± {}, slab factor d/a {}",
+        p.bed_spheres, p.bed_width_m, p.mean_radius_m, p.radius_spread, p.slab_factor
     );
     let _ = writeln!(s, "axes");
-    for a in p.axes() {
-        let vals: Vec<String> = a.values.iter().map(|v| format!("{v}")).collect();
+    let vals = t.axis_values();
+    let kinds = crate::sweep::AxisKind::ALL;
+    for (kind, v) in kinds.iter().zip(&vals) {
+        let txt: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
         let _ = writeln!(
             s,
             "  {:<6} {:>3} × {:<26} {}",
-            a.kind.to_string(),
-            a.len(),
-            a.kind.label(),
-            vals.join(", ")
+            kind.to_string(),
+            v.len(),
+            kind.label(),
+            txt.join(", ")
         );
+    }
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for c in &t.cells {
+        let name = validity_name(c.validity);
+        match counts.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, k)) => *k += 1,
+            None => counts.push((name, 1)),
+        }
     }
     let _ = writeln!(
         s,
-        "cells      {} ({} valid, {} invalid)",
+        "cells      {} ({})",
         t.cells.len(),
-        t.valid_cells(),
-        t.cells.len() - t.valid_cells()
+        counts
+            .iter()
+            .map(|(n, k)| format!("{k} {n}"))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
-    let [no, nm, nr, ng] = t.dims();
-    for k in 0..nr {
-        for l in 0..ng {
+    let [_, nm, _, _] = t.dims();
+    for (l, g) in vals[3].iter().enumerate() {
+        for (k, mu_r) in vals[2].iter().enumerate() {
             let _ = writeln!(
                 s,
                 "\nμ_r = {}, g = {} m/s²: θ (deg) ± spread, v (m/s); rows ω (rad/s), columns μ",
-                p.mu_r.values[k], p.g.values[l]
+                mu_r, g
             );
             let _ = write!(s, "{:>9} |", "ω \\ μ");
-            for j in 0..nm {
-                let _ = write!(s, " {:>17}", p.mu.values[j]);
+            for mu in &vals[1] {
+                let _ = write!(s, " {mu:>18}");
             }
             s.push('\n');
-            for i in 0..no {
-                let _ = write!(s, "{:>9} |", p.omega.values[i]);
+            for (i, omega) in vals[0].iter().enumerate() {
+                let _ = write!(s, "{omega:>9} |");
                 for j in 0..nm {
-                    let _ = write!(s, " {:>17}", cell_text(t.cell([i, j, k, l])));
+                    let _ = write!(s, " {:>18}", cell_text(t.cell([i, j, k, l])));
                 }
                 s.push('\n');
             }
@@ -87,14 +110,27 @@ pub fn render(name: &str, t: &HostTable, info: &crate::table_file::FileInfo) -> 
     s
 }
 
-fn cell_text(c: &CellStats) -> String {
-    match c.invalid {
-        Some(r) => format!("[{r} {}/{}]", c.hops, c.seeds),
-        None => format!(
-            "{:.1}±{:.1} {:.3}",
-            c.theta_rad.to_degrees(),
-            c.theta_spread_rad.to_degrees(),
-            c.speed_m_s
-        ),
+/// Lower-case name of a validity.
+pub fn validity_name(v: Validity) -> String {
+    match v {
+        Validity::Hop => "hop",
+        Validity::Mixed => "mixed",
+        Validity::Stuck => "stuck",
+        Validity::Timeout => "timeout",
+        Validity::NumericalFailure => "numerical failure",
+        Validity::NotComputed => "not computed",
+    }
+    .to_string()
+}
+
+fn cell_text(c: &Cell) -> String {
+    let v = format!(
+        "{:.1}±{:.1} {:.3}",
+        c.theta_deg, c.theta_spread_deg, c.speed_m_s
+    );
+    match c.validity {
+        Validity::Hop => v,
+        Validity::Mixed => format!("({v})"),
+        other => format!("[{}]", validity_name(other)),
     }
 }

@@ -1,13 +1,17 @@
 //! Per-cell aggregation over seeds.
 //!
-//! Rule (also in the README): a cell is **valid** when at least half of its seeds hopped
-//! (`2 · hops ≥ seeds`). Its θ, v, v_x, v_y are then the means over the seeds that hopped,
-//! and the spreads are the sample standard deviations over those seeds (0 when one seed
-//! hopped). A cell where fewer than half hopped is **invalid**, with the most frequent
-//! failure reason (ties go to the earlier of stuck, timeout, numerical, capacity, other);
-//! its means are still reported over the seeds that did hop, if any, for diagnosis, but a
-//! planner must not use them. Sums run in seed order, so the result does not depend on the
-//! order in which runs finished.
+//! Rule (hop-core's [`hop_core::table::Validity`]; also in the README): θ, v, v_x, v_y
+//! are the means over the seeds that hopped, and the spreads are the sample standard
+//! deviations over those seeds (0 when one seed hopped). A cell is
+//!
+//! * **hop** (valid, used by the planner) when every seed hopped;
+//! * **mixed** when some seeds hopped and some did not: its means over the hopping seeds
+//!   are kept for study, but the planner does not use the cell;
+//! * **failed** when no seed hopped, with the most frequent failure reason (ties go to the
+//!   earlier of stuck, timeout, numerical, capacity, other).
+//!
+//! Sums run in seed order, so the result does not depend on the order in which runs
+//! finished.
 
 use super::run::{FailKind, HopOutcome, RunResult};
 use serde::{Deserialize, Serialize};
@@ -35,14 +39,40 @@ pub struct CellStats {
     pub hops: u32,
     /// Seeds in the cell.
     pub seeds: u32,
-    /// `None` when valid, else the reason.
-    pub invalid: Option<FailKind>,
+    /// What the seeds produced.
+    pub validity: CellValidity,
+}
+
+/// What the seeds of a cell produced.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CellValidity {
+    /// Every seed hopped.
+    Hop,
+    /// Some seeds hopped, some did not.
+    Mixed,
+    /// No seed hopped; the most frequent reason.
+    Failed(FailKind),
 }
 
 impl CellStats {
-    /// Whether the planner may use this cell.
+    /// Whether the planner may use this cell (every seed hopped).
     pub fn is_valid(&self) -> bool {
-        self.invalid.is_none()
+        self.validity == CellValidity::Hop
+    }
+
+    /// Whether the means mean something (at least one seed hopped).
+    pub fn has_values(&self) -> bool {
+        self.hops > 0
+    }
+
+    /// A short name: `hop`, `mixed`, or the failure reason.
+    pub fn validity_name(&self) -> String {
+        match self.validity {
+            CellValidity::Hop => "hop".into(),
+            CellValidity::Mixed => "mixed".into(),
+            CellValidity::Failed(k) => k.to_string(),
+        }
     }
 }
 
@@ -63,8 +93,10 @@ pub fn aggregate(results: &[&RunResult]) -> CellStats {
     let (vx, vx_s) = mean_sd(hops.iter().map(|h| h.vx_m_s));
     let (vy, vy_s) = mean_sd(hops.iter().map(|h| h.vy_m_s));
 
-    let invalid = if 2 * n_hops >= seeds && n_hops > 0 {
-        None
+    let validity = if n_hops == seeds && seeds > 0 {
+        CellValidity::Hop
+    } else if n_hops > 0 {
+        CellValidity::Mixed
     } else {
         let mut counts = [0u32; FailKind::ALL.len()];
         for r in results {
@@ -78,7 +110,7 @@ pub fn aggregate(results: &[&RunResult]) -> CellStats {
             .rev()
             .max_by_key(|&i| counts[i])
             .unwrap_or(0);
-        Some(FailKind::ALL[best])
+        CellValidity::Failed(FailKind::ALL[best])
     };
 
     CellStats {
@@ -92,7 +124,7 @@ pub fn aggregate(results: &[&RunResult]) -> CellStats {
         vy_spread_m_s: vy_s,
         hops: n_hops,
         seeds,
-        invalid,
+        validity,
     }
 }
 
@@ -134,15 +166,17 @@ mod tests {
         let a = hop(1.0, 1.0);
         let st = RunResult::failed(FailKind::Stuck, "");
         let to = RunResult::failed(FailKind::Timeout, "");
-        // 1 of 2 hopped: valid.
-        assert!(aggregate(&[&a, &st]).is_valid());
-        // 1 of 3 hopped: invalid, most frequent reason.
-        let s = aggregate(&[&a, &to, &to]);
-        assert_eq!(s.invalid, Some(FailKind::Timeout));
-        assert_eq!(s.hops, 1);
+        // 1 of 2 hopped: mixed, values over the hopping seed.
+        let s = aggregate(&[&a, &st]);
+        assert_eq!(s.validity, CellValidity::Mixed);
+        assert!(!s.is_valid() && s.has_values());
+        assert_eq!(s.vx_m_s, 1.0);
+        // None hopped: most frequent reason.
+        let s = aggregate(&[&st, &to, &to]);
+        assert_eq!(s.validity, CellValidity::Failed(FailKind::Timeout));
         // tie: earlier kind wins.
         let s = aggregate(&[&to, &st]);
-        assert_eq!(s.invalid, Some(FailKind::Stuck));
+        assert_eq!(s.validity, CellValidity::Failed(FailKind::Stuck));
         assert!(s.theta_rad.is_nan());
     }
 }

@@ -5,7 +5,7 @@ use super::journal::{JOURNAL_FILE, JournalHeader, JournalWriter, read_journal};
 use super::params::{Shard, SweepParams};
 use super::run::{Evaluator, Grid, RunResult};
 use crate::output::{self, RunFacts};
-use crate::table_file::HostTable;
+use crate::table_file::SweepTable;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -84,7 +84,7 @@ pub struct SweepReport {
     /// Journal warnings (lines ignored and recomputed).
     pub warnings: Vec<String>,
     /// The table, when complete.
-    pub table: Option<HostTable>,
+    pub table: Option<SweepTable>,
 }
 
 /// Runs (or resumes) a sweep into `dir`: `journal.jsonl` always, and for a complete,
@@ -99,7 +99,13 @@ pub fn run_sweep(
     params.validate()?;
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output folder {}", dir.display()))?;
-    let header = JournalHeader::new(params, evaluator.describe(), opts.shard);
+    let header = JournalHeader::new(
+        params,
+        evaluator.provenance(),
+        evaluator.describe(),
+        opts.shard,
+    )
+    .context("cannot describe the sweep")?;
     let (journal, loaded) = JournalWriter::open(dir, &header)?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
@@ -211,7 +217,7 @@ pub fn run_sweep(
 pub fn assemble(
     header: &JournalHeader,
     results: &BTreeMap<usize, RunResult>,
-) -> anyhow::Result<HostTable> {
+) -> anyhow::Result<SweepTable> {
     let params = &header.params;
     let grid = Grid::new(params);
     let seeds = params.seeds as usize;
@@ -227,9 +233,10 @@ pub fn assemble(
         }
         cells.push(aggregate(&rs));
     }
-    Ok(HostTable {
+    Ok(SweepTable {
         params_hash: header.params_hash.clone(),
         params: params.clone(),
+        provenance: header.provenance.clone(),
         evaluator: header.evaluator.clone(),
         cells,
     })
@@ -237,7 +244,7 @@ pub fn assemble(
 
 /// Joins the journals of shard folders (or any folders of the same sweep) into the table
 /// a single run gives, and writes it to `out`.
-pub fn merge(dirs: &[PathBuf], out: &Path, command: Vec<String>) -> anyhow::Result<HostTable> {
+pub fn merge(dirs: &[PathBuf], out: &Path, command: Vec<String>) -> anyhow::Result<SweepTable> {
     let started = Instant::now();
     if dirs.is_empty() {
         bail!("merge needs at least one shard folder");

@@ -12,7 +12,7 @@
 //! * A journal that cannot be read, or whose header is unreadable, is an error.
 
 use super::params::{Shard, SweepParams};
-use super::run::{Grid, RunResult, RunSpec};
+use super::run::{Grid, Provenance, RunResult, RunSpec};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
@@ -35,6 +35,9 @@ pub struct JournalHeader {
     pub params_hash: String,
     /// The sweep parameters.
     pub params: SweepParams,
+    /// The scenario for the table header ([`super::Evaluator::provenance`], with
+    /// `seeds_per_cell` and `scenario_hash` set).
+    pub provenance: Provenance,
     /// The evaluator's description ([`super::Evaluator::describe`]).
     pub evaluator: serde_json::Value,
     /// The share of the sweep this journal is for.
@@ -42,15 +45,30 @@ pub struct JournalHeader {
 }
 
 impl JournalHeader {
-    /// The header for a sweep.
-    pub fn new(params: &SweepParams, evaluator: serde_json::Value, shard: Shard) -> Self {
-        JournalHeader {
+    /// The header for a sweep. The provenance gets `seeds_per_cell` from the parameters
+    /// and `scenario_hash` from the parameter hash. The header is passed through its JSON
+    /// form once, so that a fresh sweep uses exactly the values a resumed or merged one
+    /// reads back.
+    pub fn new(
+        params: &SweepParams,
+        mut provenance: Provenance,
+        evaluator: serde_json::Value,
+        shard: Shard,
+    ) -> Result<Self, serde_json::Error> {
+        provenance.seeds_per_cell = u8::try_from(params.seeds).unwrap_or(u8::MAX);
+        provenance.scenario_hash = 0;
+        let hash = params_hash(params, &provenance, &evaluator)?;
+        provenance.scenario_hash =
+            u64::from_str_radix(hash.trim_start_matches("fnv1a64:"), 16).unwrap_or(0);
+        let header = JournalHeader {
             format: JOURNAL_FORMAT.to_string(),
-            params_hash: params_hash(params, &evaluator),
+            params_hash: hash,
             params: params.clone(),
+            provenance,
             evaluator,
             shard,
-        }
+        };
+        serde_json::from_str(&serde_json::to_string(&header)?)
     }
 }
 
@@ -62,12 +80,17 @@ struct RunLine {
     result: RunResult,
 }
 
-/// Hash of everything that determines a sweep's table: the axes, seeds, seed base, bed and
-/// the evaluator's description — not the preset name, thread count, shard or folder.
-/// FNV-1a (64 bit) over the canonical JSON of those values, as `fnv1a64:` and 16 hex
-/// digits.
-pub fn params_hash(params: &SweepParams, evaluator: &serde_json::Value) -> String {
+/// Hash of everything that determines a sweep's table: the axes, seeds, seed base, bed,
+/// the scenario provenance and the evaluator's description — not the preset name, thread
+/// count, shard or folder. FNV-1a (64 bit) over the canonical JSON of those values, as
+/// `fnv1a64:` and 16 hex digits.
+pub fn params_hash(
+    params: &SweepParams,
+    provenance: &Provenance,
+    evaluator: &serde_json::Value,
+) -> Result<String, serde_json::Error> {
     let canon = serde_json::json!({
+        "provenance": serde_json::to_value(provenance)?,
         "omega": params.omega.values,
         "mu": params.mu.values,
         "mu_r": params.mu_r.values,
@@ -79,7 +102,7 @@ pub fn params_hash(params: &SweepParams, evaluator: &serde_json::Value) -> Strin
     });
     // serde_json's Map is ordered by key (no `preserve_order`), so this text is canonical.
     let text = canon.to_string();
-    format!("fnv1a64:{:016x}", fnv1a64(text.as_bytes()))
+    Ok(format!("fnv1a64:{:016x}", fnv1a64(text.as_bytes())))
 }
 
 /// FNV-1a, 64 bit.

@@ -167,8 +167,19 @@ impl SweepParams {
         if self.seeds == 0 {
             return Err(ParamError::NoSeeds);
         }
+        if self.seeds > u32::from(u8::MAX) {
+            return Err(ParamError::TooManySeeds(self.seeds));
+        }
         for a in self.axes() {
             Axis::new(a.kind, a.values.clone())?;
+        }
+        crate::table_file::core_axes(self).map_err(|e| ParamError::Table(e.to_string()))?;
+        let cells: usize = self.axes().iter().map(|a| a.len()).product();
+        if cells > crate::table_file::HOST_CELLS {
+            return Err(ParamError::Table(format!(
+                "{cells} cells, more than the {} a table may hold",
+                crate::table_file::HOST_CELLS
+            )));
         }
         Ok(())
     }
@@ -183,6 +194,12 @@ pub enum ParamError {
     /// `--seeds 0`.
     #[error("--seeds must be at least 1")]
     NoSeeds,
+    /// More seeds than the table format records.
+    #[error("--seeds {0} is too many (at most 255)")]
+    TooManySeeds(u32),
+    /// Axes the table format cannot hold (too long, or values equal in f32).
+    #[error("the axes do not fit the table format: {0}")]
+    Table(String),
     /// The sweep file could not be read.
     #[error("cannot read sweep file {path}: {source}")]
     ReadFile {

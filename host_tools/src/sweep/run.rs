@@ -1,6 +1,7 @@
 //! One run of a sweep — one hop at one cell and seed — and the evaluator that computes it.
 
 use super::params::{BedPreset, SweepParams};
+pub use hop_core::table::Provenance;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -11,7 +12,7 @@ use std::fmt;
 pub struct RunSpec {
     /// Index of the run in the whole sweep (`cell * seeds + seed_index`).
     pub run: usize,
-    /// Linear cell index in table order (ω slowest, g fastest).
+    /// Linear cell index in table order (hop-core's: ω fastest, then μ, μ_r, g).
     pub cell: usize,
     /// Axis indices `[ω, μ, μ_r, g]` of the cell.
     pub index: [usize; 4],
@@ -181,10 +182,15 @@ pub trait Evaluator: Sync {
     /// Runs one hop.
     fn evaluate(&self, spec: &RunSpec) -> RunResult;
 
-    /// Describes the evaluator and its fixed scenario (engine name and version, rover,
-    /// torquer, materials, bed size, time step, …). It is recorded in every output and is
-    /// part of the parameter hash, so a journal from a different engine or scenario is
-    /// refused rather than mixed in.
+    /// The scenario for the table header: rover, torquer, materials, bed size, slab
+    /// factor, engine version. `seeds_per_cell` and `scenario_hash` are filled in by the
+    /// sweep.
+    fn provenance(&self) -> Provenance;
+
+    /// Anything else that determines the results and is not in [`Provenance`] (time-step
+    /// fraction, release horizon, timeout, patch dimensions, …), as JSON. Recorded in
+    /// `provenance.json`; like the provenance it is part of the parameter hash, so a
+    /// journal from a different engine or scenario is refused rather than mixed in.
     fn describe(&self) -> serde_json::Value;
 }
 
@@ -217,15 +223,22 @@ impl<'a> Grid<'a> {
         self.cells() * self.params.seeds as usize
     }
 
-    /// Axis indices of a linear cell index (ω slowest, g fastest).
+    /// Axis indices `[ω, μ, μ_r, g]` of a linear cell index. The order is hop-core's
+    /// table order: `cell = i_ω + n_ω (i_μ + n_μ (i_μr + n_μr i_g))`.
     pub fn cell_index(&self, cell: usize) -> [usize; 4] {
-        let [_, nm, nr, ng] = self.dims;
+        let [no, nm, nr, _] = self.dims;
         [
-            cell / (nm * nr * ng),
-            (cell / (nr * ng)) % nm,
-            (cell / ng) % nr,
-            cell % ng,
+            cell % no,
+            (cell / no) % nm,
+            (cell / (no * nm)) % nr,
+            cell / (no * nm * nr),
         ]
+    }
+
+    /// Linear cell index of axis indices `[ω, μ, μ_r, g]`.
+    pub fn linear(&self, [i, j, k, l]: [usize; 4]) -> usize {
+        let [no, nm, nr, _] = self.dims;
+        i + no * (j + nm * (k + nr * l))
     }
 
     /// The spec of run `run`.

@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 use host_tools::sweep::params::{ParamOverrides, resolve_params};
+use host_tools::sweep::run::Provenance;
 use host_tools::sweep::{Evaluator, FailKind, HopOutcome, RunResult, RunSpec, SweepParams};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -50,7 +51,9 @@ impl Evaluator for Synthetic {
         {
             flag.store(true, Ordering::SeqCst);
         }
-        if spec.omega_rad_s < 600.0 && spec.mu > 0.6 && noise(spec, 7) > -0.2 {
+        // Low ω on high μ: always stuck on stiff rolling friction, sometimes otherwise
+        // (mixed cells).
+        if spec.omega_rad_s < 600.0 && spec.mu > 0.6 && (spec.mu_r > 0.2 || noise(spec, 7) > 0.0) {
             return RunResult::failed(FailKind::Stuck, "synthetic: spun in place");
         }
         let theta = spec.mu.atan() * (0.7 - 0.3 * spec.mu_r) * (1.0 + 0.05 * noise(spec, 1))
@@ -60,6 +63,15 @@ impl Evaluator for Synthetic {
             speed * theta.sin(),
             speed * theta.cos(),
         ))
+    }
+
+    fn provenance(&self) -> Provenance {
+        let mut p = Provenance::design_defaults();
+        p.engine_version.clear();
+        p.engine_version
+            .push_str("synthetic-test-evaluator 1")
+            .unwrap();
+        p
     }
 
     fn describe(&self) -> serde_json::Value {
