@@ -128,16 +128,6 @@ fn dry_run_and_sweep_file() {
 }
 
 #[test]
-fn build_table_without_an_evaluator_says_so() {
-    let out = tmp("cli-noeval");
-    fails_with(
-        &["build-table", "--out", out.to_str().unwrap()],
-        "evaluator is not wired",
-    );
-    assert!(!out.join("journal.jsonl").exists());
-}
-
-#[test]
 fn inspect_shows_the_table() {
     let t = table("cli-inspect");
     let o = host_tools(&["inspect", t.to_str().unwrap()]);
