@@ -17,13 +17,21 @@ pub struct EvalContext {
 #[derive(Debug)]
 pub struct DemEvaluator {
     cache: BedCache,
+    /// Bed preset of the sweep (for the table's provenance).
+    bed: crate::sweep::BedPreset,
 }
 
 impl DemEvaluator {
-    /// An evaluator caching beds in `dir`.
+    /// An evaluator caching beds in `dir`, for sweeps on the patch bed.
     pub fn new(dir: PathBuf) -> Self {
+        Self::with_bed(dir, crate::sweep::BedPreset::Patch)
+    }
+
+    /// An evaluator caching beds in `dir`, for sweeps on `bed`.
+    pub fn with_bed(dir: PathBuf, bed: crate::sweep::BedPreset) -> Self {
         DemEvaluator {
             cache: BedCache::new(dir),
+            bed,
         }
     }
 }
@@ -56,6 +64,36 @@ impl Evaluator for DemEvaluator {
         }
     }
 
+    fn provenance(&self) -> crate::sweep::run::Provenance {
+        let bed = bed_params(self.bed, 0.0, 0.0, 0);
+        let hop = hop_params(0.0, 0.0, 1.0);
+        let mut engine = heapless::String::new();
+        for ch in engine_version().chars() {
+            if engine.push(ch).is_err() {
+                break;
+            }
+        }
+        crate::sweep::run::Provenance {
+            rover_side_m: hop.rover.side as f32,
+            rover_mass_kg: hop.rover.mass as f32,
+            corner_radius_m: hop.rover.corner_radius as f32,
+            wheel_inertia_kg_m2: hop.torquer.wheel_inertia as f32,
+            spin_up_s: hop.torquer.spin_up_time as f32,
+            youngs_modulus_pa: bed.sand.young as f32,
+            poisson_ratio: bed.sand.poisson as f32,
+            density_kg_m3: bed.sand.density as f32,
+            restitution: bed.sand.restitution as f32,
+            mean_radius_m: bed.mean_radius as f32,
+            radius_spread: bed.radius_spread as f32,
+            bed_spheres: bed.count,
+            bed_width_m: bed.width as f32,
+            slab_factor: (2.0 * bed.mean_radius / hop.rover.side) as f32,
+            seeds_per_cell: 0,
+            engine_version: engine,
+            scenario_hash: 0,
+        }
+    }
+
     fn describe(&self) -> serde_json::Value {
         // The scenario fixed for every run; μ, μ_r, ω, g and the seed come from the run.
         let bed = bed_params(crate::sweep::BedPreset::Patch, 0.0, 0.0, 0);
@@ -76,8 +114,11 @@ impl Evaluator for DemEvaluator {
 
 /// Builds the evaluator for a sweep.
 pub fn make_evaluator(
-    _params: &SweepParams,
+    params: &SweepParams,
     ctx: &EvalContext,
 ) -> anyhow::Result<Box<dyn Evaluator>> {
-    Ok(Box::new(DemEvaluator::new(ctx.bed_cache_dir.clone())))
+    Ok(Box::new(DemEvaluator::with_bed(
+        ctx.bed_cache_dir.clone(),
+        params.bed,
+    )))
 }
