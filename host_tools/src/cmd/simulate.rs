@@ -358,7 +358,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         label: label.into(),
         color,
         dashed: false,
-        hollow: false,
+        hollow: Vec::new(),
         points: rec.rows.iter().map(|r| (r.time * 1e3, f(r), 0.0)).collect(),
     };
     let fig = Figure {
