@@ -1,0 +1,156 @@
+//! Support library for the hop-core firmware that runs under QEMU `mps2-an386` (Cortex-M4F).
+//!
+//! Every binary and on-target test links this crate. It provides:
+//! - the defmt global logger over semihosting, and the critical-section implementation
+//!   (`use cortex_m as _`: a binary that never names `cortex_m` would not link it, EMBEDDED.md §1);
+//! - [`exit`] with a real exit code (QEMU 7.2 supports `SYS_EXIT_EXTENDED`);
+//! - a panic handler and a HardFault handler that log and exit, so a failure never hangs QEMU;
+//! - [`icount`]: an instruction counter built on SysTick, exact under `qemu -icount shift=0`;
+//! - [`stack`]: the stack high-water mark, from cortex-m-rt's `paint-stack`;
+//! - [`harness`]: a small libtest-style on-target test runner.
+//!
+//! Exit codes: 0 success, 1 test failure, 2 engine error, 3 HardFault, 101 panic.
+#![no_std]
+
+use cortex_m as _;
+use defmt_semihosting as _;
+
+pub mod harness;
+pub mod scenario;
+
+/// Exit code for an engine error (a `Result::Err` returned by hop-core).
+pub const EXIT_ENGINE_ERROR: i32 = 2;
+/// Exit code for a HardFault.
+pub const EXIT_HARDFAULT: i32 = 3;
+/// Exit code for a panic (the same as libtest's).
+pub const EXIT_PANIC: i32 = 101;
+
+/// Ends the QEMU run with `code` as the emulator's exit status.
+pub fn exit(code: i32) -> ! {
+    semihosting::process::exit(code)
+}
+
+#[panic_handler]
+fn panic(info: &core::panic::PanicInfo) -> ! {
+    defmt::error!("panicked: {}", defmt::Display2Format(info));
+    exit(EXIT_PANIC)
+}
+
+#[cortex_m_rt::exception]
+unsafe fn HardFault(frame: &cortex_m_rt::ExceptionFrame) -> ! {
+    defmt::error!(
+        "HardFault at pc={=u32:#x} lr={=u32:#x}",
+        frame.pc(),
+        frame.lr()
+    );
+    exit(EXIT_HARDFAULT)
+}
+
+/// Instruction counting with SysTick on the core clock.
+///
+/// QEMU 7.2 does not implement DWT CYCCNT (it reads 0). SysTick on the core clock does
+/// tick, and under `-icount shift=0` (one instruction = 1 ns of virtual time, SysTick at
+/// 25 MHz) one tick is exactly [`INSNS_PER_TICK`] guest instructions. Without `-icount`
+/// the counts are meaningless (EMBEDDED.md §4). These are instruction counts, not cycles:
+/// QEMU has no pipeline, FPU-latency or wait-state model.
+pub mod icount {
+    use core::sync::atomic::{AtomicU32, Ordering};
+    use cortex_m::peripheral::{SCB, SYST, syst::SystClkSource};
+
+    /// Guest instructions per SysTick tick under `-icount shift=0`.
+    pub const INSNS_PER_TICK: u64 = 40;
+    const RELOAD: u32 = 0x00FF_FFFF;
+    static WRAPS: AtomicU32 = AtomicU32::new(0);
+
+    #[cortex_m_rt::exception]
+    fn SysTick() {
+        WRAPS.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// A running SysTick tick counter. [`Counter::start`] resets it to zero.
+    pub struct Counter {
+        _syst: SYST,
+    }
+
+    impl Counter {
+        /// Configures SysTick (core clock, full 24-bit reload, wrap interrupt) and starts at 0.
+        pub fn start(mut syst: SYST) -> Self {
+            syst.disable_counter();
+            syst.disable_interrupt();
+            syst.set_clock_source(SystClkSource::Core);
+            syst.set_reload(RELOAD);
+            syst.clear_current();
+            WRAPS.store(0, Ordering::Relaxed);
+            syst.enable_interrupt();
+            syst.enable_counter();
+            // Wrinkle 1: after clear + enable, CVR reads 0 until the first reload, which
+            // would make the first reading one whole period too large. Wait for the reload.
+            while SYST::get_current() == 0 {}
+            Counter { _syst: syst }
+        }
+
+        /// SysTick ticks since [`Counter::start`] (64-bit, wrap-safe).
+        pub fn ticks(&self) -> u64 {
+            // Wrinkle 2: a wrap may happen between reading WRAPS and CVR. In a critical
+            // section (the wrap interrupt cannot run), read CVR, then the SysTick-pending
+            // bit, then CVR again: if a wrap is pending, count it and use the second value.
+            let (wraps, cvr) = cortex_m::interrupt::free(|_| {
+                let wraps = WRAPS.load(Ordering::Relaxed);
+                let first = SYST::get_current();
+                let pending = SCB::is_pendst_pending();
+                let second = SYST::get_current();
+                if pending {
+                    (wraps + 1, second)
+                } else {
+                    (wraps, first)
+                }
+            });
+            u64::from(wraps) * (u64::from(RELOAD) + 1) + u64::from(RELOAD - cvr)
+        }
+
+        /// Guest instructions since [`Counter::start`] (valid under `-icount shift=0`).
+        pub fn insns(&self) -> u64 {
+            self.ticks() * INSNS_PER_TICK
+        }
+    }
+}
+
+/// Stack usage, measured from the paint that cortex-m-rt's `paint-stack` feature applies
+/// at reset (every word of the stack region is set to `0xCCCC_CCCC`).
+pub mod stack {
+    const PAINT: u32 = 0xCCCC_CCCC;
+
+    unsafe extern "C" {
+        static _stack_start: u32;
+        static _stack_end: u32;
+    }
+
+    fn bounds() -> (usize, usize) {
+        // Only the addresses of the linker-provided symbols are taken (no read: safe).
+        let top = core::ptr::addr_of!(_stack_start) as usize;
+        let bottom = core::ptr::addr_of!(_stack_end) as usize;
+        (bottom, top)
+    }
+
+    /// Size of the stack region in bytes (RAM above `.bss`/`.data`/`.uninit`).
+    pub fn size() -> usize {
+        let (bottom, top) = bounds();
+        top - bottom
+    }
+
+    /// Deepest stack use so far, in bytes: the distance from the top of the stack to
+    /// the lowest word that no longer holds the paint value.
+    pub fn high_water() -> usize {
+        let (bottom, top) = bounds();
+        let mut addr = bottom;
+        while addr < top {
+            // SAFETY: `addr` is word-aligned and inside the stack region, which is RAM.
+            let word = unsafe { core::ptr::read_volatile(addr as *const u32) };
+            if word != PAINT {
+                break;
+            }
+            addr += 4;
+        }
+        top - addr
+    }
+}

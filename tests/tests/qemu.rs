@@ -1,0 +1,372 @@
+//! Host side of the on-target loop (issue 2, item 8; STYLE 4.11 item 8).
+//!
+//! Builds the firmware workspace `tests/firmware` for `thumbv7em-none-eabihf` with a nested
+//! cargo, boots each ELF under `qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -icount
+//! shift=0` with semihosting, decodes its defmt stream in-process (`defmt-decoder`, so no
+//! `cargo install` is needed), and compares what the target computed with the same f32
+//! computation run here on x86-64: `scenario.rs` is one source file compiled into both.
+//!
+//! Without `qemu-system-arm` the tests print a message and pass, unless `HOP_REQUIRE_QEMU=1`
+//! (set by `scripts/test.sh`, so CI fails loudly instead).
+//!
+//! Benchmark line for BENCHMARKS.md:
+//! `cargo test -p hop-tests --release --test qemu -- --ignored --nocapture bench`.
+
+#[allow(dead_code)]
+#[path = "../firmware/src/scenario.rs"]
+mod scenario;
+
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+/// Wall-clock limit of one QEMU run.
+const QEMU_TIMEOUT: Duration = Duration::from_secs(180);
+/// The linker's RAM region (tests/firmware/memory.x).
+const RAM_BYTES: u64 = 256 * 1024;
+/// The linker's FLASH region.
+const FLASH_BYTES: u64 = 1024 * 1024;
+
+fn firmware_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("firmware")
+}
+
+/// True if QEMU can run; false (after saying so) if the tests should be skipped.
+fn qemu_or_skip() -> bool {
+    static HAVE: OnceLock<bool> = OnceLock::new();
+    let have = *HAVE.get_or_init(|| {
+        Command::new("qemu-system-arm")
+            .arg("--version")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success())
+    });
+    if !have {
+        assert!(
+            std::env::var_os("HOP_REQUIRE_QEMU").is_none_or(|v| v != "1"),
+            "qemu-system-arm not found and HOP_REQUIRE_QEMU=1: run scripts/setup.sh"
+        );
+        eprintln!("SKIPPED: qemu-system-arm not found (set HOP_REQUIRE_QEMU=1 to fail instead)");
+    }
+    have
+}
+
+/// The firmware ELFs by target name (bins and the harness=false tests).
+struct Firmware {
+    elves: BTreeMap<String, PathBuf>,
+}
+
+impl Firmware {
+    fn elf(&self, name: &str) -> &Path {
+        self.elves.get(name).unwrap_or_else(|| {
+            panic!(
+                "firmware target {name} not built; have {:?}",
+                self.elves.keys()
+            )
+        })
+    }
+}
+
+/// Builds the firmware once per test process (the other tests wait on the `OnceLock`).
+fn firmware() -> &'static Firmware {
+    static FW: OnceLock<Firmware> = OnceLock::new();
+    FW.get_or_init(|| {
+        let t0 = Instant::now();
+        // Nested cargo: run *in* tests/firmware so its .cargo/config.toml (target, DEFMT_LOG)
+        // applies, and strip what the outer cargo or the caller may have set that would
+        // change or break the thumb build (EMBEDDED.md §7, pitfalls 1 and 2).
+        let out = Command::new(env!("CARGO"))
+            .current_dir(firmware_dir())
+            .args([
+                "build",
+                "--release",
+                "--bins",
+                "--tests",
+                "--message-format=json-render-diagnostics",
+            ])
+            .env_remove("RUSTFLAGS")
+            .env_remove("CARGO_ENCODED_RUSTFLAGS")
+            .env_remove("CARGO_BUILD_RUSTFLAGS")
+            .env_remove("CARGO_TARGET_DIR")
+            .env_remove("CARGO_BUILD_TARGET")
+            .env_remove("RUSTC_WRAPPER")
+            .env_remove("CARGO_MAKEFLAGS")
+            .env_remove("RUSTC_WORKSPACE_WRAPPER")
+            .stdin(Stdio::null())
+            .stderr(Stdio::inherit())
+            .output()
+            .expect("run nested cargo build for tests/firmware");
+        assert!(
+            out.status.success(),
+            "firmware build failed ({}); see the compiler output above",
+            out.status
+        );
+        let mut elves = BTreeMap::new();
+        for line in String::from_utf8_lossy(&out.stdout).lines() {
+            let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else {
+                continue;
+            };
+            if msg["reason"] != "compiler-artifact" {
+                continue;
+            }
+            if let (Some(exe), Some(name)) =
+                (msg["executable"].as_str(), msg["target"]["name"].as_str())
+            {
+                elves.insert(name.to_string(), PathBuf::from(exe));
+            }
+        }
+        eprintln!(
+            "firmware built in {:.1} s: {:?}",
+            t0.elapsed().as_secs_f64(),
+            elves.keys()
+        );
+        Firmware { elves }
+    })
+}
+
+/// One QEMU boot: exit code, decoded defmt messages, raw semihosting output.
+struct Run {
+    code: i32,
+    lines: Vec<String>,
+    raw: Vec<u8>,
+    wall: Duration,
+}
+
+impl Run {
+    /// The `key=value` fields of the first line that starts with `RESULT `.
+    fn result(&self) -> BTreeMap<String, String> {
+        let line = self
+            .lines
+            .iter()
+            .find(|l| l.starts_with("RESULT "))
+            .unwrap_or_else(|| panic!("no RESULT line in {:#?}", self.lines));
+        line.split_whitespace()
+            .skip(1)
+            .filter_map(|kv| kv.split_once('='))
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect()
+    }
+}
+
+fn field<T: std::str::FromStr>(fields: &BTreeMap<String, String>, key: &str) -> T
+where
+    T::Err: std::fmt::Debug,
+{
+    fields
+        .get(key)
+        .unwrap_or_else(|| panic!("field {key} missing in {fields:?}"))
+        .parse()
+        .unwrap_or_else(|e| panic!("field {key}: {e:?}"))
+}
+
+/// Boots `elf` under QEMU (semihosting, `-icount shift=0`) and decodes its defmt output.
+fn run_qemu(elf: &Path, args: &[&str]) -> Run {
+    let t0 = Instant::now();
+    let mut cmd = Command::new("qemu-system-arm");
+    cmd.args([
+        "-machine",
+        "mps2-an386",
+        "-cpu",
+        "cortex-m4",
+        "-display",
+        "none",
+    ])
+    .args(["-semihosting-config", "enable=on,target=native"])
+    .args(["-icount", "shift=0"])
+    .arg("-kernel")
+    .arg(elf);
+    if !args.is_empty() {
+        cmd.arg("-append").arg(args.join(" "));
+    }
+    // `-display none`, not `-nographic`: the latter needs a usable stdin (pitfall 7).
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("spawn qemu-system-arm");
+    let mut stdout = child.stdout.take().expect("qemu stdout");
+    let reader = std::thread::spawn(move || {
+        let mut raw = Vec::new();
+        stdout.read_to_end(&mut raw).map(|_| raw)
+    });
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait for qemu") {
+            break status;
+        }
+        if t0.elapsed() > QEMU_TIMEOUT {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!(
+                "{} did not exit within {QEMU_TIMEOUT:?} (hang or fault loop)",
+                elf.display()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let raw = reader
+        .join()
+        .expect("reader thread")
+        .expect("read qemu stdout");
+    let wall = t0.elapsed();
+    let lines = decode_defmt(elf, &raw);
+    let code = status
+        .code()
+        .unwrap_or_else(|| panic!("qemu killed by a signal: {status}"));
+    Run {
+        code,
+        lines,
+        raw,
+        wall,
+    }
+}
+
+/// Decodes a defmt stream with the ELF's table, in-process.
+fn decode_defmt(elf: &Path, raw: &[u8]) -> Vec<String> {
+    let bytes = std::fs::read(elf).expect("read firmware ELF");
+    let table = defmt_decoder::Table::parse(&bytes)
+        .expect("parse defmt table")
+        .expect("firmware ELF has no defmt table");
+    let mut decoder = table.new_stream_decoder();
+    decoder.received(raw);
+    let mut lines = Vec::new();
+    loop {
+        match decoder.decode() {
+            Ok(frame) => lines.push(frame.display_message().to_string()),
+            Err(defmt_decoder::DecodeError::UnexpectedEof) => break,
+            Err(defmt_decoder::DecodeError::Malformed) => {
+                panic!("malformed defmt frame after {lines:#?}")
+            }
+        }
+    }
+    lines
+}
+
+fn show(name: &str, run: &Run) {
+    eprintln!(
+        "--- {name}: exit {} in {:.2} s wall",
+        run.code,
+        run.wall.as_secs_f64()
+    );
+    for l in &run.lines {
+        eprintln!("    {l}");
+    }
+}
+
+#[test]
+fn libm_and_arithmetic_bits_match_host() {
+    if !qemu_or_skip() {
+        return;
+    }
+    let run = run_qemu(firmware().elf("mathcheck"), &[]);
+    show("mathcheck", &run);
+    assert_eq!(run.code, 0, "mathcheck exit code");
+    let fields = run.result();
+    let target: u64 = field(&fields, "digest");
+    let host = scenario::math_digest();
+    assert_eq!(
+        target, host,
+        "f32 libm/arithmetic digest differs: target {target:#018x}, host {host:#018x}"
+    );
+}
+
+#[test]
+fn on_target_tests_pass() {
+    if !qemu_or_skip() {
+        return;
+    }
+    let run = run_qemu(firmware().elf("target"), &[]);
+    show("on-target tests", &run);
+    assert_eq!(run.code, 0, "on-target test harness failed");
+    let last = run.lines.last().map(String::as_str).unwrap_or("");
+    assert!(
+        last.starts_with("test result: ok."),
+        "closing line: {last:?}"
+    );
+    // Filters reach the firmware through semihosting argv.
+    let filtered = run_qemu(firmware().elf("target"), &["sqrt"]);
+    assert_eq!(filtered.code, 0);
+    let last = filtered.lines.last().map(String::as_str).unwrap_or("");
+    assert!(
+        last.contains("1 passed") && !last.contains(" 0 filtered"),
+        "filtered: {last:?}"
+    );
+}
+
+#[test]
+fn instruction_count_is_deterministic() {
+    if !qemu_or_skip() {
+        return;
+    }
+    let elf = firmware().elf("mathcheck");
+    let a = run_qemu(elf, &[]);
+    let b = run_qemu(elf, &[]);
+    assert_eq!(a.code, 0);
+    assert_eq!(
+        a.raw, b.raw,
+        "two boots of the same ELF gave different output"
+    );
+    let insns: u64 = field(&a.result(), "insns");
+    assert!(
+        insns > 0,
+        "instruction counter did not run (is -icount on?)"
+    );
+    eprintln!("mathcheck: {insns} instructions in both runs");
+}
+
+/// Sizes of the allocated ELF sections: (flash, static RAM).
+fn elf_sizes(elf: &Path) -> (u64, u64, Vec<(String, u64, u64)>) {
+    use object::{Object, ObjectSection, SectionFlags};
+    let bytes = std::fs::read(elf).expect("read ELF");
+    let file = object::File::parse(&*bytes).expect("parse ELF");
+    let (mut flash, mut ram) = (0, 0);
+    let mut sections = Vec::new();
+    for s in file.sections() {
+        let SectionFlags::Elf { sh_flags } = s.flags() else {
+            continue;
+        };
+        if sh_flags & u64::from(object::elf::SHF_ALLOC) == 0 || s.size() == 0 {
+            continue;
+        }
+        let name = s.name().unwrap_or("?").to_string();
+        let addr = s.address();
+        let in_ram = (0x2000_0000..0x2000_0000 + RAM_BYTES).contains(&addr);
+        let is_nobits = matches!(s.kind(), object::SectionKind::UninitializedData);
+        if in_ram {
+            ram += s.size();
+            if !is_nobits {
+                flash += s.size(); // .data: initial values are stored in flash
+            }
+        } else {
+            flash += s.size();
+        }
+        sections.push((name, addr, s.size()));
+    }
+    (flash, ram, sections)
+}
+
+#[test]
+fn firmware_fits_the_memory_budget() {
+    if !qemu_or_skip() {
+        return;
+    }
+    for name in ["settle", "mathcheck", "target"] {
+        let (flash, ram, sections) = elf_sizes(firmware().elf(name));
+        eprintln!(
+            "{name}: flash {flash} B ({:.1} KiB of {} KiB), static RAM {ram} B ({:.1} KiB of {} KiB), stack region {} B",
+            flash as f64 / 1024.0,
+            FLASH_BYTES / 1024,
+            ram as f64 / 1024.0,
+            RAM_BYTES / 1024,
+            RAM_BYTES - ram
+        );
+        for (s, addr, size) in &sections {
+            eprintln!("    {s:<16} {addr:#010x} {size:>8}");
+        }
+        assert!(flash <= FLASH_BYTES && ram <= RAM_BYTES);
+    }
+}
