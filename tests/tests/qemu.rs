@@ -297,25 +297,193 @@ fn on_target_tests_pass() {
     );
 }
 
+/// Steps of the short settle prefix booted twice by the determinism test.
+const PREFIX_STEPS: u64 = 3000;
+
+/// The full settle on target (one boot, shared by the tests).
+fn settle_run() -> &'static Run {
+    static RUN: OnceLock<Run> = OnceLock::new();
+    RUN.get_or_init(|| run_qemu(firmware().elf("settle"), &[]))
+}
+
+/// The per-sphere `STATE` lines: sphere index → raw f32 bits.
+fn state_lines(run: &Run) -> Vec<[u32; scenario::STATE_WORDS]> {
+    let mut out = Vec::new();
+    for l in run.lines.iter().filter(|l| l.starts_with("STATE ")) {
+        let v: Vec<u32> = l
+            .split_whitespace()
+            .skip(1)
+            .map(|w| w.parse().expect("STATE word"))
+            .collect();
+        assert_eq!(v.len(), 1 + scenario::STATE_WORDS, "STATE line {l:?}");
+        assert_eq!(v[0] as usize, out.len(), "STATE lines out of order");
+        out.push(std::array::from_fn(|k| v[k + 1]));
+    }
+    out
+}
+
+/// Distance in units in the last place between two f32 bit patterns.
+fn ulps(a: u32, b: u32) -> u64 {
+    // Map the sign-magnitude bits onto a monotonic integer line.
+    let key = |x: u32| -> i64 {
+        let i = i64::from(x as i32);
+        if i < 0 { i64::from(i32::MIN) - i } else { i }
+    };
+    key(a).abs_diff(key(b))
+}
+
+/// Asserts that a target run ended in exactly the host's state; on a mismatch, says which
+/// spheres differ and by how many ULPs per state word.
+fn assert_same_state(what: &str, run: &Run, world: &scenario::PatchWorld) {
+    assert_eq!(
+        run.code, 0,
+        "{what}: firmware exit code (2 = engine error): {:#?}",
+        run.lines
+    );
+    let fields = run.result();
+    let steps: u64 = field(&fields, "steps");
+    let particles: u64 = field(&fields, "particles");
+    let target_digest: u64 = field(&fields, "digest");
+    let host_digest = world.digest();
+    eprintln!("{what}: digest target {target_digest:#018x}, host {host_digest:#018x}");
+    let target_state = state_lines(run);
+    let names = ["x", "y", "vx", "vy", "angle", "omega"];
+    let (mut differing, mut worst) = (0usize, [0u64; scenario::STATE_WORDS]);
+    for (i, t) in target_state.iter().enumerate() {
+        let h = scenario::sphere_bits(world, i).expect("host sphere");
+        if *t != h {
+            differing += 1;
+            for (w, (&tk, &hk)) in worst.iter_mut().zip(t.iter().zip(h.iter())) {
+                *w = (*w).max(ulps(tk, hk));
+            }
+            if differing <= 5 {
+                let f = |b: [u32; scenario::STATE_WORDS]| b.map(f32::from_bits);
+                eprintln!(
+                    "  sphere {i}: target {:?}\n              host {:?}",
+                    f(*t),
+                    f(h)
+                );
+            }
+        }
+    }
+    let worst: Vec<String> = names
+        .iter()
+        .zip(worst)
+        .map(|(n, u)| format!("{n} {u}"))
+        .collect();
+    assert_eq!(
+        (steps, particles, target_state.len()),
+        (world.steps(), world.grains.len() as u64, world.grains.len()),
+        "{what}: step or sphere counts differ between target and host"
+    );
+    assert!(
+        differing == 0 && target_digest == host_digest,
+        "{what}: f32 state differs between Cortex-M4F and x86-64: {differing} of {particles} spheres \
+         differ; largest difference in ULPs: {}; digests target {target_digest:#018x} host {host_digest:#018x}",
+        worst.join(", ")
+    );
+    eprintln!(
+        "{what}: bit-identical ({particles} spheres × {} state words, and the digest)",
+        scenario::STATE_WORDS
+    );
+}
+
+#[test]
+fn settle_digest_is_bit_identical_to_host_f32() {
+    if !qemu_or_skip() {
+        return;
+    }
+    let run = settle_run();
+    let t0 = Instant::now();
+    let mut world = Box::new(scenario::PatchWorld::new());
+    let report = scenario::settle(&mut world).expect("host f32 settle");
+    let host_time = t0.elapsed();
+    for l in run.lines.iter().filter(|l| !l.starts_with("STATE ")) {
+        eprintln!("    {l}");
+    }
+    assert_same_state("full settle", run, &world);
+    let fields = run.result();
+    let (steps, particles, insns): (u64, u64, u64) = (
+        field(&fields, "steps"),
+        field(&fields, "particles"),
+        field(&fields, "insns"),
+    );
+    assert_eq!(
+        field::<u64>(&fields, "settle_steps"),
+        report.settle_steps,
+        "settle steps"
+    );
+    eprintln!(
+        "full settle: {particles} spheres, {steps} steps (settle {} + relax {}), {insns} instructions \
+         = {} per step = {:.1} per particle-step; QEMU {:.1} s wall, host {:.2} s",
+        report.settle_steps,
+        report.relax_steps,
+        insns / steps,
+        insns as f64 / (steps * particles) as f64,
+        run.wall.as_secs_f64(),
+        host_time.as_secs_f64()
+    );
+}
+
 #[test]
 fn instruction_count_is_deterministic() {
     if !qemu_or_skip() {
         return;
     }
-    let elf = firmware().elf("mathcheck");
-    let a = run_qemu(elf, &[]);
-    let b = run_qemu(elf, &[]);
-    assert_eq!(a.code, 0);
+    // Two boots of the settle prefix (lattice + PREFIX_STEPS steps), side by side.
+    let elf = firmware().elf("settle");
+    let arg = format!("steps={PREFIX_STEPS}");
+    let (a, b) = std::thread::scope(|s| {
+        let second = s.spawn(|| run_qemu(elf, &[&arg]));
+        (run_qemu(elf, &[&arg]), second.join().expect("second boot"))
+    });
+    assert_eq!(a.code, 0, "{:#?}", a.lines);
+    let fa = a.result();
+    assert_eq!(
+        fa["mode"], "prefix",
+        "steps= argument not seen by the firmware"
+    );
+    let (ia, ib): (u64, u64) = (field(&fa, "insns"), field(&b.result(), "insns"));
+    assert!(ia > 0, "instruction counter did not run (is -icount on?)");
+    assert_eq!(ia, ib, "instruction counts of two boots differ");
     assert_eq!(
         a.raw, b.raw,
         "two boots of the same ELF gave different output"
     );
-    let insns: u64 = field(&a.result(), "insns");
-    assert!(
-        insns > 0,
-        "instruction counter did not run (is -icount on?)"
+    eprintln!(
+        "settle prefix ({PREFIX_STEPS} steps): {ia} instructions in both boots ({} per step)",
+        ia / PREFIX_STEPS
     );
-    eprintln!("mathcheck: {insns} instructions in both runs");
+    // The falling phase is bit-identical to the host too.
+    let mut world = Box::new(scenario::PatchWorld::new());
+    scenario::settle_prefix(&mut world, PREFIX_STEPS).expect("host f32 settle prefix");
+    assert_same_state("settle prefix", &a, &world);
+}
+
+/// Prints the QEMU instruction counts of the patch settle, ready for BENCHMARKS.md.
+#[test]
+#[ignore = "benchmark recorder: cargo test -p hop-tests --test qemu -- --ignored --nocapture bench"]
+fn bench_qemu_insns_per_particle_step() {
+    assert!(
+        qemu_or_skip(),
+        "qemu-system-arm is needed for the benchmark"
+    );
+    let run = settle_run();
+    assert_eq!(run.code, 0);
+    let f = run.result();
+    let (steps, particles, insns): (u64, u64, u64) = (
+        field(&f, "steps"),
+        field(&f, "particles"),
+        field(&f, "insns"),
+    );
+    let (flash, ram, _) = elf_sizes(firmware().elf("settle"));
+    println!(
+        "| QEMU mps2-an386 (Cortex-M4F), f32, -icount shift=0 | {particles}-sphere patch settle, {steps} steps | {} instructions/step | {:.1} instructions/particle-step | flash {flash} B, static RAM {ram} B, stack peak {} B | QEMU {:.1} s wall |",
+        insns / steps,
+        insns as f64 / (steps * particles) as f64,
+        f["stack"],
+        run.wall.as_secs_f64()
+    );
 }
 
 /// Sizes of the allocated ELF sections: (flash, static RAM).
@@ -334,6 +502,7 @@ fn elf_sizes(elf: &Path) -> (u64, u64, Vec<(String, u64, u64)>) {
         }
         let name = s.name().unwrap_or("?").to_string();
         let addr = s.address();
+        // Flash holds what is loaded outside RAM plus the initial values of `.data`.
         let in_ram = (0x2000_0000..0x2000_0000 + RAM_BYTES).contains(&addr);
         let is_nobits = matches!(s.kind(), object::SectionKind::UninitializedData);
         if in_ram {

@@ -5,7 +5,58 @@
 //! with `#[path = "../firmware/src/scenario.rs"] mod scenario;`, so both sides run one
 //! definition of the parameters, the step count and the digest.
 
+use hop_core::World;
+use hop_core::bed::{BedError, BedParams, BedReport, build_bed, place_lattice};
 use hop_core::math::{Digest, Real};
+
+/// The on-target patch: 256 spheres, 8 contact slots each, 512 grid cells (the patch's
+/// domain needs 16 × 24 = 384 cells of one largest diameter).
+pub type PatchWorld = World<f32, 256, 8, 512>;
+
+/// Seed of the patch lattice.
+pub const SEED: u64 = 1;
+/// Sliding friction μ of the patch sand.
+pub const FRICTION: f64 = 0.5;
+/// Rolling friction μ_r of the patch sand.
+pub const ROLLING_FRICTION: f64 = 0.1;
+
+/// The bed parameters of the on-target settle: `BedParams::patch256` with the constants above.
+pub fn patch_params() -> BedParams {
+    BedParams::patch256(FRICTION, ROLLING_FRICTION, SEED)
+}
+
+/// The full bed preparation of the patch (lattice, settle under 9.81 m/s² until the kinetic
+/// energy threshold, switch to the scenario gravity, relax), in f32.
+///
+/// # Errors
+/// Whatever `build_bed` returns.
+pub fn settle(world: &mut PatchWorld) -> Result<BedReport, BedError> {
+    build_bed(world, &patch_params())
+}
+
+/// The first `steps` steps of the same preparation: the lattice, then `steps` steps under
+/// the preparation gravity (no energy checks). A cheaper run for repeated boots.
+///
+/// # Errors
+/// Whatever `place_lattice` or `World::step` returns.
+pub fn settle_prefix(world: &mut PatchWorld, steps: u64) -> Result<(), BedError> {
+    place_lattice(world, &patch_params())?;
+    for _ in 0..steps {
+        world.step()?;
+    }
+    Ok(())
+}
+
+/// Number of `u32` words per sphere in [`sphere_bits`].
+pub const STATE_WORDS: usize = 6;
+
+/// The raw f32 bits of sphere `i`'s dynamic state: x, y, vx, vy, angle, ω.
+pub fn sphere_bits(world: &PatchWorld, i: usize) -> Option<[u32; STATE_WORDS]> {
+    let g = &world.grains;
+    let (p, v) = (g.pos.get(i)?, g.vel.get(i)?);
+    let (a, w) = (g.angle.get(i)?, g.omega.get(i)?);
+    Some([p.x, p.y, v.x, v.y, *a, *w].map(f32::to_bits))
+}
 
 /// Number of samples of the libm check.
 pub const MATH_SAMPLES: u32 = 2000;
