@@ -9,6 +9,38 @@
 //! and the firmware as semihosting command-line arguments; a test runs if its name contains
 //! any of them.
 
+use core::sync::atomic::{AtomicPtr, AtomicUsize, Ordering};
+
+static CURRENT_PTR: AtomicPtr<u8> = AtomicPtr::new(core::ptr::null_mut());
+static CURRENT_LEN: AtomicUsize = AtomicUsize::new(0);
+static PASSED: AtomicUsize = AtomicUsize::new(0);
+static FAILED: AtomicUsize = AtomicUsize::new(0);
+
+fn set_current(name: &'static str) {
+    CURRENT_LEN.store(0, Ordering::Relaxed);
+    CURRENT_PTR.store(name.as_ptr().cast_mut(), Ordering::Relaxed);
+    CURRENT_LEN.store(name.len(), Ordering::Relaxed);
+}
+
+/// Called by the panic handler: reports the running test as failed, with the summary line.
+pub(crate) fn report_panic() {
+    let (ptr, len) = (
+        CURRENT_PTR.load(Ordering::Relaxed),
+        CURRENT_LEN.load(Ordering::Relaxed),
+    );
+    if ptr.is_null() || len == 0 {
+        return;
+    }
+    // SAFETY: ptr/len were taken from a `&'static str` by `set_current`.
+    let name = unsafe { core::str::from_utf8_unchecked(core::slice::from_raw_parts(ptr, len)) };
+    defmt::println!("test {=str} ... FAILED (panic)", name);
+    defmt::println!(
+        "test result: FAILED. {=usize} passed; {=usize} failed; 0 ignored; 0 measured; 0 filtered out (run aborted by the panic)",
+        PASSED.load(Ordering::Relaxed),
+        FAILED.load(Ordering::Relaxed) + 1
+    );
+}
+
 /// One on-target test: a name and a function that returns `Err(reason)` on failure.
 pub struct Test {
     /// Test name, as printed.
@@ -37,6 +69,9 @@ pub fn run(tests: &[Test]) -> ! {
     defmt::println!("running {=usize} tests", total);
     let (mut passed, mut failed) = (0usize, 0usize);
     for test in tests.iter().filter(|t| selected(t)) {
+        set_current(test.name);
+        PASSED.store(passed, Ordering::Relaxed);
+        FAILED.store(failed, Ordering::Relaxed);
         match (test.run)() {
             Ok(()) => {
                 passed += 1;

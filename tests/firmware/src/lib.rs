@@ -43,6 +43,10 @@ impl<T> StaticCell<T> {
     }
 
     /// The value, the first time; `None` afterwards.
+    #[allow(
+        clippy::mut_from_ref,
+        reason = "interior mutability, handed out once (the `taken` flag)"
+    )]
     pub fn take(&'static self) -> Option<&'static mut T> {
         if self.taken.swap(true, Ordering::AcqRel) {
             None
@@ -68,6 +72,7 @@ pub fn exit(code: i32) -> ! {
 #[panic_handler]
 fn panic(info: &core::panic::PanicInfo) -> ! {
     defmt::error!("panicked: {}", defmt::Display2Format(info));
+    harness::report_panic();
     exit(EXIT_PANIC)
 }
 
