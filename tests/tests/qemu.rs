@@ -518,24 +518,81 @@ fn elf_sizes(elf: &Path) -> (u64, u64, Vec<(String, u64, u64)>) {
     (flash, ram, sections)
 }
 
+/// Allowed flash growth over the `.size` golden before the test asks for a re-bless.
+const FLASH_SLACK: f64 = 1.10;
+
 #[test]
 fn firmware_fits_the_memory_budget() {
     if !qemu_or_skip() {
         return;
     }
+    // Goldens (RTIC's `.size` files): static RAM may not grow at all, flash by 10 %.
+    // Re-bless after an intended change: HOP_BLESS=1 cargo test -p hop-tests --test qemu
+    let bless = std::env::var_os("HOP_BLESS").is_some_and(|v| v == "1");
+    let expected = firmware_dir().join("expected");
+    let mut problems = Vec::new();
     for name in ["settle", "mathcheck", "target"] {
         let (flash, ram, sections) = elf_sizes(firmware().elf(name));
         eprintln!(
-            "{name}: flash {flash} B ({:.1} KiB of {} KiB), static RAM {ram} B ({:.1} KiB of {} KiB), stack region {} B",
+            "{name}: flash {flash} B ({:.1} KiB of {} KiB), static RAM {ram} B ({:.1} KiB of {} KiB), \
+             stack region {} B",
             flash as f64 / 1024.0,
             FLASH_BYTES / 1024,
             ram as f64 / 1024.0,
             RAM_BYTES / 1024,
             RAM_BYTES - ram
         );
+        let mut golden = format!(
+            "# {name}: section sizes in bytes of the release ELF (flash = code + rodata + .data image).\n\
+             # Checked by tests/tests/qemu.rs; re-bless with HOP_BLESS=1.\n"
+        );
         for (s, addr, size) in &sections {
             eprintln!("    {s:<16} {addr:#010x} {size:>8}");
+            golden += &format!("section {s} {size}\n");
         }
-        assert!(flash <= FLASH_BYTES && ram <= RAM_BYTES);
+        golden += &format!("flash {flash}\nram {ram}\n");
+        assert!(
+            flash <= FLASH_BYTES && ram <= RAM_BYTES,
+            "{name} exceeds the memory map"
+        );
+        let path = expected.join(format!("{name}.size"));
+        if bless {
+            std::fs::create_dir_all(&expected).expect("create expected/");
+            std::fs::write(&path, &golden).expect("write .size golden");
+            eprintln!("    blessed {}", path.display());
+            continue;
+        }
+        let Ok(old) = std::fs::read_to_string(&path) else {
+            problems.push(format!(
+                "{}: missing (run with HOP_BLESS=1)",
+                path.display()
+            ));
+            continue;
+        };
+        let get = |key: &str| -> u64 {
+            old.lines()
+                .find_map(|l| l.strip_prefix(key)?.trim().parse().ok())
+                .unwrap_or(0)
+        };
+        let (old_flash, old_ram) = (get("flash "), get("ram "));
+        if ram > old_ram {
+            problems.push(format!("{name}: static RAM grew from {old_ram} to {ram} B"));
+        }
+        if flash as f64 > old_flash as f64 * FLASH_SLACK {
+            problems.push(format!(
+                "{name}: flash grew from {old_flash} to {flash} B (over {:.0} %)",
+                (FLASH_SLACK - 1.0) * 100.0
+            ));
+        }
+        if ram < old_ram || (flash as f64) < old_flash as f64 / FLASH_SLACK {
+            eprintln!(
+                "    note: {name} shrank (flash {old_flash} → {flash}, RAM {old_ram} → {ram}); consider HOP_BLESS=1"
+            );
+        }
     }
+    assert!(
+        problems.is_empty(),
+        "memory budget goldens (tests/firmware/expected/*.size):\n  {}\nIf intended: HOP_BLESS=1 cargo test -p hop-tests --test qemu",
+        problems.join("\n  ")
+    );
 }
