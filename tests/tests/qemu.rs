@@ -555,6 +555,16 @@ fn firmware_fits_the_memory_budget() {
             flash <= FLASH_BYTES && ram <= RAM_BYTES,
             "{name} exceeds the memory map"
         );
+        if let Some((_, _, data)) = sections.iter().find(|(s, _, _)| s == ".data")
+            && *data > 4096
+        {
+            // A `static` World whose `new()` is not all-zero bytes lands in .data: its whole
+            // initial image then costs flash and a copy at reset, instead of zeroed .bss.
+            eprintln!(
+                "    WARNING: {name} has {data} B of .data (a non-zero const initial value, e.g. \
+                 World::new()); all-zero statics would go to .bss and cost no flash"
+            );
+        }
         let path = expected.join(format!("{name}.size"));
         if bless {
             std::fs::create_dir_all(&expected).expect("create expected/");
