@@ -125,6 +125,9 @@ impl Scenario {
                 bail!("{name} must be a finite number, got {v}");
             }
         }
+        if s.g < 0.0 {
+            bail!("invalid scenario: gravity must be finite and >= 0, got {}", s.g);
+        }
         Ok(s)
     }
 }
