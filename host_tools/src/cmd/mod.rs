@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+pub mod bench;
 pub mod build_table;
 pub mod inspect;
 pub mod merge;
@@ -32,6 +33,8 @@ pub enum Command {
     Inspect(inspect::Args),
     /// Draw the study's figures (PNG and SVG) from a table.
     Plot(plot::Args),
+    /// Time the engine on a settled bed, one thread (particle-steps per second).
+    Bench(bench::Args),
     /// Simulate one hop on sand or rigid ground: summary, trajectory, plots, snapshots.
     Simulate(simulate::Args),
     /// Plan a hop with the onboard planner: pick ω for a desired distance.
@@ -47,5 +50,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plot(a) => plot::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }
