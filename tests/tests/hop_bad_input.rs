@@ -10,6 +10,7 @@ use hop_core::rover::RoverParams;
 use hop_core::{Material, ParamError, SetupError, World};
 
 type Small = World<f64, 64, 8, 4096>;
+type Spoil = fn(&mut RoverParams);
 
 fn study(mu: f64, omega: f64) -> HopParams {
     HopParams::study(RoverParams::study(Material::sand(mu, 0.1)), omega)
@@ -60,7 +61,12 @@ fn zero_and_nan_omega_are_refused() {
     }
     // Also on sand, before anything is placed.
     let (mut w, p) = tiny_bed();
-    let e = run_hop(&mut *w, &study(0.5, f64::NAN), p.mean_radius, &mut |_, _| {});
+    let e = run_hop(
+        &mut *w,
+        &study(0.5, f64::NAN),
+        p.mean_radius,
+        &mut |_, _| {},
+    );
     assert_eq!(param(e.map(|_| ())), ParamError::Torquer);
     // And the other torquer fields.
     let mut h = study(0.5, 1000.0);
@@ -74,7 +80,7 @@ fn zero_and_nan_omega_are_refused() {
 #[test]
 fn bad_rover_bodies_are_refused() {
     let g = RigidGround::study(0.5, 1.0e-4);
-    let cases: [(&str, fn(&mut RoverParams)); 7] = [
+    let cases: [(&str, Spoil); 7] = [
         ("negative mass", |r| r.mass = -1.0),
         ("zero mass", |r| r.mass = 0.0),
         ("NaN mass", |r| r.mass = f64::NAN),
@@ -99,10 +105,16 @@ fn nan_anywhere_is_refused() {
     let e = param(rigid(&study(f64::NAN, 1000.0), &g));
     assert_eq!(e, ParamError::Friction);
     // Ground friction.
-    let e = param(rigid(&study(0.5, 1000.0), &RigidGround::study(f64::NAN, 1.0e-4)));
+    let e = param(rigid(
+        &study(0.5, 1000.0),
+        &RigidGround::study(f64::NAN, 1.0e-4),
+    ));
     assert_eq!(e, ParamError::Friction);
     // Gravity.
-    let e = param(rigid(&study(0.5, 1000.0), &RigidGround::study(0.5, f64::NAN)));
+    let e = param(rigid(
+        &study(0.5, 1000.0),
+        &RigidGround::study(0.5, f64::NAN),
+    ));
     assert_eq!(e, ParamError::Gravity);
     let e = param(rigid(&study(0.5, 1000.0), &RigidGround::study(0.5, -1.0)));
     assert_eq!(e, ParamError::Gravity);
@@ -153,7 +165,12 @@ fn nan_anywhere_is_refused() {
     // A NaN hop parameter on a settled bed: refused, and the bed is not stepped.
     let (mut w, p) = tiny_bed();
     let steps = w.steps();
-    let e = run_hop(&mut *w, &study(f64::NAN, 1000.0), p.mean_radius, &mut |_, _| {});
+    let e = run_hop(
+        &mut *w,
+        &study(f64::NAN, 1000.0),
+        p.mean_radius,
+        &mut |_, _| {},
+    );
     assert_eq!(param(e.map(|_| ())), ParamError::Friction);
     assert_eq!(w.steps(), steps);
 }

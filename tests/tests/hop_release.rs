@@ -35,9 +35,14 @@ fn world_with_rover(pos: (f64, f64), vel: (f64, f64), omega: f64) -> (Box<Small>
     let mut hop = HopParams::study(RoverParams::study(Material::sand(MU, 0.1)), 1.0e-6);
     hop.rest_time = 0.0;
     hop.max_time = 1.0;
-    let body =
-        rover_slab::<f64>(&hop.rover, &cfg.sand, &cfg.wall, cfg.damping, ground.mean_radius)
-            .expect("slab");
+    let body = rover_slab::<f64>(
+        &hop.rover,
+        &cfg.sand,
+        &cfg.wall,
+        cfg.damping,
+        ground.mean_radius,
+    )
+    .expect("slab");
     w.place_rover(body, Vec2::new(pos.0, pos.1), 0.0)
         .expect("place");
     w.rover.vel = Vec2::new(vel.0, vel.1);
@@ -106,7 +111,11 @@ fn assert_released_when_contact_ended(h: &HopResult, samples: &[HopSample], dt: 
         after.time
     );
     assert!((h.release_time - samples[last].time - dt).abs() < 1e-3 * dt);
-    assert_eq!((h.vx, h.vy), (after.vx, after.vy), "launch state is that step's");
+    assert_eq!(
+        (h.vx, h.vy),
+        (after.vx, after.vy),
+        "launch state is that step's"
+    );
     assert_eq!(h.omega_body, after.omega);
 }
 
@@ -120,8 +129,7 @@ fn a_spinning_rover_that_must_strike_again_is_not_released_spheres() {
     // sphere is inside the swept circle at separation, and the next corner must strike.
     let (r_s, y_row) = (6.3e-4, 0.1);
     let half = SIDE / 2.0;
-    let (mut w, hop) =
-        world_with_rover((0.3, y_row + r_s + half - 1.0e-6), (0.0, 0.02), -60.0);
+    let (mut w, hop) = world_with_rover((0.3, y_row + r_s + half - 1.0e-6), (0.0, 0.02), -60.0);
     // Hold the rover while adding spheres (place_rover clears rover contacts only).
     for k in 0..60 {
         let x = 0.3 - 0.045 + k as f64 * 1.5e-3;
@@ -160,7 +168,10 @@ fn a_rover_thrown_clear_is_released_when_contact_ended() {
     assert_eq!(h.strikes, 1);
     assert_released_when_contact_ended(&h, &t.samples, dt);
     // The contact barely changes the throw (2 µm of Hertz spring, e = 0.5).
-    assert!((h.vy - 0.5).abs() < 0.01 && (h.vx - 0.1).abs() < 0.01, "{h:?}");
+    assert!(
+        (h.vy - 0.5).abs() < 0.01 && (h.vx - 0.1).abs() < 0.01,
+        "{h:?}"
+    );
     // It is reported promptly: the check runs every 8 steps once the swept circle clears
     // the floor, (a/√2 + r_c − a/2) / v_y ≈ 22 ms after the throw.
     let expected = (SWEPT - half) / 0.5;
@@ -177,12 +188,18 @@ fn a_rigid_ground_hop_is_released_when_contact_ended() {
         let mut w: Box<Small> = bytemuck::zeroed_box();
         let hop = HopParams::study(RoverParams::study(Material::sand(MU, 0.1)), omega);
         let mut samples = Vec::new();
-        let r = run_rigid_hop(&mut *w, &RigidGround::study(MU, 1.0e-4), &hop, &mut |s, _| {
-            samples.push(*s)
-        })
+        let r = run_rigid_hop(
+            &mut *w,
+            &RigidGround::study(MU, 1.0e-4),
+            &hop,
+            &mut |s, _| samples.push(*s),
+        )
         .expect("valid");
         let h = hop_of(&r);
-        eprintln!("rigid omega={omega}: release {:.6} s strikes {}", h.release_time, h.strikes);
+        eprintln!(
+            "rigid omega={omega}: release {:.6} s strikes {}",
+            h.release_time, h.strikes
+        );
         assert_eq!(h.strikes, 1);
         assert_released_when_contact_ended(&h, &samples, w.dt());
     }

@@ -91,7 +91,10 @@ fn speed_is_linear_in_omega_while_the_corner_keeps_contact() {
     let mu = 0.5;
     let ts = spin_up_time();
     let omegas: Vec<f64> = (1..=60).map(|k| 50.0 * k as f64).collect();
-    let runs: Vec<(f64, HopResult)> = omegas.iter().map(|&o| (o, rigid_hop::<f64>(mu, o))).collect();
+    let runs: Vec<(f64, HopResult)> = omegas
+        .iter()
+        .map(|&o| (o, rigid_hop::<f64>(mu, o)))
+        .collect();
     // Contact regime: every ω up to here releases after the torquer stopped.
     let contact: Vec<(f64, f64)> = runs
         .iter()
@@ -135,7 +138,10 @@ fn speed_is_linear_in_omega_while_the_corner_keeps_contact() {
     assert!(worst < 0.02, "max relative residual {worst}");
     // The intercept must be small (v → 0 as ω → 0): |b| below 2 % of the largest v fitted.
     // It is positive because the curve is concave.
-    assert!(b.abs() < 0.02 * fit_range[fit_range.len() - 1].1, "intercept {b}");
+    assert!(
+        b.abs() < 0.02 * fit_range[fit_range.len() - 1].1,
+        "intercept {b}"
+    );
 
     // Where does linearity (2 %) end? Grow the range from 100 rad/s.
     let mut end = 0.0;
@@ -173,7 +179,10 @@ fn speed_is_linear_in_omega_while_the_corner_keeps_contact() {
     // normal impulse: estimated +5 % at 100 rad/s, falling as ω^(-1/6). Tolerance 9 %.
     for (o, v) in contact.iter().copied().filter(|p| p.0 >= 100.0).step_by(4) {
         let vt = rigid_theory(o, mu);
-        eprintln!("omega={o}: engine v={v:.4} rigid-contact theory v={vt:.4} ({:+.1} %)", 100.0 * (v / vt - 1.0));
+        eprintln!(
+            "omega={o}: engine v={v:.4} rigid-contact theory v={vt:.4} ({:+.1} %)",
+            100.0 * (v / vt - 1.0)
+        );
         assert!(v > vt && v < 1.09 * vt, "omega={o}: v={v} theory {vt}");
     }
 }
@@ -192,7 +201,15 @@ fn rigid_theory(omega: f64, mu: f64) -> f64 {
         let (rx, ry) = (h * (c + sn), h * (sn - c) - rc);
         let k = 1.0 / m + h * (c + sn) * (rx - mu * ry) / inertia;
         let n = (h * (c + sn) * tq / inertia - h * (c - sn) * s[3] * s[3]) / k;
-        (n, [mu * n / m, n / m, s[3], (-tq + rx * n - ry * mu * n) / inertia])
+        (
+            n,
+            [
+                mu * n / m,
+                n / m,
+                s[3],
+                (-tq + rx * n - ry * mu * n) / inertia,
+            ],
+        )
     };
     let dt = 1.0e-6;
     let (mut s, mut t) = ([0.0f64; 4], 0.0);
@@ -240,7 +257,10 @@ fn spin_ratio_and_energy_are_consistent() {
             assert!(h.kinetic_energy <= h.torquer_energy + 1e-9, "{h:?}");
             // KE recomputed from the launch state: ½ M v² + ½ I ω_b².
             let ke = 0.5 * mass * h.speed * h.speed + 0.5 * inertia * h.omega_body * h.omega_body;
-            assert!((ke - h.kinetic_energy).abs() < 1e-9 + 1e-9 * ke, "{ke} vs {h:?}");
+            assert!(
+                (ke - h.kinetic_energy).abs() < 1e-9 + 1e-9 * ke,
+                "{ke} vs {h:?}"
+            );
             assert!((h.slab_factor - 2.0 * 6.3e-4 / side).abs() < 1e-12);
         }
     }
