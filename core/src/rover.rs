@@ -10,6 +10,10 @@ use crate::error::ParamError;
 use crate::material::{Material, PairLaw};
 use crate::math::{Real, Vec2, lit};
 
+/// Bits of [`RoverBody::wall_live`] for corner contacts with the left or right wall
+/// (index corner × 3 + wall, walls 1 and 2).
+pub const SIDE_WALL_CONTACTS: u32 = 0b110_110_110_110;
+
 /// The rover's body, full-size values (DESIGN §2.7).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]

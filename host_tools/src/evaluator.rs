@@ -60,6 +60,10 @@ impl Evaluator for DemEvaluator {
                 hop::HopOutcome::NoHop(NoHop::Numerical(e)) => {
                     RunResult::failed(FailKind::Numerical, e.to_string())
                 }
+                hop::HopOutcome::NoHop(NoHop::SideWall) => RunResult::failed(
+                    FailKind::Other,
+                    "the rover struck a side wall before release (bed too narrow)",
+                ),
             },
         }
     }

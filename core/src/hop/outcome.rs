@@ -71,6 +71,9 @@ pub enum NoHop {
     Stuck,
     /// Not released within the maximum time.
     Timeout,
+    /// The rover touched a side wall of the box before release: the bed is too narrow
+    /// for this hop, and what follows is not a hop on open sand.
+    SideWall,
     /// The simulation failed numerically.
     Numerical(StepError),
 }
@@ -81,6 +84,7 @@ impl NoHop {
         match self {
             NoHop::Stuck => "stuck",
             NoHop::Timeout => "timeout",
+            NoHop::SideWall => "side_wall",
             NoHop::Numerical(_) => "numerical",
         }
     }

@@ -204,6 +204,9 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
                 return Ok(report(world, HopOutcome::Hop(result)));
             }
         }
+        if r.wall_live & crate::rover::SIDE_WALL_CONTACTS != 0 {
+            return Ok(report(world, HopOutcome::NoHop(NoHop::SideWall)));
+        }
         if touching && k > spin_steps {
             let rim = (r.omega * r.bound_radius).abs();
             let stuck: R = lit(hop.stuck_speed);
