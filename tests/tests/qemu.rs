@@ -10,7 +10,7 @@
 //! (set by `scripts/test.sh`, so CI fails loudly instead).
 //!
 //! Benchmark line for BENCHMARKS.md:
-//! `cargo test -p hop-tests --release --test qemu -- --ignored --nocapture bench`.
+//! `cargo test -p hop-tests --test qemu -- --ignored --nocapture bench`.
 
 #[allow(dead_code)]
 #[path = "../firmware/src/scenario.rs"]
