@@ -23,7 +23,7 @@ elif command -v defmt-print >/dev/null 2>&1; then
   "${qemu[@]}" | defmt-print -e "$elf"; rc=${PIPESTATUS[0]}
 else
   "${qemu[@]}" > "$elf.defmt"; rc=$?
-  echo "qemu-runner: exit $rc; defmt frames saved to $elf.defmt (decode: defmt-print -e $elf < $elf.defmt)" >&2
+  echo "qemu-runner: exit $rc (defmt frames saved to $elf.defmt; install defmt-print to decode them here)" >&2
 fi
 [ "$rc" = 124 ] && echo "qemu-runner: timed out after ${QEMU_TIMEOUT:-120} s" >&2
 exit "$rc"

@@ -23,8 +23,9 @@ use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-/// Wall-clock limit of one QEMU run.
-const QEMU_TIMEOUT: Duration = Duration::from_secs(180);
+/// Wall-clock limit of one QEMU run (the full settle takes ~31 s on an idle core, up to ~2 min
+/// on a loaded 2-core machine).
+const QEMU_TIMEOUT: Duration = Duration::from_secs(300);
 /// The linker's RAM region (tests/firmware/memory.x).
 const RAM_BYTES: u64 = 256 * 1024;
 /// The linker's FLASH region.
