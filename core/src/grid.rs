@@ -66,10 +66,9 @@ impl<R: Real, const N: usize, const C: usize> Grid<R, N, C> {
     /// Cell coordinates of a point, clamped into the grid.
     #[inline]
     pub fn coords(&self, p: &Vec2<R>) -> (u32, u32) {
-        let cx = (p.x * self.inv_cell).floor().to_f64();
-        let cy = (p.y * self.inv_cell).floor().to_f64();
-        let cx = cx.clamp(0.0, (self.nx.max(1) - 1) as f64) as u32;
-        let cy = cy.clamp(0.0, (self.ny.max(1) - 1) as f64) as u32;
+        // Saturating casts: below 0 (and NaN) → 0, then clamp to the last cell.
+        let cx = (p.x * self.inv_cell).to_u32_sat().min(self.nx.max(1) - 1);
+        let cy = (p.y * self.inv_cell).to_u32_sat().min(self.ny.max(1) - 1);
         (cx, cy)
     }
 

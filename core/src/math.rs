@@ -94,6 +94,9 @@ pub trait Real:
     fn is_finite(self) -> bool;
     /// Raw bits widened to u64 (for digests).
     fn bits(self) -> u64;
+    /// Saturating conversion to u32 (negative and NaN give 0), without going through f64
+    /// (f64 is soft-float on the Cortex-M4F).
+    fn to_u32_sat(self) -> u32;
 
     /// Smaller of two values (NaN-agnostic: returns `other` if `self` is NaN).
     #[inline]
@@ -197,6 +200,10 @@ macro_rules! impl_real {
             #[inline]
             fn bits(self) -> u64 {
                 self.to_bits() as u64
+            }
+            #[inline]
+            fn to_u32_sat(self) -> u32 {
+                self as u32
             }
         }
     };
