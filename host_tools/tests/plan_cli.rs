@@ -211,7 +211,8 @@ fn absurd_distance_is_limited_and_stays_within_the_limits() {
     bad_bytes[0] = b'X';
     let bad = write_table("absurd-bad", &bad_bytes);
     // (table, escape speed, fraction, ω max, expected limit)
-    let cases: [(&Path, Option<&str>, &str, &str, &[&str]); 5] = [
+    type Case<'a> = (&'a Path, Option<&'a str>, &'a str, &'a str, &'a [&'a str]);
+    let cases: [Case; 5] = [
         (&good, Some("2"), "0.5", "2000", &["escape-speed"]),
         (&good, None, "0.5", "1500", &["torquer-omega"]),
         (&good, None, "0.5", "5000", &["table-coverage"]),
