@@ -18,18 +18,37 @@ fn png_colours(path: &Path) -> (u32, u32, usize) {
     let step = info.color_type.samples();
     let mut colours = std::collections::HashSet::new();
     for px in bytes.chunks(step) {
-        colours.insert((px[0], px.get(1).copied().unwrap_or(0), px.get(2).copied().unwrap_or(0)));
+        colours.insert((
+            px[0],
+            px.get(1).copied().unwrap_or(0),
+            px.get(2).copied().unwrap_or(0),
+        ));
     }
     (info.width, info.height, colours.len())
 }
 
 fn check_outputs(out: &Path, expect_outcome: &str) -> serde_json::Value {
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["outcome"], expect_outcome, "{summary:#}");
-    for key in ["theta_deg", "speed_m_s", "vx_m_s", "vy_m_s", "omega_body_rad_s", "spin_ratio", "strikes", "release_time_s", "sinkage_m", "slab_factor"] {
+    for key in [
+        "theta_deg",
+        "speed_m_s",
+        "vx_m_s",
+        "vy_m_s",
+        "omega_body_rad_s",
+        "spin_ratio",
+        "strikes",
+        "release_time_s",
+        "sinkage_m",
+        "slab_factor",
+    ] {
         assert!(summary[key].is_number(), "summary lacks {key}");
     }
-    assert!(summary["parameters"]["scenario"]["mu"].is_number(), "summary states its scenario");
+    assert!(
+        summary["parameters"]["scenario"]["mu"].is_number(),
+        "summary states its scenario"
+    );
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -45,7 +64,12 @@ fn check_outputs(out: &Path, expect_outcome: &str) -> serde_json::Value {
         rows += 1;
     }
     assert!(rows > 50, "trajectory has {rows} rows");
-    for png in ["velocity.png", "snapshot_start.png", "snapshot_peak_sinkage.png", "snapshot_release.png"] {
+    for png in [
+        "velocity.png",
+        "snapshot_start.png",
+        "snapshot_peak_sinkage.png",
+        "snapshot_release.png",
+    ] {
         let (w, h, colours) = png_colours(&out.join(png));
         assert!(w >= 800 && h >= 500, "{png}: {w}x{h}");
         assert!(colours > 20, "{png}: only {colours} colours");
@@ -57,12 +81,21 @@ fn check_outputs(out: &Path, expect_outcome: &str) -> serde_json::Value {
 fn rigid_ground_hop_end_to_end() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("rigid");
-    let st = host_tools().args(["simulate", "--ground", "rigid", "--mu", "0.3", "--omega", "800", "-q", "--out"]).arg(&out).status().unwrap();
+    let st = host_tools()
+        .args([
+            "simulate", "--ground", "rigid", "--mu", "0.3", "--omega", "800", "-q", "--out",
+        ])
+        .arg(&out)
+        .status()
+        .unwrap();
     assert!(st.success());
     let s = check_outputs(&out, "hop");
     // DESIGN §2.6: θ = atan μ in the slipping regime (1°, issue 3).
     let theta = s["theta_deg"].as_f64().unwrap();
-    assert!((theta - 0.3f64.atan().to_degrees()).abs() < 1.0, "θ = {theta}");
+    assert!(
+        (theta - 0.3f64.atan().to_degrees()).abs() < 1.0,
+        "θ = {theta}"
+    );
 }
 
 #[test]
@@ -70,7 +103,11 @@ fn sand_hop_end_to_end_from_a_scenario_file() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("sand");
     let scenario = dir.path().join("s.toml");
-    std::fs::write(&scenario, "mu = 0.5\nomega = 1000.0\ng = 1e-4\nbed = \"patch\"\nseed = 3\n").unwrap();
+    std::fs::write(
+        &scenario,
+        "mu = 0.5\nomega = 1000.0\ng = 1e-4\nbed = \"patch\"\nseed = 3\n",
+    )
+    .unwrap();
     let st = host_tools()
         .args(["simulate", "-q", "--scenario"])
         .arg(&scenario)
@@ -82,11 +119,20 @@ fn sand_hop_end_to_end_from_a_scenario_file() {
         .unwrap();
     assert!(st.success());
     let s = check_outputs(&out, "hop");
-    let (ke, work) = (s["kinetic_energy_j"].as_f64().unwrap(), s["torquer_energy_j"].as_f64().unwrap());
-    assert!(ke <= work * 1.001, "KE at release {ke} J above torquer work {work} J");
+    let (ke, work) = (
+        s["kinetic_energy_j"].as_f64().unwrap(),
+        s["torquer_energy_j"].as_f64().unwrap(),
+    );
+    assert!(
+        ke <= work * 1.001,
+        "KE at release {ke} J above torquer work {work} J"
+    );
     let sink = s["sinkage_m"].as_f64().unwrap();
     assert!(sink > 0.0 && sink < 0.05, "sinkage {sink}");
-    assert!(std::fs::read_dir(dir.path().join("beds")).unwrap().count() >= 1, "bed cached");
+    assert!(
+        std::fs::read_dir(dir.path().join("beds")).unwrap().count() >= 1,
+        "bed cached"
+    );
 }
 
 #[test]
@@ -98,7 +144,14 @@ fn bad_scenarios_are_refused_with_a_reason() {
         (vec!["--g", "-1"], "gravity"),
         (vec!["--mu", "-0.5"], "friction"),
     ] {
-        let o = host_tools().arg("simulate").args(&args).arg("--out").arg(dir.path().join("x")).arg("-q").output().unwrap();
+        let o = host_tools()
+            .arg("simulate")
+            .args(&args)
+            .arg("--out")
+            .arg(dir.path().join("x"))
+            .arg("-q")
+            .output()
+            .unwrap();
         assert!(!o.status.success(), "{args:?} accepted");
         let err = String::from_utf8_lossy(&o.stderr).to_lowercase();
         assert!(err.contains(needle), "{args:?}: {err}");

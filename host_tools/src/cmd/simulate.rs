@@ -126,7 +126,10 @@ impl Scenario {
             }
         }
         if s.g < 0.0 {
-            bail!("invalid scenario: gravity must be finite and >= 0, got {}", s.g);
+            bail!(
+                "invalid scenario: gravity must be finite and >= 0, got {}",
+                s.g
+            );
         }
         Ok(s)
     }
