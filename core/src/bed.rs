@@ -59,7 +59,7 @@ impl BedParams {
     /// A bed of `count` spheres of the study's sand (DESIGN §2.7) in a box `width` wide.
     pub fn new(count: u32, width: f64, friction: f64, rolling_friction: f64, seed: u64) -> Self {
         let sand = Material::sand(friction, rolling_friction);
-        BedParams {
+        let mut p = BedParams {
             count,
             width,
             mean_radius: 6.3e-4,
@@ -76,6 +76,21 @@ impl BedParams {
             min_settle_time: 0.02,
             max_settle_time: 2.0,
             relax_time: 0.05,
+        };
+        p.relax_time = p.default_relax_time();
+        p
+    }
+
+    /// Relaxation time long enough for the gravity ramp to unload the bed quasi-statically:
+    /// 8 s per metre of lattice depth, at least 50 ms (0.27 s for 2 000 spheres in 0.12 m,
+    /// 0.64 s for the study's bed). The bed's slowest (acoustic) mode has a period that grows
+    /// with its depth; a ramp much faster than it launches the whole bed upward (measured
+    /// with 2 000 spheres: 50 ms leaves 3·10⁻¹¹ J per sphere and 1 cm/s at the top, 200 ms
+    /// leaves 7·10⁻¹⁴ J and 0.3 mm/s).
+    pub fn default_relax_time(&self) -> f64 {
+        match self.lattice() {
+            Ok(l) => (8.0 * l.top).max(0.05),
+            Err(_) => 0.05,
         }
     }
 
@@ -89,6 +104,9 @@ impl BedParams {
         let mut p = Self::new(256, 0.0, friction, rolling_friction, seed);
         p.width = 16.0 * 2.0 * p.mean_radius * (1.0 + p.radius_spread) * 1.02;
         p.headroom = 0.01;
+        // A short relaxation keeps the on-target run bounded; this bed checks bit-identity
+        // between host and target, it is not a production bed.
+        p.relax_time = 0.005;
         p
     }
 

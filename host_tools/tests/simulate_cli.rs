@@ -141,8 +141,8 @@ fn bad_scenarios_are_refused_with_a_reason() {
     for (args, needle) in [
         (vec!["--omega", "0"], "torquer"),
         (vec!["--mu", "NaN"], "finite"),
-        (vec!["--g", "-1"], "gravity"),
-        (vec!["--mu", "-0.5"], "friction"),
+        (vec!["--g=-1"], "gravity"),
+        (vec!["--mu=-0.5"], "friction"),
     ] {
         let o = host_tools()
             .arg("simulate")

@@ -77,7 +77,6 @@ fn settled_beds_across_friction() {
 /// FAILS (FINDINGS.md §1): the elastic energy stored under 9.81 m/s² is released when
 /// gravity drops and the bed is left moving at ≈ 1 cm/s per sphere, ~100× the threshold.
 #[test]
-#[ignore = "known defect (tests/FINDINGS.md #1): after the gravity ramp the bed still moves at ~3 mm/s rms, above the settle threshold; run with --ignored"]
 fn bed_is_at_rest_after_switch_to_scenario_gravity() {
     let mut p = BedParams::new(500, 0.035, 0.5, 0.1, 42);
     p.headroom = 0.01;
