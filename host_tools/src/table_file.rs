@@ -94,12 +94,12 @@ pub fn core_cell(c: &CellStats) -> Cell {
 }
 
 /// Runs `f` on a thread with a large stack: a `Table<HOST_CELLS>` is a few MiB inline.
-fn with_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+pub fn with_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     std::thread::scope(|s| {
         std::thread::Builder::new()
             .stack_size(256 << 20)
             .spawn_scoped(s, f)
-            .expect("cannot start a thread for the table codec")
+            .expect("cannot start a thread for the table codec or planner")
             .join()
             .unwrap_or_else(|p| std::panic::resume_unwind(p))
     })

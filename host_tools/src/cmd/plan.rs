@@ -190,18 +190,6 @@ fn middle_mu_r(t: &Table<CELLS>) -> Option<f32> {
     (v.len() > 1).then(|| v[v.len() / 2])
 }
 
-/// Runs `f` on a thread with a large stack: a `Table<CELLS>` is a few MiB inline.
-fn with_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
-    std::thread::scope(|s| {
-        std::thread::Builder::new()
-            .stack_size(256 << 20)
-            .spawn_scoped(s, f)
-            .expect("cannot start a thread for the planner")
-            .join()
-            .unwrap_or_else(|p| std::panic::resume_unwind(p))
-    })
-}
-
 /// Calls the onboard planner.
 fn compute(args: &Args) -> anyhow::Result<PlanAnswer> {
     let omega_max = positive_f32("--omega-max", args.omega_max)?;
@@ -240,7 +228,7 @@ fn compute(args: &Args) -> anyhow::Result<PlanAnswer> {
         Direction::Positive
     };
 
-    let (plan, mu_r, reason) = with_big_stack(|| {
+    let (plan, mu_r, reason) = crate::table_file::with_big_stack(|| {
         let (read_error, decoded): (Option<String>, Result<Box<Table<CELLS>>, TableError>) =
             match &bytes {
                 Ok(b) => {
