@@ -373,13 +373,18 @@ fn progress_bar(mode: Progress, len: u64, done: u64) -> ProgressBar {
                             return;
                         }
                     }
-                    eprintln!(
-                        "progress: {}/{} runs, elapsed {:.0} s, ETA {:.0} s",
-                        b.position(),
-                        len,
-                        b.elapsed().as_secs_f64(),
-                        b.eta().as_secs_f64()
-                    );
+                    // Mean rate over this invocation (indicatif's decaying estimate is
+                    // meaningless when runs finish minutes apart).
+                    let (pos, elapsed) = (b.position(), b.elapsed().as_secs_f64());
+                    let eta = if pos > done {
+                        format!(
+                            "{:.0} s",
+                            elapsed * (len - pos) as f64 / (pos - done) as f64
+                        )
+                    } else {
+                        "unknown".to_string()
+                    };
+                    eprintln!("progress: {pos}/{len} runs, elapsed {elapsed:.0} s, ETA {eta}");
                 }
             });
             bar
