@@ -181,28 +181,26 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
             && k.is_multiple_of(8)
             && clear_ahead(world, swept, horizon)
         {
-            {
-                let (vx, vy) = (l.vel.x.to_f64(), l.vel.y.to_f64());
-                let speed = libm::sqrt(vx * vx + vy * vy);
-                let ke = l.kinetic_energy().to_f64() / slab;
-                let result = HopResult {
-                    vx,
-                    vy,
-                    speed,
-                    theta_deg: libm::atan2(vx, vy).to_degrees(),
-                    omega_body: l.omega.to_f64(),
-                    spin_ratio: -(l.inertia.to_f64() / slab) * l.omega.to_f64() / impulse_full,
-                    strikes,
-                    rotation_in_contact: l.angle.to_f64() - angle0,
-                    release_time: kl as f64 * dt,
-                    sinkage,
-                    contact_impulse: norm(&impulse) / slab,
-                    torquer_energy: work / slab,
-                    kinetic_energy: ke,
-                    slab_factor: slab,
-                };
-                return Ok(report(world, HopOutcome::Hop(result)));
-            }
+            let (vx, vy) = (l.vel.x.to_f64(), l.vel.y.to_f64());
+            let speed = libm::sqrt(vx * vx + vy * vy);
+            let ke = l.kinetic_energy().to_f64() / slab;
+            let result = HopResult {
+                vx,
+                vy,
+                speed,
+                theta_deg: libm::atan2(vx, vy).to_degrees(),
+                omega_body: l.omega.to_f64(),
+                spin_ratio: -(l.inertia.to_f64() / slab) * l.omega.to_f64() / impulse_full,
+                strikes,
+                rotation_in_contact: l.angle.to_f64() - angle0,
+                release_time: kl as f64 * dt,
+                sinkage,
+                contact_impulse: norm(&impulse) / slab,
+                torquer_energy: work / slab,
+                kinetic_energy: ke,
+                slab_factor: slab,
+            };
+            return Ok(report(world, HopOutcome::Hop(result)));
         }
         if r.wall_live & crate::rover::SIDE_WALL_CONTACTS != 0 {
             return Ok(report(world, HopOutcome::NoHop(NoHop::SideWall)));
