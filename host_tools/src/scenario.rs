@@ -26,11 +26,12 @@ pub const BED_GRAVITY: f64 = 1.0e-4;
 
 /// Bed parameters of a preset for sand of friction `mu`, rolling friction `mu_r`.
 ///
-/// * `patch`: 2 000 spheres in a 0.12 m wide box (2.4 rover widths), ≈2.6 cm deep.
+/// * `patch`: 2 400 spheres in a 0.16 m wide box (3.2 rover widths), ≈2.4 cm deep. At
+///   0.12 m the rover struck a side wall before release in 2 of 24 quick-table runs.
 /// * `paper`: the study's 16 081 spheres, 0.40 m wide (DESIGN §2.7).
 pub fn bed_params(preset: BedPreset, mu: f64, mu_r: f64, seed: u64) -> BedParams {
     let mut p = match preset {
-        BedPreset::Patch => BedParams::new(2000, 0.12, mu, mu_r, seed),
+        BedPreset::Patch => BedParams::new(2400, 0.16, mu, mu_r, seed),
         BedPreset::Paper => BedParams::paper(mu, mu_r, seed),
     };
     p.gravity = BED_GRAVITY;
@@ -46,7 +47,7 @@ pub fn hop_params(mu: f64, mu_r: f64, omega: f64) -> HopParams {
 /// Version tag of the engine, part of every cache key and output.
 pub fn engine_version() -> String {
     format!(
-        "hop-core {} (f64, bed format v{})",
+        "hop-core {} f64 bed-v{}",
         env!("CARGO_PKG_VERSION"),
         bed::BED_FORMAT_VERSION
     )

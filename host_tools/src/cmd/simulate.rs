@@ -31,7 +31,7 @@ pub struct Args {
     /// Scenario gravity g in m/s² [default: 1e-4].
     #[arg(long)]
     pub g: Option<f64>,
-    /// Bed: `patch` (2 000 spheres, 0.12 m) or `paper` (16 081 spheres, 0.40 m) [default: patch].
+    /// Bed: `patch` (2 400 spheres, 0.16 m) or `paper` (16 081 spheres, 0.40 m) [default: patch].
     #[arg(long)]
     pub bed: Option<BedPreset>,
     /// Ground: `sand` (DEM bed) or `rigid` (the rigid-ground reference) [default: sand].
