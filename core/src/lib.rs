@@ -23,6 +23,7 @@
 )]
 
 pub mod math;
+pub mod onboard;
 pub mod planner;
 pub mod table;
 

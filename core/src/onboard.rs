@@ -1,0 +1,405 @@
+//! Onboard use of hop-core by rover flight software (issue 5, items 2–4): the reduced
+//! DEM patch preset, the traits an integrator implements for the torquer and the hop
+//! observation, and [`HopCycle`], the plan → command → observe → learn → plan loop.
+//!
+//! # The reduced patch preset
+//!
+//! [`patch_bed`] is the patch the firmware runs (QEMU, Cortex-M4F): **300 spheres of mean
+//! radius 2.5 × the study's 0.63 mm (1.575 mm, same material and ±10 % spread) in a
+//! 0.15 m wide box** (3 rover widths), about 7 layers, ≈2.2 cm deep after settling
+//! (the rover sinks ≈9 mm), 6 cm of headroom. In a [`PatchWorld`] (capacity 320 spheres,
+//! 8 contacts each, 1536 cells of which the domain uses 43 × 26) it takes ≈57 KiB of RAM.
+//!
+//! Why these numbers:
+//! * **width**: narrower than ≈0.14 m and the rover's corners strike the side walls
+//!   before release ([`crate::hop::NoHop::SideWall`]); 0.15 m leaves a margin.
+//! * **coarse-graining factor 2.5**: the engine's time step is a fraction of the Rayleigh
+//!   time, ∝ r, and the sphere count for a given width and depth ∝ 1/r², so the cost of a
+//!   hop falls as ≈ 1/r³. At the study's radius the same box and depth need ≈1 800
+//!   spheres and ≈30 000 steps per hop (≈130 G instructions on the M4F, minutes of QEMU);
+//!   at 2.5 × it is 300 spheres and 5 000–17 000 steps (4–11 G instructions, 15–40 s at
+//!   QEMU's speed, ≈10–30 s at 400 MHz).
+//! * **RAM is not the binding limit**: ≈160 B per sphere plus 8 B per cell, so 256 KiB
+//!   would hold ≈1 200 spheres; the instruction count per predicted hop is.
+//!
+//! What it costs in accuracy is **not established here**: on the host (f32, seed 1,
+//! ω = 1000 rad/s, μ = 0.3) the 2 000-sphere, 0.12 m table patch gives θ = 38.6°,
+//! v = 0.154 m/s while this coarse patch gives θ ≈ 30°, v ≈ 0.23 m/s, and small coarse
+//! patches respond irregularly to μ (one bed per μ, few spheres under the rover). The
+//! patch-size-against-error study of issue 5 item 2 is still to be done; until then a
+//! table for a rover that refines with this patch should be built with this patch.
+
+use crate::bed::{self, BedError, BedParams};
+use crate::error::SetupError;
+use crate::hop::{HopParams, HopReport, NoHop, run_hop};
+use crate::planner::{
+    Direction, GroundEstimator, HopObservation, HopPlan, HopRequest, MuEstimate, MuObservation,
+    PlanError, Planner,
+};
+use crate::rover::RoverParams;
+use crate::world::World;
+use crate::{Material, Real};
+
+/// Sphere-size coarse-graining factor of the patch (mean radius over the study's 0.63 mm).
+pub const PATCH_COARSE_GRAIN: f64 = 2.5;
+/// Spheres in the patch.
+pub const PATCH_SPHERES: u32 = 300;
+/// Width of the patch box, m.
+pub const PATCH_WIDTH_M: f64 = 0.15;
+/// Space above the initial lattice before a sphere counts as ejecta, m.
+pub const PATCH_HEADROOM_M: f64 = 0.06;
+/// Scenario gravity the patch is relaxed under (the table's), m/s².
+pub const PATCH_GRAVITY_M_S2: f64 = 1.0e-4;
+/// Sphere capacity of [`PatchWorld`].
+pub const PATCH_CAPACITY: usize = 320;
+/// Cell capacity of [`PatchWorld`] (the patch domain uses 43 × 26 = 1 118).
+pub const PATCH_CELLS: usize = 1536;
+
+/// The world type of the onboard patch, in the target's precision.
+pub type PatchWorld = World<f32, PATCH_CAPACITY, 8, PATCH_CELLS>;
+
+/// The reduced patch preset (see the module doc) for sand of friction `mu`, rolling
+/// friction `mu_r`, lattice seed `seed`.
+///
+/// # Examples
+/// ```
+/// let p = hop_core::onboard::patch_bed(0.5, 0.2, 1);
+/// assert_eq!(p.count, 300);
+/// assert!((p.mean_radius - 2.5 * 6.3e-4).abs() < 1e-12);
+/// ```
+pub fn patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
+    let mut p = BedParams::new(PATCH_SPHERES, PATCH_WIDTH_M, mu, mu_r, seed);
+    p.mean_radius *= PATCH_COARSE_GRAIN;
+    p.headroom = PATCH_HEADROOM_M;
+    p.gravity = PATCH_GRAVITY_M_S2;
+    p
+}
+
+/// The study's hop (rover, torquer, timings) at ω on sand `sand` (the rover's skin is the
+/// sand's material, as in the host's tables).
+pub fn patch_hop(sand: Material, omega_rad_s: f64) -> HopParams {
+    HopParams::study(RoverParams::study(sand), omega_rad_s)
+}
+
+/// Why a patch hop prediction gave no launch state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum PatchError {
+    /// The saved bed did not load.
+    Bed(BedError),
+    /// Invalid hop parameters or gravity.
+    Setup(SetupError),
+    /// The DEM ran but the rover did not hop.
+    NoHop(NoHop),
+    /// [`HopObserver::observe`] before any [`Torquer::command`].
+    NotCommanded,
+}
+
+impl From<BedError> for PatchError {
+    fn from(e: BedError) -> Self {
+        PatchError::Bed(e)
+    }
+}
+impl From<SetupError> for PatchError {
+    fn from(e: SetupError) -> Self {
+        PatchError::Setup(e)
+    }
+}
+
+/// One reduced-patch hop prediction: load the settled bed `bed_bytes` (from
+/// [`bed::save`]) into `world`, switch to gravity `g_m_s2`, place the rover and run the
+/// study's hop at `omega_rad_s` on the bed's own sand ([`crate::hop::run_hop`]).
+///
+/// The mean sphere radius is taken from the loaded configuration (the midpoint of its
+/// radius range, exact for the symmetric spread of [`BedParams`]).
+///
+/// # Errors
+/// [`PatchError::Bed`] for bytes that are not a bed of this precision and capacity,
+/// [`PatchError::Setup`] for invalid parameters.
+pub fn predict_hop<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    bed_bytes: &[u8],
+    omega_rad_s: f64,
+    g_m_s2: f64,
+) -> Result<HopReport, PatchError> {
+    let cfg = bed::load(world, bed_bytes)?;
+    world
+        .set_gravity(crate::math::lit(g_m_s2))
+        .map_err(SetupError::from)?;
+    let (sand, _, _) = world.materials();
+    let hop = patch_hop(sand, omega_rad_s);
+    let mean_radius = 0.5 * (cfg.min_radius + cfg.max_radius);
+    Ok(run_hop(world, &hop, mean_radius, &mut |_, _| {})?)
+}
+
+/// The rover's torquer, implemented by the integrator.
+pub trait Torquer {
+    /// Error of the hardware (or simulation) behind it.
+    type Error;
+    /// Spin the wheel up to `omega_rad_s` (signed: the sign is the hop direction) and
+    /// return when the hop has been made.
+    ///
+    /// # Errors
+    /// Whatever the torquer reports.
+    fn command(&mut self, omega_rad_s: f32) -> Result<(), Self::Error>;
+}
+
+/// A measured hop: launch angle and speed (from the IMU, a camera, or the landing point).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ObservedHop {
+    /// Hop angle from the vertical, degrees, positive toward +x.
+    pub theta_deg: f32,
+    /// Hop speed, m/s.
+    pub speed_m_s: f32,
+}
+
+/// The observation of the last hop, implemented by the integrator.
+pub trait HopObserver {
+    /// Error of the measurement.
+    type Error;
+    /// The launch angle and speed of the hop just made.
+    ///
+    /// # Errors
+    /// Whatever the measurement reports (no hop seen, …).
+    fn observe(&mut self) -> Result<ObservedHop, Self::Error>;
+}
+
+/// Fixed settings of a [`HopCycle`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct CycleConfig {
+    /// Rolling friction used in the table queries (`None` if the table does not sweep it).
+    pub mu_r: Option<f32>,
+    /// Local gravity, m/s².
+    pub g_m_s2: f32,
+    /// Standard deviation of an observed θ, degrees.
+    pub theta_sigma_deg: f32,
+    /// Standard deviation of an observed speed, m/s.
+    pub speed_sigma_m_s: f32,
+}
+
+/// What one hop of the cycle did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct CycleReport {
+    /// The μ estimate the plan used.
+    pub estimate_before: MuEstimate,
+    /// The plan (its ω was commanded).
+    pub plan: HopPlan,
+    /// What was observed.
+    pub observed: ObservedHop,
+    /// The μ this hop implies.
+    pub learned: MuObservation,
+    /// The fused estimate after the hop.
+    pub estimate: MuEstimate,
+}
+
+/// Failure of one hop of the cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum CycleError<T, O> {
+    /// No plan (nothing was commanded).
+    Plan(PlanError),
+    /// The torquer failed.
+    Torquer(T),
+    /// The observation failed (the estimate is unchanged).
+    Observer(O),
+    /// The observation could not be turned into a μ (the estimate is unchanged).
+    Learn(PlanError),
+}
+
+/// The hop cycle of a rover: plan with the current μ estimate → command the torquer →
+/// observe the hop → update the estimate → (next call) plan again. Holds the planner (a
+/// borrow of the table) and a [`GroundEstimator`] of the last `H` observations; no
+/// allocation, so it can live in a `static`.
+///
+/// # Examples
+/// ```
+/// use hop_core::onboard::{CycleConfig, HopCycle, HopObserver, ObservedHop, Torquer};
+/// use hop_core::planner::{Direction, FallbackReason, Limits, MuEstimate, Planner, RigidModel};
+/// // A rover on rigid ground with μ = 0.6: θ = atan μ, v = c ω.
+/// struct Rigid { c: f32, mu: f32, omega: f32 }
+/// impl Torquer for Rigid {
+///     type Error = ();
+///     fn command(&mut self, w: f32) -> Result<(), ()> { self.omega = w; Ok(()) }
+/// }
+/// impl HopObserver for Rigid {
+///     type Error = ();
+///     fn observe(&mut self) -> Result<ObservedHop, ()> {
+///         Ok(ObservedHop { theta_deg: libm::atanf(self.mu).to_degrees(), speed_m_s: self.c * self.omega.abs() })
+///     }
+/// }
+/// let rigid = RigidModel::new(1.0e-3).unwrap();
+/// let planner = Planner::rigid_only(rigid, Limits::new(2000.0, 1.0, 0.9).unwrap(), FallbackReason::NoTable);
+/// let cfg = CycleConfig { mu_r: None, g_m_s2: 1e-4, theta_sigma_deg: 1.0, speed_sigma_m_s: 0.01 };
+/// let mut cycle = HopCycle::<4>::new(planner, MuEstimate { mu: 0.3, sigma: 0.2 }, cfg).unwrap();
+/// let mut rover = Rigid { c: 1.0e-3, mu: 0.6, omega: 0.0 };
+/// for _ in 0..3 {
+///     cycle.hop(100.0, Direction::Positive, &mut rover).unwrap();
+/// }
+/// assert!((cycle.estimate().mu - 0.6).abs() < 0.05);
+/// ```
+#[derive(Debug, Clone)]
+pub struct HopCycle<'t, const H: usize> {
+    planner: Planner<'t>,
+    ground: GroundEstimator<H>,
+    config: CycleConfig,
+}
+
+impl<'t, const H: usize> HopCycle<'t, H> {
+    /// A cycle with a planner, a prior μ estimate and its settings.
+    ///
+    /// # Errors
+    /// [`PlanError::InvalidInput`] for an invalid prior.
+    pub fn new(
+        planner: Planner<'t>,
+        prior: MuEstimate,
+        config: CycleConfig,
+    ) -> Result<Self, PlanError> {
+        Ok(HopCycle {
+            planner,
+            ground: GroundEstimator::new(prior)?,
+            config,
+        })
+    }
+
+    /// The planner.
+    pub fn planner(&self) -> &Planner<'t> {
+        &self.planner
+    }
+
+    /// The current μ estimate.
+    pub fn estimate(&self) -> MuEstimate {
+        self.ground.estimate()
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &CycleConfig {
+        &self.config
+    }
+
+    /// The plan for a hop of `distance_m` toward `direction` with the current estimate.
+    ///
+    /// # Errors
+    /// As [`Planner::plan`].
+    pub fn plan(&self, distance_m: f32, direction: Direction) -> Result<HopPlan, PlanError> {
+        self.planner.plan(&HopRequest {
+            mu: self.estimate(),
+            mu_r: self.config.mu_r,
+            g_m_s2: self.config.g_m_s2,
+            distance_m,
+            direction,
+        })
+    }
+
+    /// One hop: plan, command `rover`'s torquer with the planned ω, observe the hop,
+    /// learn μ from it and update the estimate.
+    ///
+    /// # Errors
+    /// [`CycleError`]; on any error the estimate is unchanged.
+    pub fn hop<V: Torquer + HopObserver>(
+        &mut self,
+        distance_m: f32,
+        direction: Direction,
+        rover: &mut V,
+    ) -> Result<CycleReport, CycleError<<V as Torquer>::Error, <V as HopObserver>::Error>> {
+        let estimate_before = self.estimate();
+        let plan = self
+            .plan(distance_m, direction)
+            .map_err(CycleError::Plan)?;
+        rover
+            .command(plan.omega_rad_s)
+            .map_err(CycleError::Torquer)?;
+        let observed = rover.observe().map_err(CycleError::Observer)?;
+        let learned = self
+            .planner
+            .observe(&HopObservation {
+                omega_rad_s: plan.omega_rad_s,
+                theta_deg: observed.theta_deg,
+                speed_m_s: observed.speed_m_s,
+                theta_sigma_deg: self.config.theta_sigma_deg,
+                speed_sigma_m_s: self.config.speed_sigma_m_s,
+                mu_r: self.config.mu_r,
+                g_m_s2: self.config.g_m_s2,
+            })
+            .map_err(CycleError::Learn)?;
+        let estimate = self.ground.update(&learned).map_err(CycleError::Learn)?;
+        Ok(CycleReport {
+            estimate_before,
+            plan,
+            observed,
+            learned,
+            estimate,
+        })
+    }
+}
+
+/// A [`Torquer`] and [`HopObserver`] backed by the reduced DEM patch: commanding ω runs
+/// [`predict_hop`] on a saved bed (whose sand μ is the "true" ground, unknown to the
+/// planner) and the observation is that hop's launch θ and v. For simulation and tests
+/// of the flight software; on a rover the integrator implements the traits on hardware.
+pub struct PatchRover<'w, 'b, R: Real, const N: usize, const K: usize, const C: usize> {
+    world: &'w mut World<R, N, K, C>,
+    bed_bytes: &'b [u8],
+    g_m_s2: f64,
+    last: Option<HopReport>,
+}
+
+impl<'w, 'b, R: Real, const N: usize, const K: usize, const C: usize>
+    PatchRover<'w, 'b, R, N, K, C>
+{
+    /// A patch rover on the saved bed `bed_bytes` under gravity `g_m_s2`, simulating in
+    /// `world` (overwritten at every command).
+    pub fn new(world: &'w mut World<R, N, K, C>, bed_bytes: &'b [u8], g_m_s2: f64) -> Self {
+        PatchRover {
+            world,
+            bed_bytes,
+            g_m_s2,
+            last: None,
+        }
+    }
+
+    /// The report of the last simulated hop.
+    pub fn last(&self) -> Option<&HopReport> {
+        self.last.as_ref()
+    }
+
+    /// The world after the last simulated hop.
+    pub fn world(&self) -> &World<R, N, K, C> {
+        self.world
+    }
+}
+
+impl<R: Real, const N: usize, const K: usize, const C: usize> Torquer
+    for PatchRover<'_, '_, R, N, K, C>
+{
+    type Error = PatchError;
+    fn command(&mut self, omega_rad_s: f32) -> Result<(), PatchError> {
+        self.last = None;
+        let report = predict_hop(
+            self.world,
+            self.bed_bytes,
+            f64::from(omega_rad_s),
+            self.g_m_s2,
+        )?;
+        self.last = Some(report);
+        Ok(())
+    }
+}
+
+impl<R: Real, const N: usize, const K: usize, const C: usize> HopObserver
+    for PatchRover<'_, '_, R, N, K, C>
+{
+    type Error = PatchError;
+    fn observe(&mut self) -> Result<ObservedHop, PatchError> {
+        let report = self.last.as_ref().ok_or(PatchError::NotCommanded)?;
+        match report.outcome {
+            crate::hop::HopOutcome::Hop(h) => Ok(ObservedHop {
+                theta_deg: h.theta_deg as f32,
+                speed_m_s: h.speed as f32,
+            }),
+            crate::hop::HopOutcome::NoHop(n) => Err(PatchError::NoHop(n)),
+        }
+    }
+}
