@@ -305,9 +305,7 @@ impl<'t, const H: usize> HopCycle<'t, H> {
         rover: &mut V,
     ) -> Result<CycleReport, CycleError<<V as Torquer>::Error, <V as HopObserver>::Error>> {
         let estimate_before = self.estimate();
-        let plan = self
-            .plan(distance_m, direction)
-            .map_err(CycleError::Plan)?;
+        let plan = self.plan(distance_m, direction).map_err(CycleError::Plan)?;
         rover
             .command(plan.omega_rad_s)
             .map_err(CycleError::Torquer)?;

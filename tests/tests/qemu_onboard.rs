@@ -294,7 +294,6 @@ fn elf_sizes(elf: &Path) -> (u64, u64, Vec<(String, u64, u64)>) {
     (flash, ram, sections)
 }
 
-
 /// A result record: tag and words.
 type Rec = (String, Vec<u32>);
 
@@ -335,19 +334,18 @@ fn assert_same_records(what: &str, target: &[Rec], host: &[Rec]) {
     let mut bad = Vec::new();
     for (k, (t, h)) in target.iter().zip(host).enumerate() {
         if t != h {
-            let worst = t
-                .1
-                .iter()
-                .zip(&h.1)
-                .map(|(&a, &b)| {
-                    let key = |x: u32| -> i64 {
-                        let i = i64::from(x as i32);
-                        if i < 0 { i64::from(i32::MIN) - i } else { i }
-                    };
-                    key(a).abs_diff(key(b))
-                })
-                .max()
-                .unwrap_or(0);
+            let worst =
+                t.1.iter()
+                    .zip(&h.1)
+                    .map(|(&a, &b)| {
+                        let key = |x: u32| -> i64 {
+                            let i = i64::from(x as i32);
+                            if i < 0 { i64::from(i32::MIN) - i } else { i }
+                        };
+                        key(a).abs_diff(key(b))
+                    })
+                    .max()
+                    .unwrap_or(0);
             bad.push(format!(
                 "record {k}: target {t:?}\n            host   {h:?} (largest word difference {worst} f32 ULPs)"
             ));
@@ -478,14 +476,26 @@ fn make_fixtures() -> (Vec<u8>, Vec<u8>) {
         let n = bed::save(world, &p.world_config().unwrap(), &mut buf).expect("save bed");
         buf[..n].to_vec()
     };
-    let hidden = settle(&mut world, scenario::PATCH_TRUE_MU, scenario::PATCH_TRUE_SEED);
-    let (nw, nm) = (scenario::PATCH_TABLE_OMEGA.len(), scenario::PATCH_TABLE_MU.len());
+    let hidden = settle(
+        &mut world,
+        scenario::PATCH_TRUE_MU,
+        scenario::PATCH_TRUE_SEED,
+    );
+    let (nw, nm) = (
+        scenario::PATCH_TABLE_OMEGA.len(),
+        scenario::PATCH_TABLE_MU.len(),
+    );
     let mut cells = vec![Cell::no_hop(Validity::NotComputed, 0); nw * nm];
     for (j, &mu) in scenario::PATCH_TABLE_MU.iter().enumerate() {
         let bed_bytes = settle(&mut world, f64::from(mu), 1);
         for (i, &w) in scenario::PATCH_TABLE_OMEGA.iter().enumerate() {
-            let r = onboard::predict_hop(&mut *world, &bed_bytes, f64::from(w), f64::from(scenario::G))
-                .expect("patch hop");
+            let r = onboard::predict_hop(
+                &mut *world,
+                &bed_bytes,
+                f64::from(w),
+                f64::from(scenario::G),
+            )
+            .expect("patch hop");
             cells[i + nw * j] = match r.outcome {
                 HopOutcome::Hop(h) => Cell::hop(
                     HopValues {
@@ -516,7 +526,9 @@ fn make_fixtures() -> (Vec<u8>, Vec<u8>) {
     prov.bed_width_m = p.width as f32;
     prov.slab_factor = (2.0 * p.mean_radius / 0.05) as f32;
     prov.engine_version.clear();
-    prov.engine_version.push_str("hop-core (f32, onboard patch)").unwrap();
+    prov.engine_version
+        .push_str("hop-core (f32, onboard patch)")
+        .unwrap();
     let table = scenario::OnboardTable::new(axes, prov, &cells).expect("patch table");
     let mut tbuf = vec![0u8; 4096];
     let n = table.encode(&mut tbuf).expect("encode table");
@@ -532,10 +544,17 @@ fn fixtures_are_reproducible() {
     if bless {
         std::fs::write(dir.join("patch_bed.bin"), &bed_bytes).unwrap();
         std::fs::write(dir.join("patch_table.bin"), &table_bytes).unwrap();
-        eprintln!("blessed fixtures/patch_bed.bin ({} B) and fixtures/patch_table.bin ({} B)", bed_bytes.len(), table_bytes.len());
+        eprintln!(
+            "blessed fixtures/patch_bed.bin ({} B) and fixtures/patch_table.bin ({} B)",
+            bed_bytes.len(),
+            table_bytes.len()
+        );
         return;
     }
-    eprintln!("fixtures regenerated in {:.1} s", t0.elapsed().as_secs_f64());
+    eprintln!(
+        "fixtures regenerated in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
     assert!(
         bed_bytes == scenario::PATCH_BED && table_bytes == scenario::PATCH_TABLE,
         "tests/firmware/fixtures/patch_*.bin differ from what the presets give now: \
@@ -603,7 +622,10 @@ fn rover_cycle_learns_the_hidden_mu() {
     let errs: Vec<f32> = mus.iter().map(|m| (m - truth).abs()).collect();
     eprintln!("μ estimates {mus:?} (hidden μ {truth}); errors {errs:?}");
     for w in errs.windows(2) {
-        assert!(w[1] <= w[0], "the μ estimate moved away from the hidden μ: {mus:?}");
+        assert!(
+            w[1] <= w[0],
+            "the μ estimate moved away from the hidden μ: {mus:?}"
+        );
     }
     let last = *errs.last().unwrap();
     assert!(
@@ -651,7 +673,10 @@ fn onboard_firmware_fits_the_memory_budget() {
             golden += &format!("section {s} {size}\n");
         }
         golden += &format!("flash {flash}\nram {ram}\n");
-        assert!(flash <= FLASH_BYTES && ram <= RAM_BYTES, "{name} exceeds the memory map");
+        assert!(
+            flash <= FLASH_BYTES && ram <= RAM_BYTES,
+            "{name} exceeds the memory map"
+        );
         let path = expected.join(format!("{name}.size"));
         if bless {
             std::fs::write(&path, &golden).expect("write .size golden");
@@ -659,7 +684,10 @@ fn onboard_firmware_fits_the_memory_budget() {
             continue;
         }
         let Ok(old) = std::fs::read_to_string(&path) else {
-            problems.push(format!("{}: missing (run with HOP_BLESS=1)", path.display()));
+            problems.push(format!(
+                "{}: missing (run with HOP_BLESS=1)",
+                path.display()
+            ));
             continue;
         };
         let get = |key: &str| -> u64 {
@@ -672,7 +700,9 @@ fn onboard_firmware_fits_the_memory_budget() {
             problems.push(format!("{name}: static RAM grew from {old_ram} to {ram} B"));
         }
         if flash as f64 > old_flash as f64 * 1.10 {
-            problems.push(format!("{name}: flash grew from {old_flash} to {flash} B (over 10 %)"));
+            problems.push(format!(
+                "{name}: flash grew from {old_flash} to {flash} B (over 10 %)"
+            ));
         }
     }
     assert!(

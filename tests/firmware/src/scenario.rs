@@ -332,7 +332,10 @@ pub fn cycle_words(r: &CycleReport) -> [u32; 23] {
     let parts: [&[u32]; 5] = [
         &estimate_words(&r.estimate_before),
         &plan_words(&r.plan),
-        &[r.observed.theta_deg.to_bits(), r.observed.speed_m_s.to_bits()],
+        &[
+            r.observed.theta_deg.to_bits(),
+            r.observed.speed_m_s.to_bits(),
+        ],
         &mu_words(&r.learned),
         &estimate_words(&r.estimate),
     ];
