@@ -7,8 +7,9 @@
 //! [`patch_bed`] is the patch the firmware runs (QEMU, Cortex-M4F): **300 spheres of mean
 //! radius 2.5 × the study's 0.63 mm (1.575 mm, same material and ±10 % spread) in a
 //! 0.15 m wide box** (3 rover widths), about 7 layers, ≈2.2 cm deep after settling
-//! (the rover sinks ≈9 mm), 6 cm of headroom. In a [`PatchWorld`] (capacity 320 spheres,
-//! 8 contacts each, 1536 cells of which the domain uses 43 × 26) it takes ≈57 KiB of RAM.
+//! (the rover sinks ≈9 mm), 6 cm of headroom. A [`PatchWorld`] (capacity 320 spheres,
+//! 8 contacts each, 1536 cells of which the domain uses 43 × 26) plus a decoded table is
+//! 64 KiB of static RAM in the QEMU firmware.
 //!
 //! Why these numbers:
 //! * **width**: narrower than ≈0.14 m and the rover's corners strike the side walls
@@ -17,8 +18,9 @@
 //!   time, ∝ r, and the sphere count for a given width and depth ∝ 1/r², so the cost of a
 //!   hop falls as ≈ 1/r³. At the study's radius the same box and depth need ≈1 800
 //!   spheres and ≈30 000 steps per hop (≈130 G instructions on the M4F, minutes of QEMU);
-//!   at 2.5 × it is 300 spheres and 5 000–17 000 steps (4–11 G instructions, 15–40 s at
-//!   QEMU's speed, ≈10–30 s at 400 MHz).
+//!   at 2.5 × it is 300 spheres and 4 000–20 000 steps: measured under QEMU, 1.8–3.9 G
+//!   instructions per hop (≈1 400 per particle-step), i.e. 5–10 s at 400 MHz if one
+//!   instruction took one cycle.
 //! * **RAM is not the binding limit**: ≈160 B per sphere plus 8 B per cell, so 256 KiB
 //!   would hold ≈1 200 spheres; the instruction count per predicted hop is.
 //!
