@@ -48,11 +48,19 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     let n = world.grains.active_count() as f64;
     let t = Instant::now();
+    let cpu0 = thread_cpu_seconds();
     for _ in 0..a.steps {
         world.step().map_err(|e| anyhow!("{e}"))?;
     }
     let wall = t.elapsed().as_secs_f64();
+    let cpu = thread_cpu_seconds() - cpu0;
     let rate = n * a.steps as f64 / wall;
+    // On a shared machine the thread's CPU time is the fair measure; wall time is printed too.
+    println!(
+        "thread CPU time {cpu:.2} s: {:.3e} particle-steps/s per core ({:.1} ns per particle-step)",
+        n * a.steps as f64 / cpu,
+        1e9 * cpu / (n * a.steps as f64)
+    );
     println!(
         "World<f64> step, bed {} ({} spheres, μ = {}, {} contacts): {} steps in {wall:.2} s = {:.3e} particle-steps/s ({:.1} ns per particle-step, Δt = {:.3e} s, {:.2} ms simulated per wall s)",
         a.bed,
@@ -66,4 +74,19 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         world.dt() * a.steps as f64 / wall * 1e3
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// CPU time consumed by the calling thread (s).
+fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; CLOCK_THREAD_CPUTIME_ID is supported on Linux.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    if rc == 0 {
+        ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+    } else {
+        f64::NAN
+    }
 }
