@@ -259,7 +259,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         "parameters": scenario_json,
     });
     let mut text = format!(
-        "hop on {} (μ = {}, μ_r = {}, ω = {} rad/s, g = {} m/s², bed {} seed {}): {}\n",
+        "hop on {} (μ = {}, μ_r = {}, ω = {} rad/s, g = {} m/s²{}): {}\n",
         match s.ground {
             Ground::Sand => "sand",
             Ground::Rigid => "rigid ground",
@@ -268,8 +268,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         s.mu_r,
         s.omega,
         s.g,
-        s.bed,
-        s.seed,
+        match s.ground {
+            Ground::Sand => format!(", bed {} seed {}", s.bed, s.seed),
+            Ground::Rigid => String::new(),
+        },
         report.outcome.name()
     );
     match &report.outcome {
