@@ -142,7 +142,10 @@ impl fmt::Display for FailKind {
 
 /// The result of one run: a hop, or the reason there was none.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case", tag = "status")]
+// Externally tagged on purpose: an internally tagged enum buffers its fields, and with
+// serde_json's `arbitrary_precision` (enabled in the workspace by defmt-decoder) buffered
+// numbers no longer read back as f64 — every journal line would look corrupted.
+#[serde(rename_all = "snake_case")]
 pub enum RunResult {
     /// The rover was released.
     Hop(HopOutcome),
