@@ -8,8 +8,8 @@
 //! are what the presets produce, that the rover cycle's μ estimate approaches the hidden
 //! μ, and reports RAM, flash and instruction counts.
 //!
-//! The QEMU helpers are copied from `qemu.rs` (kept separate so that the two test binaries
-//! build only the firmware they boot).
+//! The QEMU helpers are shared with `qemu.rs` (`hop_tests::qemu_support`); each test binary
+//! still builds only the firmware it boots.
 //!
 //! Regenerate the patch fixtures (after an engine change that moves the f32 bits):
 //! `HOP_BLESS=1 cargo test -p hop-tests --test qemu_onboard fixtures`. The host table
@@ -24,274 +24,18 @@ use hop_core::hop::HopOutcome;
 use hop_core::onboard::{self, HopCycle, PatchRover, PatchWorld};
 use hop_core::planner::{Direction, GroundEstimator, Planner};
 use hop_core::table::{Axes, Cell, HopValues, Provenance, Validity};
-use std::collections::BTreeMap;
-use std::io::Read;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use hop_tests::qemu_support::{
+    Firmware, Run, build_firmware, check_memory_budget, field, firmware_dir, qemu_or_skip,
+    run_qemu, show, ulps,
+};
 use std::sync::OnceLock;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-/// Wall-clock limit of one QEMU run (the full settle takes ~31 s on an idle core, up to ~2 min
-/// on a loaded 2-core machine).
-const QEMU_TIMEOUT: Duration = Duration::from_secs(300);
-/// The linker's RAM region (tests/firmware/memory.x).
-const RAM_BYTES: u64 = 256 * 1024;
-/// The linker's FLASH region.
-const FLASH_BYTES: u64 = 1024 * 1024;
-
-fn firmware_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("firmware")
-}
-
-/// True if QEMU can run; false (after saying so) if the tests should be skipped.
-fn qemu_or_skip() -> bool {
-    static HAVE: OnceLock<bool> = OnceLock::new();
-    let have = *HAVE.get_or_init(|| {
-        Command::new("qemu-system-arm")
-            .arg("--version")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success())
-    });
-    if !have {
-        assert!(
-            std::env::var_os("HOP_REQUIRE_QEMU").is_none_or(|v| v != "1"),
-            "qemu-system-arm not found and HOP_REQUIRE_QEMU=1: run scripts/setup.sh"
-        );
-        eprintln!("SKIPPED: qemu-system-arm not found (set HOP_REQUIRE_QEMU=1 to fail instead)");
-    }
-    have
-}
-
-/// The firmware ELFs by target name (bins and the harness=false tests).
-struct Firmware {
-    elves: BTreeMap<String, PathBuf>,
-}
-
-impl Firmware {
-    fn elf(&self, name: &str) -> &Path {
-        self.elves.get(name).unwrap_or_else(|| {
-            panic!(
-                "firmware target {name} not built; have {:?}",
-                self.elves.keys()
-            )
-        })
-    }
-}
-
-/// Builds the firmware once per test process (the other tests wait on the `OnceLock`).
+/// Builds the `onboard` and `rover_cycle` firmware once per test process (the other tests
+/// wait on the `OnceLock`).
 fn firmware() -> &'static Firmware {
     static FW: OnceLock<Firmware> = OnceLock::new();
-    FW.get_or_init(|| {
-        let t0 = Instant::now();
-        // Nested cargo: run *in* tests/firmware so its .cargo/config.toml (target, DEFMT_LOG)
-        // applies, and strip what the outer cargo or the caller may have set that would
-        // change or break the thumb build (EMBEDDED.md §7, pitfalls 1 and 2).
-        let out = Command::new(env!("CARGO"))
-            .current_dir(firmware_dir())
-            .args([
-                "build",
-                "--release",
-                "--bin",
-                "onboard",
-                "--bin",
-                "rover_cycle",
-                "--message-format=json-render-diagnostics",
-            ])
-            .env_remove("RUSTFLAGS")
-            .env_remove("CARGO_ENCODED_RUSTFLAGS")
-            .env_remove("CARGO_BUILD_RUSTFLAGS")
-            .env_remove("CARGO_TARGET_DIR")
-            .env_remove("CARGO_BUILD_TARGET")
-            .env_remove("RUSTC_WRAPPER")
-            .env_remove("CARGO_MAKEFLAGS")
-            .env_remove("RUSTC_WORKSPACE_WRAPPER")
-            .stdin(Stdio::null())
-            .stderr(Stdio::inherit())
-            .output()
-            .expect("run nested cargo build for tests/firmware");
-        assert!(
-            out.status.success(),
-            "firmware build failed ({}); see the compiler output above",
-            out.status
-        );
-        let mut elves = BTreeMap::new();
-        for line in String::from_utf8_lossy(&out.stdout).lines() {
-            let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else {
-                continue;
-            };
-            if msg["reason"] != "compiler-artifact" {
-                continue;
-            }
-            if let (Some(exe), Some(name)) =
-                (msg["executable"].as_str(), msg["target"]["name"].as_str())
-            {
-                elves.insert(name.to_string(), PathBuf::from(exe));
-            }
-        }
-        eprintln!(
-            "firmware built in {:.1} s: {:?}",
-            t0.elapsed().as_secs_f64(),
-            elves.keys()
-        );
-        Firmware { elves }
-    })
-}
-
-/// One QEMU boot: exit code, decoded defmt messages, raw semihosting output.
-struct Run {
-    code: i32,
-    lines: Vec<String>,
-    wall: Duration,
-}
-
-impl Run {
-    /// The `key=value` fields of the first line that starts with `RESULT `.
-    fn result(&self) -> BTreeMap<String, String> {
-        let line = self
-            .lines
-            .iter()
-            .find(|l| l.starts_with("RESULT "))
-            .unwrap_or_else(|| panic!("no RESULT line in {:#?}", self.lines));
-        line.split_whitespace()
-            .skip(1)
-            .filter_map(|kv| kv.split_once('='))
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect()
-    }
-}
-
-fn field<T: std::str::FromStr>(fields: &BTreeMap<String, String>, key: &str) -> T
-where
-    T::Err: std::fmt::Debug,
-{
-    fields
-        .get(key)
-        .unwrap_or_else(|| panic!("field {key} missing in {fields:?}"))
-        .parse()
-        .unwrap_or_else(|e| panic!("field {key}: {e:?}"))
-}
-
-/// Boots `elf` under QEMU (semihosting, `-icount shift=0`) and decodes its defmt output.
-fn run_qemu(elf: &Path, args: &[&str]) -> Run {
-    let t0 = Instant::now();
-    let mut cmd = Command::new("qemu-system-arm");
-    cmd.args([
-        "-machine",
-        "mps2-an386",
-        "-cpu",
-        "cortex-m4",
-        "-display",
-        "none",
-    ])
-    .args(["-semihosting-config", "enable=on,target=native"])
-    .args(["-icount", "shift=0"])
-    .arg("-kernel")
-    .arg(elf);
-    if !args.is_empty() {
-        cmd.arg("-append").arg(args.join(" "));
-    }
-    // `-display none`, not `-nographic`: the latter needs a usable stdin (pitfall 7).
-    let mut child = cmd
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .expect("spawn qemu-system-arm");
-    let mut stdout = child.stdout.take().expect("qemu stdout");
-    let reader = std::thread::spawn(move || {
-        let mut raw = Vec::new();
-        stdout.read_to_end(&mut raw).map(|_| raw)
-    });
-    let status = loop {
-        if let Some(status) = child.try_wait().expect("wait for qemu") {
-            break status;
-        }
-        if t0.elapsed() > QEMU_TIMEOUT {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!(
-                "{} did not exit within {QEMU_TIMEOUT:?} (hang or fault loop)",
-                elf.display()
-            );
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    };
-    let raw = reader
-        .join()
-        .expect("reader thread")
-        .expect("read qemu stdout");
-    let wall = t0.elapsed();
-    let lines = decode_defmt(elf, &raw);
-    let code = status
-        .code()
-        .unwrap_or_else(|| panic!("qemu killed by a signal: {status}"));
-    Run { code, lines, wall }
-}
-
-/// Decodes a defmt stream with the ELF's table, in-process.
-fn decode_defmt(elf: &Path, raw: &[u8]) -> Vec<String> {
-    let bytes = std::fs::read(elf).expect("read firmware ELF");
-    let table = defmt_decoder::Table::parse(&bytes)
-        .expect("parse defmt table")
-        .expect("firmware ELF has no defmt table");
-    let mut decoder = table.new_stream_decoder();
-    decoder.received(raw);
-    let mut lines = Vec::new();
-    loop {
-        match decoder.decode() {
-            Ok(frame) => lines.push(frame.display_message().to_string()),
-            Err(defmt_decoder::DecodeError::UnexpectedEof) => break,
-            Err(defmt_decoder::DecodeError::Malformed) => {
-                panic!("malformed defmt frame after {lines:#?}")
-            }
-        }
-    }
-    lines
-}
-
-fn show(name: &str, run: &Run) {
-    eprintln!(
-        "--- {name}: exit {} in {:.2} s wall",
-        run.code,
-        run.wall.as_secs_f64()
-    );
-    for l in &run.lines {
-        eprintln!("    {l}");
-    }
-}
-
-/// Sizes of the allocated ELF sections: (flash, static RAM).
-fn elf_sizes(elf: &Path) -> (u64, u64, Vec<(String, u64, u64)>) {
-    use object::{Object, ObjectSection, SectionFlags};
-    let bytes = std::fs::read(elf).expect("read ELF");
-    let file = object::File::parse(&*bytes).expect("parse ELF");
-    let (mut flash, mut ram) = (0, 0);
-    let mut sections = Vec::new();
-    for s in file.sections() {
-        let SectionFlags::Elf { sh_flags } = s.flags() else {
-            continue;
-        };
-        if sh_flags & u64::from(object::elf::SHF_ALLOC) == 0 || s.size() == 0 {
-            continue;
-        }
-        let name = s.name().unwrap_or("?").to_string();
-        let addr = s.address();
-        // Flash holds what is loaded outside RAM plus the initial values of `.data`.
-        let in_ram = (0x2000_0000..0x2000_0000 + RAM_BYTES).contains(&addr);
-        let is_nobits = matches!(s.kind(), object::SectionKind::UninitializedData);
-        if in_ram {
-            ram += s.size();
-            if !is_nobits {
-                flash += s.size(); // .data: initial values are stored in flash
-            }
-        } else {
-            flash += s.size();
-        }
-        sections.push((name, addr, s.size()));
-    }
-    (flash, ram, sections)
+    FW.get_or_init(|| build_firmware(&["--bin", "onboard", "--bin", "rover_cycle"]))
 }
 
 /// A result record: tag and words.
@@ -337,13 +81,7 @@ fn assert_same_records(what: &str, target: &[Rec], host: &[Rec]) {
             let worst =
                 t.1.iter()
                     .zip(&h.1)
-                    .map(|(&a, &b)| {
-                        let key = |x: u32| -> i64 {
-                            let i = i64::from(x as i32);
-                            if i < 0 { i64::from(i32::MIN) - i } else { i }
-                        };
-                        key(a).abs_diff(key(b))
-                    })
+                    .map(|(&a, &b)| ulps(a, b))
                     .max()
                     .unwrap_or(0);
             bad.push(format!(
@@ -650,64 +388,5 @@ fn onboard_firmware_fits_the_memory_budget() {
     if !qemu_or_skip() {
         return;
     }
-    let bless = std::env::var_os("HOP_BLESS").is_some_and(|v| v == "1");
-    let expected = firmware_dir().join("expected");
-    let mut problems = Vec::new();
-    for name in ["onboard", "rover_cycle"] {
-        let (flash, ram, sections) = elf_sizes(firmware().elf(name));
-        eprintln!(
-            "{name}: flash {flash} B ({:.1} KiB of {} KiB), static RAM {ram} B ({:.1} KiB of {} KiB), \
-             stack region {} B",
-            flash as f64 / 1024.0,
-            FLASH_BYTES / 1024,
-            ram as f64 / 1024.0,
-            RAM_BYTES / 1024,
-            RAM_BYTES - ram
-        );
-        let mut golden = format!(
-            "# {name}: section sizes in bytes of the release ELF (flash = code + rodata + .data image).\n\
-             # Checked by tests/tests/qemu_onboard.rs; re-bless with HOP_BLESS=1.\n"
-        );
-        for (s, addr, size) in &sections {
-            eprintln!("    {s:<16} {addr:#010x} {size:>8}");
-            golden += &format!("section {s} {size}\n");
-        }
-        golden += &format!("flash {flash}\nram {ram}\n");
-        assert!(
-            flash <= FLASH_BYTES && ram <= RAM_BYTES,
-            "{name} exceeds the memory map"
-        );
-        let path = expected.join(format!("{name}.size"));
-        if bless {
-            std::fs::write(&path, &golden).expect("write .size golden");
-            eprintln!("    blessed {}", path.display());
-            continue;
-        }
-        let Ok(old) = std::fs::read_to_string(&path) else {
-            problems.push(format!(
-                "{}: missing (run with HOP_BLESS=1)",
-                path.display()
-            ));
-            continue;
-        };
-        let get = |key: &str| -> u64 {
-            old.lines()
-                .find_map(|l| l.strip_prefix(key)?.trim().parse().ok())
-                .unwrap_or(0)
-        };
-        let (old_flash, old_ram) = (get("flash "), get("ram "));
-        if ram > old_ram {
-            problems.push(format!("{name}: static RAM grew from {old_ram} to {ram} B"));
-        }
-        if flash as f64 > old_flash as f64 * 1.10 {
-            problems.push(format!(
-                "{name}: flash grew from {old_flash} to {flash} B (over 10 %)"
-            ));
-        }
-    }
-    assert!(
-        problems.is_empty(),
-        "memory budget goldens:\n  {}\nIf intended: HOP_BLESS=1 cargo test -p hop-tests --test qemu_onboard",
-        problems.join("\n  ")
-    );
+    check_memory_budget(firmware(), &["onboard", "rover_cycle"], "qemu_onboard");
 }
