@@ -858,6 +858,50 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         }
     }
 
+    /// Mirror the sphere state about the box's centre line, x → W − x: v_x, the angle, the
+    /// spin, F_x and the torque change sign, and so do each contact's tangential spring
+    /// (t = ẑ × n maps to −t) and rolling moment; left and right wall contacts swap.
+    /// Used to test mirror symmetry.
+    ///
+    /// # Errors
+    /// [`ParamError::Rover`] if a rover is placed (mirror the bed before placing it).
+    pub fn mirror_x(&mut self) -> Result<(), ParamError> {
+        if self.rover.enabled {
+            return Err(ParamError::Rover);
+        }
+        let w = self.p.width;
+        let g = &mut self.grains;
+        let n = g.len();
+        for (((((p, v), a), om), f), t) in g
+            .pos
+            .iter_mut()
+            .zip(g.vel.iter_mut())
+            .zip(g.angle.iter_mut())
+            .zip(g.omega.iter_mut())
+            .zip(g.force.iter_mut())
+            .zip(g.torque.iter_mut())
+            .take(n)
+        {
+            p.x = w - p.x;
+            v.x = -v.x;
+            *a = -*a;
+            *om = -*om;
+            f.x = -f.x;
+            *t = -*t;
+        }
+        let (left, right) = (Partner::Wall(1).code(), Partner::Wall(2).code());
+        self.contacts.for_each_slot_mut(|slot| {
+            if slot.partner == left {
+                slot.partner = right;
+            } else if slot.partner == right {
+                slot.partner = left;
+            }
+            slot.history.tangential_spring = -slot.history.tangential_spring;
+            slot.history.rolling_moment = -slot.history.rolling_moment;
+        });
+        Ok(())
+    }
+
     /// Borrow the contact store's history for (owner, partner) if the contact is live.
     pub fn history(&self, owner: usize, partner: Partner) -> Option<ContactHistory<R>> {
         self.contacts

@@ -204,6 +204,18 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         Ok(())
     }
 
+    /// Apply `f` to every live slot.
+    pub fn for_each_slot_mut(&mut self, mut f: impl FnMut(&mut ContactSlot<R>)) {
+        for slot in self
+            .slots
+            .iter_mut()
+            .flatten()
+            .filter(|s| s.partner != EMPTY)
+        {
+            f(slot);
+        }
+    }
+
     /// Number of live contacts.
     pub fn live(&self) -> usize {
         self.slots
