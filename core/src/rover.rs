@@ -39,6 +39,12 @@ impl RoverParams {
         }
     }
 
+    /// Radius of the rover's circumscribed circle, (a/2 − r_c)√2 + r_c (m): it fits a box
+    /// of width W, centred, when W ≥ 2 × this.
+    pub fn bound_radius(&self) -> f64 {
+        (0.5 * self.side - self.corner_radius) * core::f64::consts::SQRT_2 + self.corner_radius
+    }
+
     /// Check the body.
     ///
     /// # Errors
@@ -284,7 +290,7 @@ pub fn rover_slab<R: Real>(
         inertia: lit(mass * rover.side * rover.side / 6.0),
         half_inner: lit(h),
         corner_radius: lit(rover.corner_radius),
-        bound_radius: lit(h * core::f64::consts::SQRT_2 + rover.corner_radius),
+        bound_radius: lit(rover.bound_radius()),
         slab_factor: lit(slab),
         sand_law: PairLaw::between(sand, &rover.material, damping)?,
         wall_law: PairLaw::between(&rover.material, wall, damping)?,

@@ -157,7 +157,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if s.ground == Ground::Sand {
         bed.world_config()
             .map_err(|e| anyhow::anyhow!("invalid bed: {e}"))?;
-        if hop.rover.side * std::f64::consts::SQRT_2 >= bed.width {
+        // Core's rule (World::place_rover), checked here before minutes of bed settling.
+        if 2.0 * hop.rover.bound_radius() > bed.width {
             bail!(
                 "invalid scenario: the rover ({} m) is wider than the bed ({} m)",
                 hop.rover.side,
