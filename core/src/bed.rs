@@ -94,6 +94,23 @@ impl BedParams {
         }
     }
 
+    /// The same bed with spheres `factor` times larger (coarse-graining): the mean radius
+    /// is scaled, everything else (material, spread, count, width) kept, and the relaxation
+    /// time recomputed for the deeper lattice ([`Self::default_relax_time`]).
+    ///
+    /// # Examples
+    /// ```
+    /// let p = hop_core::bed::BedParams::new(1000, 0.16, 0.5, 0.2, 0).with_coarse_grain(2.5);
+    /// assert!((p.mean_radius - 2.5 * 6.3e-4).abs() < 1e-12);
+    /// assert_eq!(p.relax_time, p.default_relax_time());
+    /// ```
+    #[must_use]
+    pub fn with_coarse_grain(mut self, factor: f64) -> Self {
+        self.mean_radius *= factor;
+        self.relax_time = self.default_relax_time();
+        self
+    }
+
     /// The study's full bed: 16 081 spheres, 0.40 m wide (DESIGN §2.7).
     pub fn paper(friction: f64, rolling_friction: f64, seed: u64) -> Self {
         Self::new(16_081, 0.40, friction, rolling_friction, seed)

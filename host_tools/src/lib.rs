@@ -4,12 +4,14 @@
 //! plots and the planner on the host. The binary `host-tools` is a thin command-line
 //! layer over this library; tests drive the library directly with their own evaluators.
 
+pub mod bed_preset;
 pub mod cmd;
 pub mod evaluator;
 pub mod output;
 pub mod plot;
 pub mod scenario;
 pub mod snapshot;
+pub mod study;
 pub mod sweep;
 pub mod table_file;
 pub mod util;

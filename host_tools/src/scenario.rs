@@ -24,19 +24,10 @@ pub fn new_world() -> Box<HostWorld> {
 /// g before placing the rover (beds are shared across g, DESIGN §2.4).
 pub const BED_GRAVITY: f64 = 1.0e-4;
 
-/// Bed parameters of a preset for sand of friction `mu`, rolling friction `mu_r`.
-///
-/// * `patch`: 2 400 spheres in a 0.16 m wide box (3.2 rover widths), ≈2.4 cm deep. At
-///   0.12 m the rover struck a side wall before release in 2 of 24 quick-table runs.
-/// * `paper`: the study's 16 081 spheres, 0.40 m wide (DESIGN §2.7).
+/// Bed parameters of `preset` for sand of friction `mu`, rolling friction `mu_r`
+/// ([`BedPreset::params`]).
 pub fn bed_params(preset: BedPreset, mu: f64, mu_r: f64, seed: u64) -> BedParams {
-    let mut p = match preset {
-        BedPreset::Patch => BedParams::new(2400, 0.16, mu, mu_r, seed),
-        BedPreset::Paper => BedParams::paper(mu, mu_r, seed),
-    };
-    p.gravity = BED_GRAVITY;
-    p.headroom = 0.1;
-    p
+    preset.params(mu, mu_r, seed)
 }
 
 /// The hop parameters of the study at (μ, μ_r, ω): the rover's skin is the sand's material.

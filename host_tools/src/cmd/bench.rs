@@ -10,7 +10,7 @@ use std::time::Instant;
 /// Arguments of `bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Bed: `patch` or `paper` (16 081 spheres).
+    /// Bed: `patch`, `paper` (16 081 spheres), `onboard` or `spheres=N,width=M[,coarse=F]`.
     #[arg(long, default_value = "paper")]
     pub bed: BedPreset,
     /// Sand friction μ of the bed.

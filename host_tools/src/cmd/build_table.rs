@@ -45,7 +45,8 @@ pub struct Args {
     /// First seed; a cell's seeds are SEED_BASE .. SEED_BASE + SEEDS.
     #[arg(long)]
     pub seed_base: Option<u64>,
-    /// Sand bed: `patch` (reduced patch) or `paper` (the study's 16 081 spheres).
+    /// Sand bed: `patch` (2 400 spheres, 0.16 m), `paper` (the study's 16 081 spheres,
+    /// 0.40 m), `onboard` (the firmware's patch) or `spheres=N,width=M[,coarse=F]`.
     #[arg(long)]
     pub bed: Option<String>,
     /// A TOML sweep file with any of: preset, omega, mu, mu_r, g, seeds, seed_base, bed.
@@ -169,7 +170,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 /// First Ctrl-C: finish the runs in flight, keep the journal, exit. Second: exit at once
 /// (the journal still holds every finished run).
-fn install_ctrl_c(stop: Arc<AtomicBool>) {
+pub(crate) fn install_ctrl_c(stop: Arc<AtomicBool>) {
     let presses = AtomicU32::new(0);
     let _ = ctrlc::set_handler(move || {
         if presses.fetch_add(1, Ordering::SeqCst) == 0 {

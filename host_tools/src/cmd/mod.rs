@@ -7,6 +7,7 @@ pub mod bench;
 pub mod build_table;
 pub mod inspect;
 pub mod merge;
+pub mod patch_study;
 pub mod plan;
 pub mod plot;
 pub mod simulate;
@@ -39,6 +40,9 @@ pub enum Command {
     Simulate(simulate::Args),
     /// Plan a hop with the onboard planner: pick ω for a desired distance.
     Plan(plan::Args),
+    /// Compare candidate reduced patches with the full bed over a table grid
+    /// (resumable; writes a table and a figure).
+    PatchStudy(patch_study::Args),
 }
 
 /// Runs a parsed command line.
@@ -51,5 +55,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plan(a) => plan::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::PatchStudy(a) => patch_study::run(a),
     }
 }

@@ -31,7 +31,8 @@ pub struct Args {
     /// Scenario gravity g in m/s² [default: 1e-4].
     #[arg(long)]
     pub g: Option<f64>,
-    /// Bed: `patch` (2 400 spheres, 0.16 m) or `paper` (16 081 spheres, 0.40 m) [default: patch].
+    /// Bed: `patch` (2 400 spheres, 0.16 m), `paper` (16 081 spheres, 0.40 m), `onboard`
+    /// (the firmware's patch) or `spheres=N,width=M[,coarse=F]` [default: patch].
     #[arg(long)]
     pub bed: Option<BedPreset>,
     /// Ground: `sand` (DEM bed) or `rigid` (the rigid-ground reference) [default: sand].

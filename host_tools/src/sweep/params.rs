@@ -9,35 +9,7 @@ use std::fmt;
 use std::path::Path;
 use std::str::FromStr;
 
-/// The sand bed a sweep's hops run on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BedPreset {
-    /// The reduced patch under the rover: small and fast.
-    Patch,
-    /// The study's full bed (16 081 spheres, ≈0.40 m wide).
-    Paper,
-}
-
-impl fmt::Display for BedPreset {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            BedPreset::Patch => "patch",
-            BedPreset::Paper => "paper",
-        })
-    }
-}
-
-impl FromStr for BedPreset {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "patch" => Ok(BedPreset::Patch),
-            "paper" => Ok(BedPreset::Paper),
-            other => Err(format!("unknown bed `{other}` (known: patch, paper)")),
-        }
-    }
-}
+pub use crate::bed_preset::BedPreset;
 
 /// A named set of defaults for the whole sweep.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -229,7 +201,7 @@ pub enum ParamError {
 /// g = [1e-4]
 /// seeds = 3
 /// seed_base = 0
-/// bed = "patch"             # or "paper"
+/// bed = "patch"             # or "paper", "onboard", "spheres=1000,width=0.16,coarse=2.5"
 /// ```
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]

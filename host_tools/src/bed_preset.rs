@@ -1,0 +1,248 @@
+//! The sand beds hops run on: named presets and custom patches (sphere count, box width,
+//! coarse-graining factor), written and read as one short string everywhere — on the
+//! command line (`--bed`), in sweep and scenario files (`bed = "…"`), in journals and in
+//! provenance.
+//!
+//! ```text
+//! patch                                 2 400 spheres, 0.16 m (the quick tables)
+//! paper                                 16 081 spheres, 0.40 m (the study's bed)
+//! onboard                               the firmware's reduced patch (hop_core::onboard)
+//! spheres=1000,width=0.16,coarse=2.5    a custom patch
+//! ```
+
+use crate::scenario::BED_GRAVITY;
+use hop_core::bed::BedParams;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::cmp::Ordering;
+use std::fmt;
+use std::hash::{Hash, Hasher};
+use std::str::FromStr;
+
+/// A custom bed: `spheres` spheres of the study's sand with mean radius `coarse` × 0.63 mm
+/// in a box `width` metres wide (host headroom, relaxation scaled to its depth).
+#[derive(Clone, Copy, Debug)]
+pub struct BedSpec {
+    /// Number of spheres.
+    pub spheres: u32,
+    /// Box width, m.
+    pub width_m: f64,
+    /// Coarse-graining factor: mean radius over the study's 0.63 mm (1 = the study's sand).
+    pub coarse_grain: f64,
+}
+
+impl BedSpec {
+    fn key(&self) -> (u32, u64, u64) {
+        (
+            self.spheres,
+            self.width_m.to_bits(),
+            self.coarse_grain.to_bits(),
+        )
+    }
+}
+
+impl PartialEq for BedSpec {
+    fn eq(&self, other: &Self) -> bool {
+        self.key() == other.key()
+    }
+}
+impl Eq for BedSpec {}
+impl Hash for BedSpec {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        self.key().hash(state);
+    }
+}
+impl PartialOrd for BedSpec {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for BedSpec {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.key().cmp(&other.key())
+    }
+}
+
+/// The sand bed a hop runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum BedPreset {
+    /// The reduced patch of the quick tables: 2 400 spheres in 0.16 m (≈2.4 cm deep).
+    Patch,
+    /// The study's full bed (16 081 spheres, 0.40 m wide, ≈6.4 cm deep).
+    Paper,
+    /// The firmware's reduced patch, exactly as `hop_core::onboard::patch_bed` defines it.
+    Onboard,
+    /// Any other patch.
+    Custom(BedSpec),
+}
+
+impl BedPreset {
+    /// The bed's parameters for sand of friction `mu`, rolling friction `mu_r`, lattice
+    /// seed `seed`, relaxed under the tables' gravity.
+    pub fn params(self, mu: f64, mu_r: f64, seed: u64) -> BedParams {
+        let mut p = match self {
+            BedPreset::Patch => BedParams::new(2400, 0.16, mu, mu_r, seed),
+            BedPreset::Paper => BedParams::paper(mu, mu_r, seed),
+            BedPreset::Onboard => return hop_core::onboard::patch_bed(mu, mu_r, seed),
+            BedPreset::Custom(s) => BedParams::new(s.spheres, s.width_m, mu, mu_r, seed)
+                .with_coarse_grain(s.coarse_grain),
+        };
+        p.gravity = BED_GRAVITY;
+        p.headroom = 0.1;
+        p
+    }
+
+    /// Sphere count, box width (m) and coarse-graining factor of the bed.
+    pub fn spec(self) -> BedSpec {
+        match self {
+            BedPreset::Custom(s) => s,
+            other => {
+                let p = other.params(0.5, 0.2, 0);
+                BedSpec {
+                    spheres: p.count,
+                    width_m: p.width,
+                    coarse_grain: p.mean_radius / BedParams::paper(0.5, 0.2, 0).mean_radius,
+                }
+            }
+        }
+    }
+}
+
+impl fmt::Display for BedPreset {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BedPreset::Patch => f.write_str("patch"),
+            BedPreset::Paper => f.write_str("paper"),
+            BedPreset::Onboard => f.write_str("onboard"),
+            BedPreset::Custom(s) => write!(
+                f,
+                "spheres={},width={},coarse={}",
+                s.spheres, s.width_m, s.coarse_grain
+            ),
+        }
+    }
+}
+
+impl FromStr for BedPreset {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "patch" => return Ok(BedPreset::Patch),
+            "paper" => return Ok(BedPreset::Paper),
+            "onboard" => return Ok(BedPreset::Onboard),
+            _ => {}
+        }
+        let usage = "known beds: patch, paper, onboard, or `spheres=N,width=M[,coarse=F]`";
+        let mut spheres = None;
+        let mut width = None;
+        let mut coarse = 1.0;
+        for part in s.split(',') {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| format!("unknown bed `{s}` ({usage})"))?;
+            let bad = |what: &str| format!("bed `{s}`: {k} must be {what}");
+            match k.trim() {
+                "spheres" => {
+                    let n: u32 = v.trim().parse().map_err(|_| bad("a whole number"))?;
+                    if n == 0 {
+                        return Err(bad("at least 1"));
+                    }
+                    spheres = Some(n);
+                }
+                "width" => {
+                    let w: f64 = v.trim().parse().map_err(|_| bad("a number (m)"))?;
+                    if !(w.is_finite() && w > 0.0) {
+                        return Err(bad("positive (m)"));
+                    }
+                    width = Some(w);
+                }
+                "coarse" => {
+                    let c: f64 = v.trim().parse().map_err(|_| bad("a number"))?;
+                    if !(c.is_finite() && c > 0.0) {
+                        return Err(bad("positive"));
+                    }
+                    coarse = c;
+                }
+                other => return Err(format!("bed `{s}`: unknown key `{other}` ({usage})")),
+            }
+        }
+        match (spheres, width) {
+            (Some(spheres), Some(width_m)) => Ok(BedPreset::Custom(BedSpec {
+                spheres,
+                width_m,
+                coarse_grain: coarse,
+            })),
+            _ => Err(format!(
+                "bed `{s}`: a custom bed needs spheres= and width= ({usage})"
+            )),
+        }
+    }
+}
+
+impl Serialize for BedPreset {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for BedPreset {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        s.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_custom_specs_round_trip() {
+        for s in [
+            "patch",
+            "paper",
+            "onboard",
+            "spheres=1000,width=0.16,coarse=2.5",
+            "spheres=6400,width=0.16,coarse=1",
+        ] {
+            let b: BedPreset = s.parse().unwrap();
+            assert_eq!(b.to_string(), s);
+            let json = serde_json::to_string(&b).unwrap();
+            assert_eq!(json, format!("\"{s}\""));
+            assert_eq!(serde_json::from_str::<BedPreset>(&json).unwrap(), b);
+        }
+        let b: BedPreset = "spheres=10, width=0.1".parse().unwrap();
+        assert_eq!(b.spec().coarse_grain, 1.0);
+    }
+
+    #[test]
+    fn bad_specs_are_refused_with_the_reason() {
+        for (s, why) in [
+            ("sand", "known beds"),
+            ("spheres=0,width=0.1", "at least 1"),
+            ("spheres=10", "needs spheres= and width="),
+            ("spheres=10,width=-1", "positive"),
+            ("spheres=10,width=0.1,coarse=nan", "positive"),
+            ("spheres=10,width=0.1,depth=3", "unknown key"),
+        ] {
+            let e = s.parse::<BedPreset>().unwrap_err();
+            assert!(e.contains(why), "{s}: {e}");
+        }
+    }
+
+    #[test]
+    fn custom_bed_scales_radius_and_relaxation() {
+        let b: BedPreset = "spheres=1000,width=0.16,coarse=2.5".parse().unwrap();
+        let p = b.params(0.5, 0.2, 3);
+        let base = BedParams::new(1000, 0.16, 0.5, 0.2, 3);
+        assert_eq!(p.count, 1000);
+        assert!((p.mean_radius / base.mean_radius - 2.5).abs() < 1e-12);
+        assert!(p.relax_time > base.relax_time);
+        assert_eq!(p.gravity, BED_GRAVITY);
+        let s = BedPreset::Paper.spec();
+        assert_eq!((s.spheres, s.width_m, s.coarse_grain), (16081, 0.40, 1.0));
+        assert_eq!(
+            BedPreset::Onboard.spec().spheres,
+            hop_core::onboard::PATCH_SPHERES
+        );
+    }
+}

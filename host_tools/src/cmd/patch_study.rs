@@ -1,0 +1,451 @@
+//! `host-tools patch-study`: the reduced-patch study (issue 5, item 2).
+
+use crate::bed_preset::BedPreset;
+use crate::evaluator::DemEvaluator;
+use crate::plot::{Figure, Panel, REF_COLOR, Series, XScale, render};
+use crate::study::{self, Comparison, Criteria};
+use crate::sweep::exec::assemble;
+use crate::sweep::journal::{JOURNAL_FILE, read_journal};
+use crate::sweep::params::{ParamOverrides, resolve_params};
+use crate::sweep::{Progress, RunOptions, SweepParams, SweepStatus, run_sweep};
+use crate::table_file::SweepTable;
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Run the table grid on candidate patches and on a reference bed, and compare them.
+///
+/// Each bed is one sweep in OUT/<bed>/ (its journal makes it resumable: rerun the same
+/// command after an interruption), sharing the settled beds in OUT/beds/. The comparison
+/// is written to OUT/study.md, OUT/study.csv (every cell), OUT/study.json and the figure
+/// OUT/patch_study.png/.svg.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Study file (TOML): reference, candidates, seeds, axes (as in sweep files),
+    /// theta_tol_deg, speed_tol, world_budget_kib, reference_from. Flags override it.
+    #[arg(long, value_name = "FILE.toml")]
+    pub study: Option<PathBuf>,
+    /// Candidate beds (repeat): `patch`, `onboard` or `spheres=N,width=M[,coarse=F]`.
+    #[arg(long = "candidate", value_name = "BED")]
+    pub candidates: Vec<String>,
+    /// Reference bed [default: paper].
+    #[arg(long)]
+    pub reference: Option<String>,
+    /// More sweep folders holding reference runs (e.g. the shards of a cluster job); runs
+    /// found there are not recomputed.
+    #[arg(long = "reference-from", value_name = "DIR")]
+    pub reference_from: Vec<PathBuf>,
+    /// Seeds per cell [default: 2].
+    #[arg(long)]
+    pub seeds: Option<u32>,
+    /// Compute nothing; compare the runs already in the folders.
+    #[arg(long)]
+    pub report_only: bool,
+    /// Compute the candidates only; the reference's runs come from its folder and
+    /// --reference-from (e.g. shards still running elsewhere).
+    #[arg(long)]
+    pub no_reference_runs: bool,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress display.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Output folder.
+    #[arg(long, default_value = "out/patch-study")]
+    pub out: PathBuf,
+}
+
+/// The study file.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    /// Reference bed.
+    pub reference: Option<String>,
+    /// Candidate beds.
+    pub candidates: Option<Vec<String>>,
+    /// Folders with reference runs.
+    pub reference_from: Option<Vec<PathBuf>>,
+    /// Seeds per cell.
+    pub seeds: Option<u32>,
+    /// ω axis (list or range, as in sweep files).
+    pub omega: Option<String>,
+    /// μ axis.
+    pub mu: Option<String>,
+    /// μ_r axis.
+    pub mu_r: Option<String>,
+    /// g axis.
+    pub g: Option<String>,
+    /// |Δθ| tolerance, degrees.
+    pub theta_tol_deg: Option<f64>,
+    /// |Δv|/v tolerance.
+    pub speed_tol: Option<f64>,
+    /// RAM the patch world may take on target, KiB.
+    pub world_budget_kib: Option<f64>,
+}
+
+/// The candidates when neither the file nor the flags name any.
+pub const DEFAULT_CANDIDATES: [&str; 3] =
+    ["onboard", "patch", "spheres=1000,width=0.16,coarse=2.5"];
+
+/// Default RAM budget for the patch world: 256 KiB less 32 KiB for the rest of the
+/// firmware (stack, decoded table, planner state; the rover_cycle firmware uses ≈ 20 KiB
+/// besides its world).
+pub const DEFAULT_WORLD_BUDGET_KIB: f64 = 224.0;
+
+/// Runs `patch-study`.
+pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    let file: StudyFile = match &a.study {
+        Some(p) => {
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            toml::from_str(&text).with_context(|| format!("parsing {}", p.display()))?
+        }
+        None => StudyFile::default(),
+    };
+    let reference: BedPreset = a
+        .reference
+        .clone()
+        .or(file.reference.clone())
+        .unwrap_or_else(|| "paper".into())
+        .parse()
+        .map_err(anyhow::Error::msg)?;
+    let names: Vec<String> = if !a.candidates.is_empty() {
+        a.candidates.clone()
+    } else {
+        file.candidates
+            .clone()
+            .unwrap_or_else(|| DEFAULT_CANDIDATES.iter().map(|s| s.to_string()).collect())
+    };
+    let candidates: Vec<BedPreset> = names
+        .iter()
+        .map(|s| s.parse().map_err(anyhow::Error::msg))
+        .collect::<anyhow::Result<_>>()?;
+    let mut reference_from = file.reference_from.clone().unwrap_or_default();
+    reference_from.extend(a.reference_from.iter().cloned());
+    let criteria = Criteria {
+        theta_tol_deg: file.theta_tol_deg.unwrap_or(2.0),
+        speed_tol: file.speed_tol.unwrap_or(0.10),
+        world_budget_bytes: (file.world_budget_kib.unwrap_or(DEFAULT_WORLD_BUDGET_KIB) * 1024.0)
+            as usize,
+    };
+    let sweep_for = |bed: BedPreset| -> anyhow::Result<SweepParams> {
+        resolve_params(
+            None,
+            &ParamOverrides {
+                preset: Some("quick".into()),
+                omega: file.omega.clone(),
+                mu: file.mu.clone(),
+                mu_r: file.mu_r.clone(),
+                g: file.g.clone(),
+                seeds: a.seeds.or(file.seeds).or(Some(2)),
+                seed_base: None,
+                bed: Some(bed.to_string()),
+            },
+        )
+    };
+    for bed in std::iter::once(reference).chain(candidates.iter().copied()) {
+        // Fail on a bad bed before hours of computing.
+        study::footprint(bed)?;
+    }
+
+    let stop = Arc::new(AtomicBool::new(false));
+    super::build_table::install_ctrl_c(stop.clone());
+    let beds_dir = a.out.join("beds");
+    let mut tables: BTreeMap<BedPreset, SweepTable> = BTreeMap::new();
+    let mut missing = Vec::new();
+    // Candidates first (cheap), the reference (the full bed) last.
+    let n = candidates.len();
+    for (i, bed) in candidates
+        .iter()
+        .copied()
+        .chain(std::iter::once(reference))
+        .enumerate()
+    {
+        let is_reference = i == n;
+        let params = sweep_for(bed)?;
+        let dir = a.out.join(folder_name(bed));
+        let extra: &[PathBuf] = if is_reference { &reference_from } else { &[] };
+        let mut table = collect(&params, &dir, extra)?;
+        let skip_reference = is_reference && a.no_reference_runs;
+        let compute = !(a.report_only || skip_reference);
+        if table.is_none() && compute && !stop.load(Ordering::Relaxed) {
+            eprintln!("bed {bed}: {} → {}", params.summary(), dir.display());
+            let eval = DemEvaluator::with_bed(beds_dir.clone(), bed);
+            let opts = RunOptions {
+                threads: a.threads,
+                progress: if a.quiet {
+                    Progress::Hidden
+                } else {
+                    Progress::Auto
+                },
+                stop: stop.clone(),
+                command: std::env::args().collect(),
+                ..RunOptions::default()
+            };
+            let report = run_sweep(&params, &eval, &dir, &opts)?;
+            if report.status == SweepStatus::Complete {
+                table = report.table;
+            }
+        }
+        match table {
+            Some(t) => {
+                tables.insert(bed, t);
+            }
+            None => missing.push(bed),
+        }
+    }
+
+    let Some(ref_table) = tables.get(&reference) else {
+        eprintln!(
+            "the reference `{reference}` is not complete; nothing to compare (rerun to resume)"
+        );
+        return Ok(ExitCode::from(super::build_table::EXIT_INCOMPLETE));
+    };
+    let mut rows = Vec::new();
+    for bed in &candidates {
+        if let Some(t) = tables.get(bed) {
+            rows.push(study::compare(*bed, t, ref_table, &criteria)?);
+        }
+    }
+    write_report(&a.out, reference, ref_table, &rows, &criteria, &missing)?;
+    eprint!(
+        "{}",
+        study::markdown(&reference.to_string(), &rows, &criteria)
+    );
+    match study::choose(&rows) {
+        Some(c) => eprintln!("smallest agreeing patch that fits: {}", c.bed),
+        None => eprintln!("no candidate agrees within the tolerances and fits the budget"),
+    }
+    eprintln!(
+        "wrote study.md, study.csv, study.json, patch_study.png/.svg in {}",
+        a.out.display()
+    );
+    if missing.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!(
+            "incomplete: {}; rerun the same command to resume",
+            missing
+                .iter()
+                .map(|b| b.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        Ok(ExitCode::from(super::build_table::EXIT_INCOMPLETE))
+    }
+}
+
+/// File-name-safe folder of a bed (`spheres=1000,width=0.16,coarse=2.5` →
+/// `spheres1000_width0.16_coarse2.5`).
+pub fn folder_name(bed: BedPreset) -> String {
+    bed.to_string().replace('=', "").replace(',', "_")
+}
+
+/// The table of `params` from the journals in `dir` and `extra`, if they hold every run.
+fn collect(
+    params: &SweepParams,
+    dir: &Path,
+    extra: &[PathBuf],
+) -> anyhow::Result<Option<SweepTable>> {
+    let mut header = None;
+    let mut results = BTreeMap::new();
+    for d in std::iter::once(dir).chain(extra.iter().map(PathBuf::as_path)) {
+        let Some(j) = read_journal(&d.join(JOURNAL_FILE))? else {
+            continue;
+        };
+        let Some(h) = j.header else { continue };
+        let p = &h.params;
+        if !(study::same_grid(p, params)
+            && p.seeds == params.seeds
+            && p.seed_base == params.seed_base
+            && p.bed == params.bed)
+        {
+            anyhow::bail!(
+                "{} holds a different sweep ({}) than this study's ({})",
+                d.display(),
+                p.summary(),
+                params.summary()
+            );
+        }
+        for (run, r) in j.results {
+            results.entry(run).or_insert(r);
+        }
+        header.get_or_insert(h);
+    }
+    let Some(mut h) = header else { return Ok(None) };
+    if results.len() < crate::sweep::run::Grid::new(params).runs() {
+        return Ok(None);
+    }
+    h.shard = crate::sweep::Shard::ALL;
+    Ok(Some(assemble(&h, &results)?))
+}
+
+fn write_report(
+    out: &Path,
+    reference: BedPreset,
+    ref_table: &SweepTable,
+    rows: &[Comparison],
+    criteria: &Criteria,
+    missing: &[BedPreset],
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out)?;
+    let chosen = study::choose(rows).map(|c| c.bed.clone());
+    let ref_fp = study::footprint(reference)?;
+    let spread: Vec<f64> = ref_table
+        .cells
+        .iter()
+        .map(|c| c.theta_spread_rad.to_degrees())
+        .collect();
+    let mean_spread = spread.iter().sum::<f64>() / spread.len().max(1) as f64;
+    let mut md = format!(
+        "# Reduced-patch study\n\nMade by `host-tools patch-study` ({} {}) on {}. Grid: {}.\n\
+         Reference seed scatter of θ (mean over cells of the sample s.d.): {mean_spread:.2}°.\n\n",
+        crate::scenario::engine_version(),
+        crate::GIT_DESCRIBE,
+        crate::util::utc_now_rfc3339(),
+        ref_table.params.summary()
+    );
+    md.push_str(&study::markdown(&reference.to_string(), rows, criteria));
+    md.push_str(&format!(
+        "\nChosen (smallest world that agrees and fits): {}\n",
+        chosen
+            .as_deref()
+            .map_or("none".to_string(), |c| format!("`{c}`"))
+    ));
+    if !missing.is_empty() {
+        md.push_str(&format!(
+            "\nNot complete yet: {}\n",
+            missing
+                .iter()
+                .map(|b| format!("`{b}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    std::fs::write(out.join("study.md"), md)?;
+    std::fs::write(out.join("study.csv"), study::csv(rows))?;
+    let json = serde_json::json!({
+        "engine": crate::scenario::engine_version(),
+        "git": crate::GIT_DESCRIBE,
+        "date_utc": crate::util::utc_now_rfc3339(),
+        "grid": ref_table.params.summary(),
+        "reference": { "bed": reference.to_string(), "footprint": ref_fp, "theta_seed_spread_deg_mean": mean_spread },
+        "criteria": criteria,
+        "candidates": rows,
+        "chosen": chosen,
+        "incomplete": missing.iter().map(|b| b.to_string()).collect::<Vec<_>>(),
+    });
+    std::fs::write(
+        out.join("study.json"),
+        serde_json::to_string_pretty(&json)? + "\n",
+    )?;
+    render(&figure(rows, criteria, &reference.to_string()), out)?;
+    Ok(())
+}
+
+fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
+    // One series per coarse-graining factor, ordered by RAM.
+    let mut groups: BTreeMap<u64, Vec<&Comparison>> = BTreeMap::new();
+    for r in rows {
+        groups
+            .entry(r.footprint.coarse_grain.to_bits())
+            .or_default()
+            .push(r);
+    }
+    let kib = |r: &Comparison| r.footprint.target_world_bytes as f64 / 1024.0;
+    let mut theta = Vec::new();
+    let mut speed = Vec::new();
+    for (i, (_, mut g)) in groups.into_iter().enumerate() {
+        g.sort_by(|a, b| kib(a).total_cmp(&kib(b)));
+        let label = format!("coarse-grain {}×", g[0].footprint.coarse_grain);
+        theta.push(Series {
+            label: label.clone(),
+            color: i,
+            dashed: false,
+            points: g
+                .iter()
+                .map(|r| (kib(r), r.max_abs_dtheta_deg, f64::NAN))
+                .collect(),
+            hollow: vec![],
+        });
+        speed.push(Series {
+            label,
+            color: i,
+            dashed: false,
+            points: g
+                .iter()
+                .map(|r| (kib(r), 100.0 * r.max_abs_dspeed_rel, f64::NAN))
+                .collect(),
+            hollow: vec![],
+        });
+    }
+    let x_max = rows
+        .iter()
+        .map(kib)
+        .fold(c.world_budget_bytes as f64 / 1024.0, f64::max);
+    let line = |label: &str, y: f64| Series {
+        label: label.into(),
+        color: REF_COLOR,
+        dashed: true,
+        points: vec![(0.0, y, f64::NAN), (x_max, y, f64::NAN)],
+        hollow: vec![],
+    };
+    let budget = |top: f64| Series {
+        label: format!("RAM budget {:.0} KiB", c.world_budget_bytes as f64 / 1024.0),
+        color: 6,
+        dashed: true,
+        points: vec![
+            (c.world_budget_bytes as f64 / 1024.0, 0.0, f64::NAN),
+            (c.world_budget_bytes as f64 / 1024.0, top, f64::NAN),
+        ],
+        hollow: vec![],
+    };
+    let top_t = rows
+        .iter()
+        .map(|r| r.max_abs_dtheta_deg)
+        .fold(c.theta_tol_deg, f64::max);
+    let top_v = rows
+        .iter()
+        .map(|r| 100.0 * r.max_abs_dspeed_rel)
+        .fold(100.0 * c.speed_tol, f64::max);
+    theta.push(line(
+        &format!("tolerance {}°", c.theta_tol_deg),
+        c.theta_tol_deg,
+    ));
+    theta.push(budget(top_t));
+    speed.push(line(
+        &format!("tolerance {:.0} %", 100.0 * c.speed_tol),
+        100.0 * c.speed_tol,
+    ));
+    speed.push(budget(top_v));
+    Figure {
+        stem: "patch_study".into(),
+        panels: vec![
+            Panel {
+                title: format!("hop angle: worst cell vs {reference} bed"),
+                x_label: "patch world on target (f32), KiB".into(),
+                y_label: "max |θ − θ_ref| (°)".into(),
+                x_scale: XScale::Linear,
+                series: theta,
+            },
+            Panel {
+                title: format!("hop speed: worst cell vs {reference} bed"),
+                x_label: "patch world on target (f32), KiB".into(),
+                y_label: "max |v − v_ref| / v_ref (%)".into(),
+                x_scale: XScale::Linear,
+                series: speed,
+            },
+        ],
+        caption: format!(
+            "host-tools patch-study, {} {}: seed means per cell, quick grid; candidates {}",
+            crate::scenario::engine_version(),
+            crate::GIT_DESCRIBE,
+            rows.len()
+        ),
+    }
+}

@@ -1,0 +1,306 @@
+//! The reduced-patch study (issue 5, item 2): the same grid of hops on candidate patches
+//! and on a reference bed, compared cell by cell, with each candidate's RAM on target.
+//!
+//! A candidate *passes* when every cell is valid on both beds and, in every cell,
+//! |θ_candidate − θ_reference| ≤ the angle tolerance and |v_candidate − v_reference| /
+//! v_reference ≤ the speed tolerance. Cell values are seed means (the sweep's aggregation
+//! rule), so the comparison carries the seed-to-seed scatter of both beds; the report
+//! states the reference's own scatter next to the errors.
+
+use crate::bed_preset::BedPreset;
+use crate::sweep::SweepParams;
+use crate::table_file::SweepTable;
+use hop_core::World;
+use serde::Serialize;
+use std::mem::size_of;
+
+/// Sphere contact slots of the firmware's worlds (`hop_core::onboard::PatchWorld`).
+pub const TARGET_CONTACT_SLOTS: usize = 8;
+
+/// Static RAM (bytes) of a target world `World<f32, spheres, 8, cells>`, from the sizes of
+/// concrete instantiations: the world is fixed-size arrays, so its size is linear in both
+/// capacities up to alignment padding of its byte-sized arrays, which this bound covers
+/// (tested: never below the true size, at most [`PADDING_BOUND`] bytes above it).
+pub fn target_world_bytes(spheres: usize, cells: usize) -> usize {
+    type W1 = World<f32, 1, TARGET_CONTACT_SLOTS, 1>;
+    type WN = World<f32, 1025, TARGET_CONTACT_SLOTS, 1>;
+    type WC = World<f32, 1, TARGET_CONTACT_SLOTS, 1025>;
+    let base = size_of::<W1>();
+    let per_sphere = (size_of::<WN>() - base).div_ceil(1024);
+    let per_cell = (size_of::<WC>() - base).div_ceil(1024);
+    base + per_sphere * spheres.saturating_sub(1) + per_cell * cells.saturating_sub(1)
+}
+
+/// Bound on how far [`target_world_bytes`] may exceed the true size (alignment padding).
+pub const PADDING_BOUND: usize = 128;
+
+/// Geometry and memory of a bed, as the firmware would hold it.
+#[derive(Clone, Debug, Serialize)]
+pub struct BedFootprint {
+    /// Spheres.
+    pub spheres: u32,
+    /// Box width, m.
+    pub width_m: f64,
+    /// Coarse-graining factor (mean radius / 0.63 mm).
+    pub coarse_grain: f64,
+    /// Mean sphere radius, m.
+    pub mean_radius_m: f64,
+    /// Depth of the initial square lattice, m (the settled bed is ≈ 0.77 × as deep).
+    pub lattice_depth_m: f64,
+    /// Grid cells of the domain (width × (depth + headroom) in cells of one diameter).
+    pub cells: usize,
+    /// `World<f32, spheres, 8, cells>` in bytes.
+    pub target_world_bytes: usize,
+}
+
+/// The footprint of `bed` (its geometry does not depend on μ, μ_r or the seed).
+pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
+    let p = bed.params(0.5, 0.2, 0);
+    let cfg = p
+        .world_config()
+        .map_err(|e| anyhow::anyhow!("bed {bed}: {e}"))?;
+    let cell = 2.0 * cfg.max_radius;
+    let cells =
+        ((cfg.width / cell).floor().max(1.0) * (cfg.height / cell).floor().max(1.0)) as usize;
+    let spec = bed.spec();
+    Ok(BedFootprint {
+        spheres: p.count,
+        width_m: p.width,
+        coarse_grain: spec.coarse_grain,
+        mean_radius_m: p.mean_radius,
+        lattice_depth_m: cfg.height - p.headroom,
+        cells,
+        target_world_bytes: target_world_bytes(p.count as usize, cells),
+    })
+}
+
+/// One cell of the comparison.
+#[derive(Clone, Debug, Serialize)]
+pub struct CellComparison {
+    /// ω, rad/s.
+    pub omega_rad_s: f64,
+    /// μ.
+    pub mu: f64,
+    /// Reference θ (seed mean), degrees.
+    pub theta_ref_deg: f64,
+    /// Candidate θ, degrees.
+    pub theta_deg: f64,
+    /// Reference speed, m/s.
+    pub speed_ref_m_s: f64,
+    /// Candidate speed, m/s.
+    pub speed_m_s: f64,
+    /// θ − θ_ref, degrees.
+    pub dtheta_deg: f64,
+    /// (v − v_ref) / v_ref.
+    pub dspeed_rel: f64,
+    /// Seed scatter of the reference θ, degrees.
+    pub theta_ref_spread_deg: f64,
+    /// Both cells valid.
+    pub valid: bool,
+}
+
+/// A candidate against the reference.
+#[derive(Clone, Debug, Serialize)]
+pub struct Comparison {
+    /// The candidate bed.
+    pub bed: String,
+    /// Its footprint.
+    pub footprint: BedFootprint,
+    /// Cells.
+    pub cells: Vec<CellComparison>,
+    /// max |Δθ| over the valid cells, degrees.
+    pub max_abs_dtheta_deg: f64,
+    /// Mean Δθ (bias), degrees.
+    pub mean_dtheta_deg: f64,
+    /// max |Δv| / v_ref.
+    pub max_abs_dspeed_rel: f64,
+    /// Mean Δv / v_ref (bias).
+    pub mean_dspeed_rel: f64,
+    /// Cells valid on both beds, and all cells.
+    pub valid_cells: usize,
+    /// Every cell valid and within both tolerances.
+    pub agrees: bool,
+    /// The world fits the RAM budget for the patch.
+    pub fits: bool,
+}
+
+/// Tolerances and budget of a study.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Criteria {
+    /// |Δθ| bound, degrees.
+    pub theta_tol_deg: f64,
+    /// |Δv|/v bound.
+    pub speed_tol: f64,
+    /// Bytes of target RAM the patch world may use.
+    pub world_budget_bytes: usize,
+}
+
+/// Compares `cand` to `reference` (same grid) cell by cell.
+///
+/// # Errors
+/// Different grids.
+pub fn compare(
+    bed: BedPreset,
+    cand: &SweepTable,
+    reference: &SweepTable,
+    criteria: &Criteria,
+) -> anyhow::Result<Comparison> {
+    if !same_grid(&cand.params, &reference.params) {
+        anyhow::bail!("bed {bed}: its sweep grid differs from the reference's");
+    }
+    let mut cells = Vec::with_capacity(cand.cells.len());
+    for (i, (c, r)) in cand.cells.iter().zip(&reference.cells).enumerate() {
+        let [io, im, _, _] = crate::sweep::run::Grid::new(&cand.params).cell_index(i);
+        let valid = c.is_valid() && r.is_valid();
+        cells.push(CellComparison {
+            omega_rad_s: cand.params.omega.values[io],
+            mu: cand.params.mu.values[im],
+            theta_ref_deg: r.theta_rad.to_degrees(),
+            theta_deg: c.theta_rad.to_degrees(),
+            speed_ref_m_s: r.speed_m_s,
+            speed_m_s: c.speed_m_s,
+            dtheta_deg: (c.theta_rad - r.theta_rad).to_degrees(),
+            dspeed_rel: (c.speed_m_s - r.speed_m_s) / r.speed_m_s,
+            theta_ref_spread_deg: r.theta_spread_rad.to_degrees(),
+            valid,
+        });
+    }
+    let ok: Vec<&CellComparison> = cells.iter().filter(|c| c.valid).collect();
+    let n = ok.len().max(1) as f64;
+    let max_abs = |f: fn(&CellComparison) -> f64| {
+        ok.iter().map(|c| f(c).abs()).fold(
+            f64::NAN,
+            |a: f64, b| if a.is_nan() || b > a { b } else { a },
+        )
+    };
+    let max_abs_dtheta_deg = max_abs(|c| c.dtheta_deg);
+    let max_abs_dspeed_rel = max_abs(|c| c.dspeed_rel);
+    let footprint = footprint(bed)?;
+    let valid_cells = ok.len();
+    Ok(Comparison {
+        bed: bed.to_string(),
+        fits: footprint.target_world_bytes <= criteria.world_budget_bytes,
+        footprint,
+        mean_dtheta_deg: ok.iter().map(|c| c.dtheta_deg).sum::<f64>() / n,
+        mean_dspeed_rel: ok.iter().map(|c| c.dspeed_rel).sum::<f64>() / n,
+        agrees: valid_cells == cells.len()
+            && max_abs_dtheta_deg <= criteria.theta_tol_deg
+            && max_abs_dspeed_rel <= criteria.speed_tol,
+        max_abs_dtheta_deg,
+        max_abs_dspeed_rel,
+        valid_cells,
+        cells,
+    })
+}
+
+/// Whether two sweeps cover the same cells (axes), whatever their beds and seeds.
+pub fn same_grid(a: &SweepParams, b: &SweepParams) -> bool {
+    a.axes()
+        .iter()
+        .zip(b.axes().iter())
+        .all(|(x, y)| x.values == y.values)
+}
+
+/// The smallest (by target world bytes) candidate that agrees and fits, if any.
+pub fn choose(rows: &[Comparison]) -> Option<&Comparison> {
+    rows.iter()
+        .filter(|c| c.agrees && c.fits)
+        .min_by_key(|c| c.footprint.target_world_bytes)
+}
+
+/// The study's summary table in Markdown.
+pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> String {
+    let mut s = format!(
+        "Reference bed: `{reference}`. Pass: every cell valid, |Δθ| ≤ {}°, |Δv|/v ≤ {:.0} %; \
+         fits: target world ≤ {:.0} KiB.\n\n",
+        criteria.theta_tol_deg,
+        100.0 * criteria.speed_tol,
+        criteria.world_budget_bytes as f64 / 1024.0
+    );
+    s.push_str("| bed | spheres | width m | coarse | depth cm | world KiB | valid | max abs dθ ° | mean dθ ° | max abs dv/v | mean dv/v | agrees | fits |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for c in rows {
+        let f = &c.footprint;
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} | {:.1} | {:.1} | {}/{} | {:.2} | {:+.2} | {:.1} % | {:+.1} % | {} | {} |\n",
+            c.bed,
+            f.spheres,
+            f.width_m,
+            f.coarse_grain,
+            100.0 * f.lattice_depth_m,
+            f.target_world_bytes as f64 / 1024.0,
+            c.valid_cells,
+            c.cells.len(),
+            c.max_abs_dtheta_deg,
+            c.mean_dtheta_deg,
+            100.0 * c.max_abs_dspeed_rel,
+            100.0 * c.mean_dspeed_rel,
+            if c.agrees { "yes" } else { "no" },
+            if c.fits { "yes" } else { "no" },
+        ));
+    }
+    s
+}
+
+/// Every compared cell as CSV.
+pub fn csv(rows: &[Comparison]) -> String {
+    let mut s = String::from(
+        "bed,spheres,width_m,coarse_grain,target_world_bytes,omega_rad_s,mu,theta_ref_deg,theta_deg,dtheta_deg,theta_ref_spread_deg,speed_ref_m_s,speed_m_s,dspeed_rel,valid\n",
+    );
+    for c in rows {
+        for e in &c.cells {
+            s.push_str(&format!(
+                "\"{}\",{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.5},{}\n",
+                c.bed,
+                c.footprint.spheres,
+                c.footprint.width_m,
+                c.footprint.coarse_grain,
+                c.footprint.target_world_bytes,
+                e.omega_rad_s,
+                e.mu,
+                e.theta_ref_deg,
+                e.theta_deg,
+                e.dtheta_deg,
+                e.theta_ref_spread_deg,
+                e.speed_ref_m_s,
+                e.speed_m_s,
+                e.dspeed_rel,
+                e.valid
+            ));
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn world_bytes_formula_matches_the_firmware_world() {
+        use hop_core::onboard::{PATCH_CAPACITY, PATCH_CELLS, PatchWorld};
+        let within = |est: usize, actual: usize| est >= actual && est <= actual + PADDING_BOUND;
+        assert!(within(
+            target_world_bytes(PATCH_CAPACITY, PATCH_CELLS),
+            size_of::<PatchWorld>()
+        ));
+        assert!(within(
+            target_world_bytes(1000, 3000),
+            size_of::<World<f32, 1000, 8, 3000>>()
+        ));
+        assert!(within(
+            target_world_bytes(7, 3),
+            size_of::<World<f32, 7, 8, 3>>()
+        ));
+    }
+
+    #[test]
+    fn footprint_of_the_paper_bed() {
+        let f = footprint(BedPreset::Paper).unwrap();
+        assert_eq!(f.spheres, 16081);
+        // 16 081 spheres of 0.63 mm in 0.40 m: a square lattice of pitch 2.04 r_max, 8.3 cm
+        // (it settles to ≈ 6.4 cm).
+        assert!((0.08..0.09).contains(&f.lattice_depth_m), "{f:?}");
+        assert!(f.target_world_bytes > 16081 * 100);
+    }
+}

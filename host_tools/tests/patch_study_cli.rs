@@ -1,0 +1,107 @@
+//! `host-tools patch-study` end to end on two tiny coarse beds and a one-cell grid: a
+//! candidate equal to the reference compares to exactly zero error, a different one does
+//! not, the files are written, a rerun takes everything from the journals, bad beds are
+//! refused before any computing.
+
+use std::path::Path;
+use std::process::Command;
+
+fn host_tools() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_host-tools"))
+}
+
+const REFERENCE: &str = "spheres=200,width=0.15,coarse=3";
+const OTHER: &str = "spheres=150,width=0.15,coarse=3.5";
+
+fn study(out: &Path, extra: &[&str]) -> std::process::Output {
+    let file = out.with_extension("toml");
+    std::fs::write(&file, "omega = \"1000\"\nmu = \"0.5\"\nseeds = 1\n").unwrap();
+    let mut c = host_tools();
+    c.args([
+        "patch-study",
+        "-q",
+        "--threads",
+        "1",
+        "--reference",
+        REFERENCE,
+    ])
+    .args(["--candidate", REFERENCE, "--candidate", OTHER])
+    .arg("--study")
+    .arg(&file)
+    .arg("--out")
+    .arg(out)
+    .args(extra);
+    c.output().unwrap()
+}
+
+#[test]
+fn study_compares_candidates_with_the_reference() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("study");
+    let o = study(&out, &[]);
+    let log = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{log}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
+    let c = json["candidates"].as_array().unwrap();
+    assert_eq!(c.len(), 2, "{json:#}");
+    // The reference against itself: the same runs, so exactly zero.
+    assert_eq!(c[0]["bed"], REFERENCE);
+    assert_eq!(c[0]["max_abs_dtheta_deg"].as_f64().unwrap(), 0.0);
+    assert_eq!(c[0]["max_abs_dspeed_rel"].as_f64().unwrap(), 0.0);
+    assert_eq!(c[0]["agrees"], true);
+    assert_eq!(c[0]["fits"], true);
+    assert_eq!(c[0]["valid_cells"], 1);
+    // A different bed gives a different hop.
+    assert_eq!(c[1]["bed"], OTHER);
+    let cell = &c[1]["cells"][0];
+    let dtheta = cell["dtheta_deg"].as_f64().unwrap();
+    let dv = cell["dspeed_rel"].as_f64().unwrap();
+    assert!(dtheta != 0.0 || dv != 0.0, "{cell:#}");
+    let t = cell["theta_deg"].as_f64().unwrap() - cell["theta_ref_deg"].as_f64().unwrap();
+    assert!((t - dtheta).abs() < 1e-9);
+    // The smaller world of the two that agree is chosen.
+    let expect_chosen = if c[1]["agrees"] == true {
+        OTHER
+    } else {
+        REFERENCE
+    };
+    assert_eq!(json["chosen"], expect_chosen);
+    let md = std::fs::read_to_string(out.join("study.md")).unwrap();
+    assert!(md.contains(&format!("`{OTHER}`")), "{md}");
+    let csv = std::fs::read_to_string(out.join("study.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    let png = std::fs::metadata(out.join("patch_study.png")).unwrap();
+    assert!(png.len() > 10_000);
+    assert!(out.join("patch_study.svg").exists());
+
+    // A rerun computes nothing and reports the same cells.
+    let again = study(&out, &["--report-only"]);
+    assert!(again.status.success());
+    assert_eq!(std::fs::read_to_string(out.join("study.csv")).unwrap(), csv);
+}
+
+#[test]
+fn bad_beds_are_refused_before_computing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bad");
+    let o = host_tools()
+        .args(["patch-study", "-q", "--candidate", "spheres=10,depth=3"])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("unknown key `depth`"), "{e}");
+    assert!(!out.exists());
+    // Too narrow for the lattice.
+    let o = host_tools()
+        .args(["patch-study", "-q", "--candidate", "spheres=10,width=0.001"])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(!out.exists());
+}
