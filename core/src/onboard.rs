@@ -4,32 +4,29 @@
 //!
 //! # The reduced patch preset
 //!
-//! [`patch_bed`] is the patch the firmware runs (QEMU, Cortex-M4F): **300 spheres of mean
-//! radius 2.5 × the study's 0.63 mm (1.575 mm, same material and ±10 % spread) in a
-//! 0.15 m wide box** (3 rover widths), about 7 layers, ≈2.2 cm deep after settling
-//! (the rover sinks ≈9 mm), 6 cm of headroom. A [`PatchWorld`] (capacity 320 spheres,
-//! 8 contacts each, 1536 cells of which the domain uses 43 × 26) plus a decoded table is
-//! 64 KiB of static RAM in the QEMU firmware.
+//! [`patch_bed`] is the patch the firmware runs (QEMU, Cortex-M4F): **1 030 spheres of
+//! mean radius 2.5 × the study's 0.63 mm (1.575 mm, same material and ±10 % spread) in a
+//! 0.16 m wide box** (3.2 rover widths), 23 lattice rows (8.5 cm of lattice, ≈ 6.4 cm
+//! settled: the depth of the study's 16 081-sphere bed), 0.1 m of headroom as on the host.
+//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 180 KiB of static RAM
+//! on the target; the firmware adds ≈ 4 KiB of statics and its stack.
 //!
-//! Why these numbers:
-//! * **width**: narrower than ≈0.14 m and the rover's corners strike the side walls
-//!   before release ([`crate::hop::NoHop::SideWall`]); 0.15 m leaves a margin.
-//! * **coarse-graining factor 2.5**: the engine's time step is a fraction of the Rayleigh
-//!   time, ∝ r, and the sphere count for a given width and depth ∝ 1/r², so the cost of a
-//!   hop falls as ≈ 1/r³. At the study's radius the same box and depth need ≈1 800
-//!   spheres and ≈30 000 steps per hop (≈130 G instructions on the M4F, minutes of QEMU);
-//!   at 2.5 × it is 300 spheres and 4 000–20 000 steps: measured under QEMU, 1.8–3.9 G
-//!   instructions per hop (≈1 400 per particle-step), i.e. 5–10 s at 400 MHz if one
-//!   instruction took one cycle.
-//! * **RAM is not the binding limit**: ≈160 B per sphere plus 8 B per cell, so 256 KiB
-//!   would hold ≈1 200 spheres; the instruction count per predicted hop is.
+//! It was chosen by the patch study (`host-tools patch-study`, docs/PATCH_STUDY.md): the
+//! quick table grid on candidate patches against the 16 081-sphere bed. **No candidate
+//! whose world fits the 224 KiB budget agrees with the full bed within 2° and 10 %**;
+//! this preset is the closest that fits (smallest worst-cell error in units of the
+//! tolerances, every cell valid). What the study found:
+//! * **depth** matters most: shallow patches over the rigid floor hop too fast (the
+//!   previous 300-sphere preset, ≈ 2 cm deep: v up to +200 %, θ −20°);
+//! * **coarse-graining** changes the hop: at the bed's depth, 2.5 × spheres give θ within
+//!   a few degrees but v off by tens of percent, with a large seed-to-seed scatter (a
+//!   5 cm rover rests on ≈ 15 grains);
+//! * **width** does not: the full-resolution sand at the bed's depth in the same 0.16 m
+//!   box agrees with the 0.40 m bed, but needs 6 441 spheres (≈ 1.1 MiB).
 //!
-//! What it costs in accuracy is **not established here**: on the host (f32, seed 1,
-//! ω = 1000 rad/s, μ = 0.3) the 2 000-sphere, 0.12 m table patch gives θ = 38.6°,
-//! v = 0.154 m/s while this coarse patch gives θ ≈ 30°, v ≈ 0.23 m/s, and small coarse
-//! patches respond irregularly to μ (one bed per μ, few spheres under the rover). The
-//! patch-size-against-error study of issue 5 item 2 is still to be done; until then a
-//! table for a rover that refines with this patch should be built with this patch.
+//! So a prediction of this patch carries the errors listed in docs/PATCH_STUDY.md; the
+//! rover's tables should come from the full bed, and this patch refines only where the
+//! table has no cell.
 
 use crate::bed::{self, BedError, BedParams};
 use crate::error::SetupError;
@@ -45,17 +42,17 @@ use crate::{Material, Real};
 /// Sphere-size coarse-graining factor of the patch (mean radius over the study's 0.63 mm).
 pub const PATCH_COARSE_GRAIN: f64 = 2.5;
 /// Spheres in the patch.
-pub const PATCH_SPHERES: u32 = 300;
+pub const PATCH_SPHERES: u32 = 1030;
 /// Width of the patch box, m.
-pub const PATCH_WIDTH_M: f64 = 0.15;
-/// Space above the initial lattice before a sphere counts as ejecta, m.
-pub const PATCH_HEADROOM_M: f64 = 0.06;
+pub const PATCH_WIDTH_M: f64 = 0.16;
+/// Space above the initial lattice before a sphere counts as ejecta, m (the host beds').
+pub const PATCH_HEADROOM_M: f64 = 0.1;
 /// Scenario gravity the patch is relaxed under (the table's), m/s².
 pub const PATCH_GRAVITY_M_S2: f64 = 1.0e-4;
 /// Sphere capacity of [`PatchWorld`].
-pub const PATCH_CAPACITY: usize = 320;
-/// Cell capacity of [`PatchWorld`] (the patch domain uses 43 × 26 = 1 118).
-pub const PATCH_CELLS: usize = 1536;
+pub const PATCH_CAPACITY: usize = PATCH_SPHERES as usize;
+/// Cell capacity of [`PatchWorld`] (the patch domain uses 46 × 53 = 2 438).
+pub const PATCH_CELLS: usize = 2440;
 
 /// The world type of the onboard patch, in the target's precision.
 pub type PatchWorld = World<f32, PATCH_CAPACITY, 8, PATCH_CELLS>;
@@ -66,12 +63,12 @@ pub type PatchWorld = World<f32, PATCH_CAPACITY, 8, PATCH_CELLS>;
 /// # Examples
 /// ```
 /// let p = hop_core::onboard::patch_bed(0.5, 0.2, 1);
-/// assert_eq!(p.count, 300);
+/// assert_eq!(p.count, 1030);
 /// assert!((p.mean_radius - 2.5 * 6.3e-4).abs() < 1e-12);
 /// ```
 pub fn patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
-    let mut p = BedParams::new(PATCH_SPHERES, PATCH_WIDTH_M, mu, mu_r, seed);
-    p.mean_radius *= PATCH_COARSE_GRAIN;
+    let mut p = BedParams::new(PATCH_SPHERES, PATCH_WIDTH_M, mu, mu_r, seed)
+        .with_coarse_grain(PATCH_COARSE_GRAIN);
     p.headroom = PATCH_HEADROOM_M;
     p.gravity = PATCH_GRAVITY_M_S2;
     p
@@ -401,5 +398,27 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> HopObserver
             }),
             crate::hop::HopOutcome::NoHop(n) => Err(PatchError::NoHop(n)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_patch_preset_fits_its_world() {
+        // The domain of the preset needs at most PATCH_CELLS cells and PATCH_CAPACITY
+        // spheres: configure and fill a world at the preset's capacities.
+        let p = patch_bed(0.5, 0.2, 0);
+        let cfg = p.world_config().unwrap();
+        let cell = 2.0 * cfg.max_radius;
+        let cells = libm::floor(cfg.width / cell) * libm::floor(cfg.height / cell);
+        assert!(cells <= PATCH_CELLS as f64, "{cells} cells");
+        assert!(
+            cells > 0.99 * PATCH_CELLS as f64,
+            "{cells} cells: PATCH_CELLS is loose"
+        );
+        assert_eq!(p.count as usize, PATCH_CAPACITY);
+        assert_eq!(p.relax_time, p.default_relax_time());
     }
 }

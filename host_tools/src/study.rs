@@ -208,6 +208,23 @@ pub fn choose(rows: &[Comparison]) -> Option<&Comparison> {
         .min_by_key(|c| c.footprint.target_world_bytes)
 }
 
+/// Worst cell error in units of the tolerances: max(|Δθ| / θ_tol, |Δv/v| / v_tol); ≤ 1
+/// means the candidate agrees (infinite when a cell is invalid).
+pub fn normalized_error(c: &Comparison, criteria: &Criteria) -> f64 {
+    if c.valid_cells < c.cells.len() {
+        return f64::INFINITY;
+    }
+    (c.max_abs_dtheta_deg / criteria.theta_tol_deg).max(c.max_abs_dspeed_rel / criteria.speed_tol)
+}
+
+/// The candidate that fits with the smallest [`normalized_error`] (all cells valid), if
+/// any: the onboard preset when none agrees.
+pub fn closest<'a>(rows: &'a [Comparison], criteria: &Criteria) -> Option<&'a Comparison> {
+    rows.iter()
+        .filter(|c| c.fits && normalized_error(c, criteria).is_finite())
+        .min_by(|a, b| normalized_error(a, criteria).total_cmp(&normalized_error(b, criteria)))
+}
+
 /// The study's summary table in Markdown.
 pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> String {
     let mut s = format!(
@@ -217,12 +234,12 @@ pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> St
         100.0 * criteria.speed_tol,
         criteria.world_budget_bytes as f64 / 1024.0
     );
-    s.push_str("| bed | spheres | width m | coarse | depth cm | world KiB | valid | max abs dθ ° | mean dθ ° | max abs dv/v | mean dv/v | agrees | fits |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| bed | spheres | width m | coarse | lattice depth cm | world KiB | valid cells | max abs dθ ° | mean dθ ° | max abs dv/v | mean dv/v | worst / tolerance | agrees | fits |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for c in rows {
         let f = &c.footprint;
         s.push_str(&format!(
-            "| `{}` | {} | {} | {} | {:.1} | {:.1} | {}/{} | {:.2} | {:+.2} | {:.1} % | {:+.1} % | {} | {} |\n",
+            "| `{}` | {} | {} | {} | {:.1} | {:.1} | {}/{} | {:.2} | {:+.2} | {:.1} % | {:+.1} % | {:.2} | {} | {} |\n",
             c.bed,
             f.spheres,
             f.width_m,
@@ -235,6 +252,7 @@ pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> St
             c.mean_dtheta_deg,
             100.0 * c.max_abs_dspeed_rel,
             100.0 * c.mean_dspeed_rel,
+            normalized_error(c, criteria),
             if c.agrees { "yes" } else { "no" },
             if c.fits { "yes" } else { "no" },
         ));

@@ -22,7 +22,7 @@ mod scenario;
 use hop_core::bed::{self, build_bed};
 use hop_core::hop::HopOutcome;
 use hop_core::onboard::{self, HopCycle, PatchRover, PatchWorld};
-use hop_core::planner::{Direction, GroundEstimator, Planner};
+use hop_core::planner::{Direction, GroundEstimator, MuEstimate, Planner};
 use hop_core::table::{Axes, Cell, HopValues, Provenance, Validity};
 use hop_tests::qemu_support::{
     Firmware, Run, build_firmware, check_memory_budget, field, firmware_dir, qemu_or_skip,
@@ -158,7 +158,7 @@ fn host_onboard() -> Vec<Rec> {
 }
 
 /// The `rover_cycle` computation on the host; also returns the estimates (prior first).
-fn host_cycle() -> (Vec<Rec>, Vec<f32>) {
+fn host_cycle() -> (Vec<Rec>, Vec<MuEstimate>) {
     let table = scenario::OnboardTable::decode(scenario::PATCH_TABLE).expect("patch table decodes");
     let planner = Planner::from_table(
         &table,
@@ -172,7 +172,7 @@ fn host_cycle() -> (Vec<Rec>, Vec<f32>) {
     *world = PatchWorld::new();
     let mut rover = PatchRover::new(&mut *world, scenario::PATCH_BED, f64::from(scenario::G));
     let mut recs = Vec::new();
-    let mut mus = vec![cycle.estimate().mu];
+    let mut mus = vec![cycle.estimate()];
     for &d in &scenario::CYCLE_DISTANCES {
         let r = cycle
             .hop(d, Direction::Positive, &mut rover)
@@ -194,7 +194,7 @@ fn host_cycle() -> (Vec<Rec>, Vec<f32>) {
             r.estimate.sigma
         );
         recs.push(("cycle".to_string(), scenario::cycle_words(&r).to_vec()));
-        mus.push(r.estimate.mu);
+        mus.push(r.estimate);
     }
     (recs, mus)
 }
@@ -301,7 +301,8 @@ fn fixtures_are_reproducible() {
     // The host table decodes and is the one its CSV describes.
     let t = scenario::OnboardTable::decode(scenario::HOST_TABLE).expect("host table");
     assert_eq!(t.axes().omega(), &[500.0, 1000.0, 2000.0]);
-    assert_eq!(t.axes().mu(), &[0.3, 0.5, 0.7]);
+    assert_eq!(t.axes().mu(), &[0.1, 0.3, 0.5, 0.7]);
+    assert_eq!(t.provenance().bed_spheres, onboard::PATCH_SPHERES);
 }
 
 #[test]
@@ -357,12 +358,16 @@ fn rover_cycle_learns_the_hidden_mu() {
     assert_eq!(run.code, 0, "rover_cycle exit code (2 = engine error)");
     assert_same_records("rover_cycle", &target_records(&run), &host);
     let truth = scenario::PATCH_TRUE_MU as f32;
-    let errs: Vec<f32> = mus.iter().map(|m| (m - truth).abs()).collect();
+    let errs: Vec<f32> = mus.iter().map(|m| (m.mu - truth).abs()).collect();
     eprintln!("μ estimates {mus:?} (hidden μ {truth}); errors {errs:?}");
-    for w in errs.windows(2) {
+    // One hop's learned μ scatters with the bed under the rover (the coarse patch differs
+    // from bed to bed, docs/PATCH_STUDY.md), so a fused estimate may step away from the
+    // truth, but by no more than the uncertainty it had; over the cycle it must close at
+    // least half of the gap.
+    for (w, before) in errs.windows(2).zip(&mus) {
         assert!(
-            w[1] <= w[0],
-            "the μ estimate moved away from the hidden μ: {mus:?}"
+            w[1] <= w[0] + before.sigma,
+            "the μ estimate moved away from the hidden μ by more than its σ: {mus:?}"
         );
     }
     let last = *errs.last().unwrap();
@@ -372,7 +377,7 @@ fn rover_cycle_learns_the_hidden_mu() {
     );
     let f = run.result();
     let target_mu: f32 = field(&f, "mu");
-    assert_eq!(target_mu.to_bits(), mus.last().unwrap().to_bits());
+    assert_eq!(target_mu.to_bits(), mus.last().unwrap().mu.to_bits());
     let per_hop: Vec<u64> = counts(&run).into_iter().map(|(_, v)| v).collect();
     eprintln!(
         "rover cycle: {} hops, instructions per hop {per_hop:?}, total {}; stack peak {} B; QEMU {:.1} s wall",

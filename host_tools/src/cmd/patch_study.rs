@@ -219,7 +219,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     );
     match study::choose(&rows) {
         Some(c) => eprintln!("smallest agreeing patch that fits: {}", c.bed),
-        None => eprintln!("no candidate agrees within the tolerances and fits the budget"),
+        None => eprintln!(
+            "no candidate agrees within the tolerances and fits the budget; closest that fits: {}",
+            study::closest(&rows, &criteria).map_or("none", |c| c.bed.as_str())
+        ),
     }
     eprintln!(
         "wrote study.md, study.csv, study.json, patch_study.png/.svg in {}",
@@ -311,11 +314,16 @@ fn write_report(
         ref_table.params.summary()
     );
     md.push_str(&study::markdown(&reference.to_string(), rows, criteria));
-    md.push_str(&format!(
-        "\nChosen (smallest world that agrees and fits): {}\n",
-        chosen
-            .as_deref()
+    let closest = study::closest(rows, criteria).map(|c| c.bed.clone());
+    let name = |b: &Option<String>| {
+        b.as_deref()
             .map_or("none".to_string(), |c| format!("`{c}`"))
+    };
+    md.push_str(&format!(
+        "\nChosen (smallest world that agrees and fits): {}\n\nClosest that fits (smallest \
+         worst-cell error in units of the tolerances, every cell valid): {}\n",
+        name(&chosen),
+        name(&closest)
     ));
     if !missing.is_empty() {
         md.push_str(&format!(
@@ -338,6 +346,7 @@ fn write_report(
         "criteria": criteria,
         "candidates": rows,
         "chosen": chosen,
+        "closest_fitting": closest,
         "incomplete": missing.iter().map(|b| b.to_string()).collect::<Vec<_>>(),
     });
     std::fs::write(

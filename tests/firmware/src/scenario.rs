@@ -100,8 +100,10 @@ use hop_core::planner::{
 };
 use hop_core::table::Table;
 
-/// The table built by `host-tools build-table --omega 500,1000,2000 --mu 0.3,0.5,0.7
-/// --seeds 1` (quick preset: 2 000-sphere, 0.12 m patch, f64): `fixtures/table.bin`.
+/// The host-tools table of the onboard patch (`host-tools patch-study`, the sweep of the
+/// candidate `spheres=1030,width=0.16,coarse=2.5` = `hop_core::onboard::patch_bed`: quick
+/// grid ω 500/1000/2000 × μ 0.1/0.3/0.5/0.7, 2 seeds, f64): `fixtures/table.bin`, with its
+/// CSV and provenance next to it.
 pub static HOST_TABLE: &[u8] = include_bytes!("../fixtures/table.bin");
 /// The settled reduced patch (`hop_core::onboard::patch_bed(PATCH_TRUE_MU, PATCH_MU_R,
 /// PATCH_TRUE_SEED)`, f32, `bed::save`): the "true" ground of the rover cycle.
