@@ -15,7 +15,7 @@ const OTHER: &str = "spheres=150,width=0.15,coarse=3.5";
 
 fn study(out: &Path, extra: &[&str]) -> std::process::Output {
     let file = out.with_extension("toml");
-    std::fs::write(&file, "omega = \"1000\"\nmu = \"0.5\"\nseeds = 1\n").unwrap();
+    std::fs::write(&file, "omega = \"1000\"\nmu = \"0.5\"\nseeds = 2\n").unwrap();
     let mut c = host_tools();
     c.args([
         "patch-study",
@@ -79,6 +79,33 @@ fn study_compares_candidates_with_the_reference() {
     let again = study(&out, &["--report-only"]);
     assert!(again.status.success());
     assert_eq!(std::fs::read_to_string(out.join("study.csv")).unwrap(), csv);
+
+    // A one-seed study takes seed 0 from the two-seed journals (runs matched by cell and
+    // seed) without computing anything.
+    let one = study(&out, &["--report-only", "--seeds", "1"]);
+    assert!(
+        one.status.success(),
+        "{}",
+        String::from_utf8_lossy(&one.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
+    let journal =
+        std::fs::read_to_string(out.join("spheres200_width0.15_coarse3/journal.jsonl")).unwrap();
+    let seed0: serde_json::Value = journal
+        .lines()
+        .skip(1)
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .find(|v| v["run"] == 0)
+        .unwrap();
+    let theta0 = seed0["result"]["hop"]["theta_rad"]
+        .as_f64()
+        .unwrap()
+        .to_degrees();
+    let got = json["candidates"][0]["cells"][0]["theta_ref_deg"]
+        .as_f64()
+        .unwrap();
+    assert!((got - theta0).abs() < 1e-9, "{got} vs seed 0 {theta0}");
 }
 
 #[test]

@@ -42,6 +42,9 @@ pub struct Args {
     /// Seeds per cell [default: 2].
     #[arg(long)]
     pub seeds: Option<u32>,
+    /// Seeds per cell on the reference bed [default: --seeds].
+    #[arg(long)]
+    pub reference_seeds: Option<u32>,
     /// Compute nothing; compare the runs already in the folders.
     #[arg(long)]
     pub report_only: bool,
@@ -72,6 +75,8 @@ pub struct StudyFile {
     pub reference_from: Option<Vec<PathBuf>>,
     /// Seeds per cell.
     pub seeds: Option<u32>,
+    /// Seeds per cell on the reference bed (default: `seeds`).
+    pub reference_seeds: Option<u32>,
     /// ω axis (list or range, as in sweep files).
     pub omega: Option<String>,
     /// μ axis.
@@ -133,7 +138,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         world_budget_bytes: (file.world_budget_kib.unwrap_or(DEFAULT_WORLD_BUDGET_KIB) * 1024.0)
             as usize,
     };
-    let sweep_for = |bed: BedPreset| -> anyhow::Result<SweepParams> {
+    let seeds = a.seeds.or(file.seeds).unwrap_or(2);
+    let reference_seeds = a.reference_seeds.or(file.reference_seeds).unwrap_or(seeds);
+    let sweep_for = |bed: BedPreset, seeds: u32| -> anyhow::Result<SweepParams> {
         resolve_params(
             None,
             &ParamOverrides {
@@ -142,7 +149,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 mu: file.mu.clone(),
                 mu_r: file.mu_r.clone(),
                 g: file.g.clone(),
-                seeds: a.seeds.or(file.seeds).or(Some(2)),
+                seeds: Some(seeds),
                 seed_base: None,
                 bed: Some(bed.to_string()),
             },
@@ -167,7 +174,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .enumerate()
     {
         let is_reference = i == n;
-        let params = sweep_for(bed)?;
+        let params = sweep_for(bed, if is_reference { reference_seeds } else { seeds })?;
         let dir = a.out.join(folder_name(bed));
         let extra: &[PathBuf] = if is_reference { &reference_from } else { &[] };
         let mut table = collect(&params, &dir, extra)?;
@@ -250,6 +257,10 @@ pub fn folder_name(bed: BedPreset) -> String {
 }
 
 /// The table of `params` from the journals in `dir` and `extra`, if they hold every run.
+///
+/// A journal may be of any sweep of the same grid and bed (other seed counts, a shard):
+/// its runs are matched to this sweep's by (cell, seed), so e.g. a 2-seed reference sweep
+/// also serves a 1-seed study.
 fn collect(
     params: &SweepParams,
     dir: &Path,
@@ -257,17 +268,14 @@ fn collect(
 ) -> anyhow::Result<Option<SweepTable>> {
     let mut header = None;
     let mut results = BTreeMap::new();
+    let seeds = u64::from(params.seeds);
     for d in std::iter::once(dir).chain(extra.iter().map(PathBuf::as_path)) {
         let Some(j) = read_journal(&d.join(JOURNAL_FILE))? else {
             continue;
         };
         let Some(h) = j.header else { continue };
         let p = &h.params;
-        if !(study::same_grid(p, params)
-            && p.seeds == params.seeds
-            && p.seed_base == params.seed_base
-            && p.bed == params.bed)
-        {
+        if !(study::same_grid(p, params) && p.bed == params.bed) {
             anyhow::bail!(
                 "{} holds a different sweep ({}) than this study's ({})",
                 d.display(),
@@ -275,8 +283,13 @@ fn collect(
                 params.summary()
             );
         }
+        let their_seeds = p.seeds as usize;
         for (run, r) in j.results {
-            results.entry(run).or_insert(r);
+            let (cell, seed) = (run / their_seeds, p.seed_base + (run % their_seeds) as u64);
+            if (params.seed_base..params.seed_base + seeds).contains(&seed) {
+                let ours = cell * seeds as usize + (seed - params.seed_base) as usize;
+                results.entry(ours).or_insert(r);
+            }
         }
         header.get_or_insert(h);
     }
@@ -285,6 +298,8 @@ fn collect(
         return Ok(None);
     }
     h.shard = crate::sweep::Shard::ALL;
+    h.params = params.clone();
+    h.provenance.seeds_per_cell = u8::try_from(params.seeds).unwrap_or(u8::MAX);
     Ok(Some(assemble(&h, &results)?))
 }
 
