@@ -264,10 +264,31 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         .label_font(("sans-serif", 16))
         .border_style(RGBColor(150, 150, 150))
         .background_style(WHITE.mix(0.85))
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(legend_corner(p, (x0, x1), (y_lo, y1 + ypad)))
         .draw()
         .map_err(err)?;
     Ok(())
+}
+
+/// The upper corner whose quarter of the chart holds fewer data points (the legend goes
+/// there, so it hides as little as possible).
+fn legend_corner(p: &Panel, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    let (xm, ym) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (mut left, mut right) = (0usize, 0usize);
+    for s in p.series.iter().filter(|s| !s.dashed) {
+        for &(x, _, _) in s.points.iter().filter(|q| q.1.is_finite() && q.1 > ym) {
+            if x < xm {
+                left += 1;
+            } else {
+                right += 1;
+            }
+        }
+    }
+    if right < left {
+        SeriesLabelPosition::UpperRight
+    } else {
+        SeriesLabelPosition::UpperLeft
+    }
 }
 
 /// Rigid-ground hop speed for (ω, μ), if this build has the rigid-ground model.

@@ -373,60 +373,63 @@ fn write_report(
 }
 
 fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
-    // One series per coarse-graining factor, ordered by RAM.
-    let mut groups: BTreeMap<u64, Vec<&Comparison>> = BTreeMap::new();
+    // One series per (coarse-graining, width): along it, more spheres = a deeper bed.
+    let mut groups: BTreeMap<(u64, u64), Vec<&Comparison>> = BTreeMap::new();
     for r in rows {
+        let f = &r.footprint;
         groups
-            .entry(r.footprint.coarse_grain.to_bits())
+            .entry((f.coarse_grain.to_bits(), f.width_m.to_bits()))
             .or_default()
             .push(r);
     }
-    let kib = |r: &Comparison| r.footprint.target_world_bytes as f64 / 1024.0;
+    // x: log10 of the world's KiB (the candidates span 60 KiB to over 1 MiB).
+    let x = |r: &Comparison| (r.footprint.target_world_bytes as f64 / 1024.0).log10();
     let mut theta = Vec::new();
     let mut speed = Vec::new();
     for (i, (_, mut g)) in groups.into_iter().enumerate() {
-        g.sort_by(|a, b| kib(a).total_cmp(&kib(b)));
-        let label = format!("coarse-grain {}×", g[0].footprint.coarse_grain);
+        g.sort_by(|a, b| x(a).total_cmp(&x(b)));
+        let label = format!(
+            "{}× sand, {} m box",
+            g[0].footprint.coarse_grain, g[0].footprint.width_m
+        );
         theta.push(Series {
             label: label.clone(),
-            color: i,
+            color: i % 6,
             dashed: false,
             points: g
                 .iter()
-                .map(|r| (kib(r), r.max_abs_dtheta_deg, f64::NAN))
+                .map(|r| (x(r), r.max_abs_dtheta_deg, f64::NAN))
                 .collect(),
             hollow: vec![],
         });
         speed.push(Series {
             label,
-            color: i,
+            color: i % 6,
             dashed: false,
             points: g
                 .iter()
-                .map(|r| (kib(r), 100.0 * r.max_abs_dspeed_rel, f64::NAN))
+                .map(|r| (x(r), 100.0 * r.max_abs_dspeed_rel, f64::NAN))
                 .collect(),
             hollow: vec![],
         });
     }
-    let x_max = rows
+    let budget_x = (c.world_budget_bytes as f64 / 1024.0).log10();
+    let (x_lo, x_hi) = rows
         .iter()
-        .map(kib)
-        .fold(c.world_budget_bytes as f64 / 1024.0, f64::max);
+        .map(x)
+        .fold((budget_x, budget_x), |(lo, hi), v| (lo.min(v), hi.max(v)));
     let line = |label: &str, y: f64| Series {
         label: label.into(),
         color: REF_COLOR,
         dashed: true,
-        points: vec![(0.0, y, f64::NAN), (x_max, y, f64::NAN)],
+        points: vec![(x_lo, y, f64::NAN), (x_hi, y, f64::NAN)],
         hollow: vec![],
     };
     let budget = |top: f64| Series {
         label: format!("RAM budget {:.0} KiB", c.world_budget_bytes as f64 / 1024.0),
         color: 6,
         dashed: true,
-        points: vec![
-            (c.world_budget_bytes as f64 / 1024.0, 0.0, f64::NAN),
-            (c.world_budget_bytes as f64 / 1024.0, top, f64::NAN),
-        ],
+        points: vec![(budget_x, 0.0, f64::NAN), (budget_x, top, f64::NAN)],
         hollow: vec![],
     };
     let top_t = rows
@@ -451,22 +454,22 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
         stem: "patch_study".into(),
         panels: vec![
             Panel {
-                title: format!("hop angle: worst cell vs {reference} bed"),
-                x_label: "patch world on target (f32), KiB".into(),
+                title: format!("hop angle: worst cell vs the {reference} bed"),
+                x_label: "patch world on target (f32), KiB (log)".into(),
                 y_label: "max |θ − θ_ref| (°)".into(),
-                x_scale: XScale::Linear,
+                x_scale: XScale::Log10,
                 series: theta,
             },
             Panel {
-                title: format!("hop speed: worst cell vs {reference} bed"),
-                x_label: "patch world on target (f32), KiB".into(),
+                title: format!("hop speed: worst cell vs the {reference} bed"),
+                x_label: "patch world on target (f32), KiB (log)".into(),
                 y_label: "max |v − v_ref| / v_ref (%)".into(),
-                x_scale: XScale::Linear,
+                x_scale: XScale::Log10,
                 series: speed,
             },
         ],
         caption: format!(
-            "host-tools patch-study, {} {}: seed means per cell, quick grid; candidates {}",
+            "host-tools patch-study, {} {}: seed means per cell over the quick grid; {} candidates",
             crate::scenario::engine_version(),
             crate::GIT_DESCRIBE,
             rows.len()
