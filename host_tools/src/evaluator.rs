@@ -100,8 +100,7 @@ impl Evaluator for DemEvaluator {
 
     fn describe(&self) -> serde_json::Value {
         // The scenario fixed for every run; μ, μ_r, ω, g and the seed come from the run.
-        let bed = bed_params(crate::sweep::BedPreset::Patch, 0.0, 0.0, 0);
-        let paper = bed_params(crate::sweep::BedPreset::Paper, 0.0, 0.0, 0);
+        let bed = bed_params(self.bed, 0.0, 0.0, 0);
         let hop = hop_params(0.0, 0.0, 1.0);
         serde_json::json!({
             "engine": engine_version(),
@@ -110,8 +109,9 @@ impl Evaluator for DemEvaluator {
             "hop": { "rest_time_s": hop.rest_time, "max_time_s": hop.max_time, "horizon_s": hop.horizon, "stuck_speed_m_s": hop.stuck_speed },
             "sand": { "young_pa": bed.sand.young, "poisson": bed.sand.poisson, "density_kg_m3": bed.sand.density, "restitution": bed.sand.restitution,
                       "mean_radius_m": bed.mean_radius, "radius_spread": bed.radius_spread, "damping": format!("{:?}", bed.damping) },
-            "bed": { "patch": { "spheres": bed.count, "width_m": bed.width }, "paper": { "spheres": paper.count, "width_m": paper.width },
-                     "prep_gravity_m_s2": bed.prep_gravity, "relax_gravity_m_s2": bed.gravity, "time_step": format!("{:?}", bed.time_step) },
+            "bed": { "name": self.bed.to_string(), "spheres": bed.count, "width_m": bed.width, "coarse_grain": self.bed.spec().coarse_grain,
+                     "headroom_m": bed.headroom, "prep_gravity_m_s2": bed.prep_gravity, "relax_gravity_m_s2": bed.gravity,
+                     "relax_time_s": bed.relax_time, "time_step": format!("{:?}", bed.time_step) },
             "slab_factor": 2.0 * bed.mean_radius / hop.rover.side,
         })
     }
