@@ -95,6 +95,10 @@ pub struct CellComparison {
     pub dspeed_rel: f64,
     /// Seed scatter of the reference θ, degrees.
     pub theta_ref_spread_deg: f64,
+    /// Seed scatter of the candidate θ, degrees.
+    pub theta_spread_deg: f64,
+    /// Seed scatter of the candidate speed over its speed.
+    pub speed_spread_rel: f64,
     /// Both cells valid.
     pub valid: bool,
 }
@@ -116,6 +120,10 @@ pub struct Comparison {
     pub max_abs_dspeed_rel: f64,
     /// Mean Δv / v_ref (bias).
     pub mean_dspeed_rel: f64,
+    /// Mean over the valid cells of the candidate's seed scatter of θ (sample s.d.), degrees.
+    pub theta_scatter_deg: f64,
+    /// Mean over the valid cells of the candidate's seed scatter of v over v.
+    pub speed_scatter_rel: f64,
     /// Cells valid on both beds, and all cells.
     pub valid_cells: usize,
     /// Every cell valid and within both tolerances.
@@ -162,6 +170,8 @@ pub fn compare(
             dtheta_deg: (c.theta_rad - r.theta_rad).to_degrees(),
             dspeed_rel: (c.speed_m_s - r.speed_m_s) / r.speed_m_s,
             theta_ref_spread_deg: r.theta_spread_rad.to_degrees(),
+            theta_spread_deg: c.theta_spread_rad.to_degrees(),
+            speed_spread_rel: c.speed_spread_m_s / c.speed_m_s,
             valid,
         });
     }
@@ -183,6 +193,8 @@ pub fn compare(
         footprint,
         mean_dtheta_deg: ok.iter().map(|c| c.dtheta_deg).sum::<f64>() / n,
         mean_dspeed_rel: ok.iter().map(|c| c.dspeed_rel).sum::<f64>() / n,
+        theta_scatter_deg: ok.iter().map(|c| c.theta_spread_deg).sum::<f64>() / n,
+        speed_scatter_rel: ok.iter().map(|c| c.speed_spread_rel).sum::<f64>() / n,
         agrees: valid_cells == cells.len()
             && max_abs_dtheta_deg <= criteria.theta_tol_deg
             && max_abs_dspeed_rel <= criteria.speed_tol,
@@ -234,12 +246,12 @@ pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> St
         100.0 * criteria.speed_tol,
         criteria.world_budget_bytes as f64 / 1024.0
     );
-    s.push_str("| bed | spheres | width m | coarse | lattice depth cm | world KiB | valid cells | max abs dθ ° | mean dθ ° | max abs dv/v | mean dv/v | worst / tolerance | agrees | fits |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| bed | spheres | width m | coarse | lattice depth cm | world KiB | valid cells | max abs dθ ° | mean dθ ° | max abs dv/v | mean dv/v | seed scatter θ ° | seed scatter v | worst / tolerance | agrees | fits |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for c in rows {
         let f = &c.footprint;
         s.push_str(&format!(
-            "| `{}` | {} | {} | {} | {:.1} | {:.1} | {}/{} | {:.2} | {:+.2} | {:.1} % | {:+.1} % | {:.2} | {} | {} |\n",
+            "| `{}` | {} | {} | {} | {:.1} | {:.1} | {}/{} | {:.2} | {:+.2} | {:.1} % | {:+.1} % | {:.2} | {:.1} % | {:.2} | {} | {} |\n",
             c.bed,
             f.spheres,
             f.width_m,
@@ -252,6 +264,8 @@ pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> St
             c.mean_dtheta_deg,
             100.0 * c.max_abs_dspeed_rel,
             100.0 * c.mean_dspeed_rel,
+            c.theta_scatter_deg,
+            100.0 * c.speed_scatter_rel,
             normalized_error(c, criteria),
             if c.agrees { "yes" } else { "no" },
             if c.fits { "yes" } else { "no" },
@@ -263,12 +277,12 @@ pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> St
 /// Every compared cell as CSV.
 pub fn csv(rows: &[Comparison]) -> String {
     let mut s = String::from(
-        "bed,spheres,width_m,coarse_grain,target_world_bytes,omega_rad_s,mu,theta_ref_deg,theta_deg,dtheta_deg,theta_ref_spread_deg,speed_ref_m_s,speed_m_s,dspeed_rel,valid\n",
+        "bed,spheres,width_m,coarse_grain,target_world_bytes,omega_rad_s,mu,theta_ref_deg,theta_deg,dtheta_deg,theta_ref_spread_deg,theta_spread_deg,speed_ref_m_s,speed_m_s,dspeed_rel,speed_spread_rel,valid\n",
     );
     for c in rows {
         for e in &c.cells {
             s.push_str(&format!(
-                "\"{}\",{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.5},{}\n",
+                "\"{}\",{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.5},{:.5},{}\n",
                 c.bed,
                 c.footprint.spheres,
                 c.footprint.width_m,
@@ -280,9 +294,11 @@ pub fn csv(rows: &[Comparison]) -> String {
                 e.theta_deg,
                 e.dtheta_deg,
                 e.theta_ref_spread_deg,
+                e.theta_spread_deg,
                 e.speed_ref_m_s,
                 e.speed_m_s,
                 e.dspeed_rel,
+                e.speed_spread_rel,
                 e.valid
             ));
         }

@@ -320,13 +320,21 @@ fn write_report(
         .map(|c| c.theta_spread_rad.to_degrees())
         .collect();
     let mean_spread = spread.iter().sum::<f64>() / spread.len().max(1) as f64;
+    let speed_spread = ref_table
+        .cells
+        .iter()
+        .map(|c| c.speed_spread_m_s / c.speed_m_s)
+        .sum::<f64>()
+        / ref_table.cells.len().max(1) as f64;
     let mut md = format!(
         "# Reduced-patch study\n\nMade by `host-tools patch-study` ({} {}) on {}. Grid: {}.\n\
-         Reference seed scatter of θ (mean over cells of the sample s.d.): {mean_spread:.2}°.\n\n",
+         Reference seed scatter (mean over cells of the sample s.d.): θ {mean_spread:.2}°, v \
+         {:.1} %.\n\n",
         crate::scenario::engine_version(),
         crate::GIT_DESCRIBE,
         crate::util::utc_now_rfc3339(),
-        ref_table.params.summary()
+        ref_table.params.summary(),
+        100.0 * speed_spread
     );
     md.push_str(&study::markdown(&reference.to_string(), rows, criteria));
     let closest = study::closest(rows, criteria).map(|c| c.bed.clone());
@@ -357,7 +365,7 @@ fn write_report(
         "git": crate::GIT_DESCRIBE,
         "date_utc": crate::util::utc_now_rfc3339(),
         "grid": ref_table.params.summary(),
-        "reference": { "bed": reference.to_string(), "footprint": ref_fp, "theta_seed_spread_deg_mean": mean_spread },
+        "reference": { "bed": reference.to_string(), "footprint": ref_fp, "theta_seed_spread_deg_mean": mean_spread, "speed_seed_spread_rel_mean": speed_spread },
         "criteria": criteria,
         "candidates": rows,
         "chosen": chosen,
