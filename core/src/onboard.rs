@@ -8,8 +8,9 @@
 //! mean radius 2.5 × the study's 0.63 mm (1.575 mm, same material and ±10 % spread) in a
 //! 0.16 m wide box** (3.2 rover widths), 23 lattice rows (8.5 cm of lattice, ≈ 6.4 cm
 //! settled: the depth of the study's 16 081-sphere bed), 0.1 m of headroom as on the host.
-//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 180 KiB of static RAM
-//! on the target; the firmware adds ≈ 4 KiB of statics and its stack.
+//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 177.5 KiB of static
+//! RAM on the target; the firmware adds ≈ 2.4 KiB of statics (table, planner) and its
+//! stack (5 KiB peak).
 //!
 //! It was chosen by the patch study (`host-tools patch-study`, docs/PATCH_STUDY.md): the
 //! quick table grid on candidate patches against the 16 081-sphere bed. **No candidate
@@ -21,12 +22,15 @@
 //! * **coarse-graining** changes the hop: at the bed's depth, 2.5 × spheres give θ within
 //!   a few degrees but v off by tens of percent, with a large seed-to-seed scatter (a
 //!   5 cm rover rests on ≈ 15 grains);
-//! * **width** does not: the full-resolution sand at the bed's depth in the same 0.16 m
-//!   box agrees with the 0.40 m bed, but needs 6 441 spheres (≈ 1.1 MiB).
+//! * **width** matters less: the full-resolution sand at the bed's depth in the same
+//!   0.16 m box agrees with the 0.40 m bed within 1.5° and 5 % in 7 of 8 cells at
+//!   ω ≤ 1000 rad/s (at 2000 the rover strikes its side walls), but needs 6 441 spheres
+//!   (1.1 MiB).
 //!
-//! So a prediction of this patch carries the errors listed in docs/PATCH_STUDY.md; the
-//! rover's tables should come from the full bed, and this patch refines only where the
-//! table has no cell.
+//! Against the full bed this preset is unbiased in θ on average (worst cell 4.3°) but hops
+//! 17 % too fast on average (worst cell +50 %), and one bed differs from the next by ≈ 3°
+//! and 21 %. The rover's tables should come from the full bed; this patch refines only
+//! where the table has no cell, with those errors (docs/PATCH_STUDY.md).
 
 use crate::bed::{self, BedError, BedParams};
 use crate::error::SetupError;
