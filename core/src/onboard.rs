@@ -23,9 +23,9 @@
 //!   a few degrees but v off by tens of percent, with a large seed-to-seed scatter (a
 //!   5 cm rover rests on ≈ 15 grains);
 //! * **width** matters less: the full-resolution sand at the bed's depth in the same
-//!   0.16 m box agrees with the 0.40 m bed within 1.5° and 5 % in 7 of 8 cells at
-//!   ω ≤ 1000 rad/s (at 2000 the rover strikes its side walls), but needs 6 441 spheres
-//!   (1.1 MiB).
+//!   0.16 m box agrees with the 0.40 m bed within 1.6° and 4.1 % in the 6 cells with
+//!   ω ≤ 1000 rad/s and μ ≤ 0.5 (at 2000 the rover strikes its side walls), but needs
+//!   6 441 spheres (1.1 MiB).
 //!
 //! Against the full bed this preset is unbiased in θ on average (worst cell 4.3°) but hops
 //! 17 % too fast on average (worst cell +50 %), and one bed differs from the next by ≈ 3°
