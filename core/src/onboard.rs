@@ -411,18 +411,20 @@ mod tests {
 
     #[test]
     fn the_patch_preset_fits_its_world() {
-        // The domain of the preset needs at most PATCH_CELLS cells and PATCH_CAPACITY
-        // spheres: configure and fill a world at the preset's capacities.
+        // The preset's domain and lattice fit PATCH_CELLS and PATCH_CAPACITY (configure and
+        // place the lattice in a PatchWorld), with little to spare.
         let p = patch_bed(0.5, 0.2, 0);
         let cfg = p.world_config().unwrap();
-        let cell = 2.0 * cfg.max_radius;
-        let cells = libm::floor(cfg.width / cell) * libm::floor(cfg.height / cell);
-        assert!(cells <= PATCH_CELLS as f64, "{cells} cells");
+        let mut world = PatchWorld::new();
+        world.configure(&cfg).unwrap();
+        assert_eq!(world.grid.cells(), cfg.grid_cells());
+        bed::place_lattice(&mut world, &p).unwrap();
+        assert_eq!(world.grains.len(), PATCH_CAPACITY);
+        let cells = cfg.grid_cells();
         assert!(
-            cells > 0.99 * PATCH_CELLS as f64,
+            cells > PATCH_CELLS * 99 / 100,
             "{cells} cells: PATCH_CELLS is loose"
         );
-        assert_eq!(p.count as usize, PATCH_CAPACITY);
         assert_eq!(p.relax_time, p.default_relax_time());
     }
 }

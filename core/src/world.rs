@@ -76,6 +76,16 @@ impl WorldConfig {
         }
     }
 
+    /// Grid cells this domain needs: `⌊W / 2r_max⌋ × ⌊H / 2r_max⌋` (at least 1 × 1), the
+    /// count [`World::configure`] asks of the capacity C (computed here in f64; the
+    /// world's own grid uses the same rule in its precision). NaN sizes give 0.
+    pub fn grid_cells(&self) -> usize {
+        let cell = 2.0 * self.max_radius;
+        let n = |len: f64| libm::floor(len / cell).max(1.0);
+        let cells = n(self.width) * n(self.height);
+        if cells.is_finite() { cells as usize } else { 0 }
+    }
+
     /// The time step this configuration yields.
     ///
     /// # Errors

@@ -59,9 +59,7 @@ pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
     let cfg = p
         .world_config()
         .map_err(|e| anyhow::anyhow!("bed {bed}: {e}"))?;
-    let cell = 2.0 * cfg.max_radius;
-    let cells =
-        ((cfg.width / cell).floor().max(1.0) * (cfg.height / cell).floor().max(1.0)) as usize;
+    let cells = cfg.grid_cells();
     let spec = bed.spec();
     Ok(BedFootprint {
         spheres: p.count,
@@ -156,9 +154,10 @@ pub fn compare(
     if !same_grid(&cand.params, &reference.params) {
         anyhow::bail!("bed {bed}: its sweep grid differs from the reference's");
     }
+    let grid = crate::sweep::run::Grid::new(&cand.params);
     let mut cells = Vec::with_capacity(cand.cells.len());
     for (i, (c, r)) in cand.cells.iter().zip(&reference.cells).enumerate() {
-        let [io, im, _, _] = crate::sweep::run::Grid::new(&cand.params).cell_index(i);
+        let [io, im, _, _] = grid.cell_index(i);
         let valid = c.is_valid() && r.is_valid();
         cells.push(CellComparison {
             omega_rad_s: cand.params.omega.values[io],
@@ -177,12 +176,9 @@ pub fn compare(
     }
     let ok: Vec<&CellComparison> = cells.iter().filter(|c| c.valid).collect();
     let n = ok.len().max(1) as f64;
-    let max_abs = |f: fn(&CellComparison) -> f64| {
-        ok.iter().map(|c| f(c).abs()).fold(
-            f64::NAN,
-            |a: f64, b| if a.is_nan() || b > a { b } else { a },
-        )
-    };
+    // NaN when no cell is valid (f64::max returns the other operand of a NaN).
+    let max_abs =
+        |f: fn(&CellComparison) -> f64| ok.iter().map(|c| f(c).abs()).fold(f64::NAN, f64::max);
     let max_abs_dtheta_deg = max_abs(|c| c.dtheta_deg);
     let max_abs_dspeed_rel = max_abs(|c| c.dspeed_rel);
     let footprint = footprint(bed)?;

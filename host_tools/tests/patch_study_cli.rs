@@ -112,23 +112,20 @@ fn study_compares_candidates_with_the_reference() {
 fn bad_beds_are_refused_before_computing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bad");
-    let o = host_tools()
-        .args(["patch-study", "-q", "--candidate", "spheres=10,depth=3"])
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("unknown key `depth`"), "{e}");
-    assert!(!out.exists());
-    // Too narrow for the lattice.
-    let o = host_tools()
-        .args(["patch-study", "-q", "--candidate", "spheres=10,width=0.001"])
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(!out.exists());
+    for (bed, why) in [
+        ("spheres=10,depth=3", "unknown key `depth`"),
+        // Too narrow for the lattice.
+        ("spheres=10,width=0.001", "bed spheres=10,width=0.001"),
+    ] {
+        let o = host_tools()
+            .args(["patch-study", "-q", "--candidate", bed])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{bed}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains(why), "{bed}: {e}");
+        assert!(!out.exists(), "{bed}: computed something");
+    }
 }
