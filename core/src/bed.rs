@@ -53,6 +53,33 @@ pub struct BedParams {
     pub max_settle_time: f64,
     /// Relaxation time under the scenario gravity (s).
     pub relax_time: f64,
+    /// Graded bed: radius factor F of the coarse substrate under a fine surface layer
+    /// (1 = a uniform bed, the default). Substrate spheres have radius F × the fine radius
+    /// and the similarity-scaled sand [`Material::coarse_grained`]; see
+    /// [`Self::with_coarse_substrate`].
+    #[serde(default = "unit", skip_serializing_if = "is_unit")]
+    pub substrate_grain: f64,
+    /// Graded bed: number of fine spheres in the surface layer; the other `count −
+    /// surface_count` are the substrate. Ignored (must be 0) in a uniform bed.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub surface_count: u32,
+    /// Graded bed: width of the fine surface layer (m), centred in the box; the substrate
+    /// fills the box around and below it. 0 (the default) spans the whole width.
+    #[serde(default, skip_serializing_if = "is_zero_f64")]
+    pub surface_width: f64,
+}
+
+fn unit() -> f64 {
+    1.0
+}
+fn is_unit(x: &f64) -> bool {
+    *x == 1.0
+}
+fn is_zero(x: &u32) -> bool {
+    *x == 0
+}
+fn is_zero_f64(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl BedParams {
@@ -76,6 +103,9 @@ impl BedParams {
             min_settle_time: 0.02,
             max_settle_time: 2.0,
             relax_time: 0.05,
+            substrate_grain: 1.0,
+            surface_count: 0,
+            surface_width: 0.0,
         };
         p.relax_time = p.default_relax_time();
         p
@@ -111,6 +141,31 @@ impl BedParams {
         self
     }
 
+    /// A graded bed: the same bed with its lowest `count − surface_count` spheres replaced
+    /// by a substrate of spheres `factor` times larger (similarity-scaled sand,
+    /// [`Material::coarse_grained`]), under a surface layer of `surface_count` spheres of
+    /// the fine sand; the rover meets fine sand, the depth below costs fewer spheres. The
+    /// relaxation time is recomputed for the lattice's depth.
+    ///
+    /// # Examples
+    /// ```
+    /// let p = hop_core::bed::BedParams::new(1400, 0.16, 0.5, 0.2, 0).with_coarse_substrate(3.0, 800);
+    /// assert_eq!((p.substrate_grain, p.surface_count), (3.0, 800));
+    /// assert_eq!(p.world_config().unwrap().coarse_grain, 3.0);
+    /// ```
+    #[must_use]
+    pub fn with_coarse_substrate(mut self, factor: f64, surface_count: u32) -> Self {
+        self.substrate_grain = factor;
+        self.surface_count = surface_count;
+        self.relax_time = self.default_relax_time();
+        self
+    }
+
+    /// True for a graded bed (coarse substrate under a fine surface layer).
+    pub fn is_graded(&self) -> bool {
+        self.substrate_grain != 1.0
+    }
+
     /// The study's full bed: 16 081 spheres, 0.40 m wide (DESIGN §2.7).
     pub fn paper(friction: f64, rolling_friction: f64, seed: u64) -> Self {
         Self::new(16_081, 0.40, friction, rolling_friction, seed)
@@ -144,6 +199,7 @@ impl BedParams {
             max_radius: self.mean_radius * (1.0 + self.radius_spread),
             time_step: self.time_step,
             max_speed: 50.0,
+            coarse_grain: self.substrate_grain,
         })
     }
 
@@ -154,16 +210,9 @@ impl BedParams {
         if !(self.radius_spread.is_finite() && (0.0..0.5).contains(&self.radius_spread)) {
             return Err(ParamError::RadiusSpread);
         }
-        let r_max = self.mean_radius * (1.0 + self.radius_spread);
-        let pitch = 2.0 * r_max * 1.02;
-        if !(self.width.is_finite() && self.width >= 2.0 * pitch) {
-            return Err(ParamError::BoxWidth);
-        }
         if self.count == 0 {
             return Err(ParamError::SphereCount);
         }
-        let columns = libm::floor(self.width / pitch) as u32;
-        let rows = self.count.div_ceil(columns);
         if !(self.headroom.is_finite() && self.headroom >= 0.0) {
             return Err(ParamError::DomainHeight);
         }
@@ -185,20 +234,226 @@ impl BedParams {
         if !(self.prep_gravity > 0.0 && self.settle_energy_ratio > 0.0) {
             return Err(ParamError::Threshold);
         }
+        let (substrate_count, surface_count) = if self.is_graded() {
+            let f = self.substrate_grain;
+            let spread = (1.0 + self.radius_spread) / (1.0 - self.radius_spread);
+            if !(f.is_finite()
+                && f > spread
+                && self.surface_count >= 1
+                && self.surface_count < self.count)
+            {
+                return Err(ParamError::CoarseGrain);
+            }
+            (self.count - self.surface_count, self.surface_count)
+        } else {
+            if self.surface_count != 0 || self.surface_width != 0.0 {
+                return Err(ParamError::CoarseGrain);
+            }
+            (0, self.count)
+        };
+        let full_width = self.surface_width == 0.0;
+        if !(full_width
+            || (self.surface_width.is_finite()
+                && self.surface_width > 0.0
+                && self.surface_width < self.width))
+        {
+            return Err(ParamError::CoarseGrain);
+        }
+        let (surface_x0, surface_w) = if full_width {
+            (0.0, self.width)
+        } else {
+            (0.5 * (self.width - self.surface_width), self.surface_width)
+        };
+        let fine = Layer::new(surface_x0, surface_w, self.mean_radius, self.radius_spread)?;
+        if substrate_count == 0 {
+            let surface = fine.with_rows(surface_count, 0.0);
+            let top = surface.top() + surface.pitch_y;
+            return Ok(Lattice {
+                surface,
+                substrate: None,
+                top,
+            });
+        }
+        let coarse = Layer::new(
+            0.0,
+            self.width,
+            self.substrate_grain * self.mean_radius,
+            self.radius_spread,
+        )?;
+        let fine_depth = surface_count.div_ceil(fine.columns) as f64 * fine.pitch_y;
+        let (substrate, base) = if full_width {
+            let l = coarse.with_rows(substrate_count, 0.0);
+            let base = l.top();
+            (l, base)
+        } else {
+            // The substrate's rows rise until they hold its spheres; the fine layer's
+            // bottom sits its own depth below their top, and substrate sites that would
+            // reach into it are skipped.
+            let mut rows = libm::ceil(fine_depth / coarse.pitch_y).max(1.0) as u32;
+            loop {
+                let top = rows as f64 * coarse.pitch_y;
+                let hole = Hole {
+                    x_lo: surface_x0,
+                    x_hi: surface_x0 + surface_w,
+                    y_lo: top - fine_depth,
+                };
+                if coarse.sites(rows, Some(&hole)) >= substrate_count {
+                    let mut l = coarse.with_rows(substrate_count, 0.0);
+                    l.rows = rows;
+                    l.hole = Some(hole);
+                    break (l, hole.y_lo);
+                }
+                rows += 1;
+                if rows > 100_000 {
+                    return Err(ParamError::BoxWidth);
+                }
+            }
+        };
+        let surface = fine.with_rows(surface_count, base);
+        let top = substrate.top().max(surface.top()) + surface.pitch_y;
         Ok(Lattice {
-            columns,
-            pitch_x: self.width / columns as f64,
-            pitch_y: pitch,
-            top: rows as f64 * pitch + pitch,
+            surface,
+            substrate: Some(substrate),
+            top,
         })
     }
 }
 
+/// The spheres' starting positions: a fine layer on top of (or set into) an optional
+/// coarse one.
 struct Lattice {
+    surface: Layer,
+    substrate: Option<Layer>,
+    top: f64,
+}
+
+/// A rectangle open at the top (the fine layer's place) that substrate sites avoid.
+#[derive(Clone, Copy)]
+struct Hole {
+    x_lo: f64,
+    x_hi: f64,
+    y_lo: f64,
+}
+
+/// `count` spheres of mean radius `mean_radius` on lattice sites in rows from `y0` up,
+/// in columns from `x0`, skipping sites that reach into `hole`.
+struct Layer {
+    count: u32,
+    mean_radius: f64,
+    x0: f64,
     columns: u32,
     pitch_x: f64,
     pitch_y: f64,
-    top: f64,
+    rows: u32,
+    y0: f64,
+    hole: Option<Hole>,
+}
+
+impl Layer {
+    fn new(x0: f64, width: f64, mean_radius: f64, spread: f64) -> Result<Self, ParamError> {
+        let r_max = mean_radius * (1.0 + spread);
+        let pitch = 2.0 * r_max * 1.02;
+        if !(width.is_finite() && width >= 2.0 * pitch) {
+            return Err(ParamError::BoxWidth);
+        }
+        let columns = libm::floor(width / pitch) as u32;
+        Ok(Layer {
+            count: 0,
+            mean_radius,
+            x0,
+            columns,
+            pitch_x: width / columns as f64,
+            pitch_y: pitch,
+            rows: 0,
+            y0: 0.0,
+            hole: None,
+        })
+    }
+
+    fn with_rows(&self, count: u32, y0: f64) -> Self {
+        Layer {
+            count,
+            rows: count.div_ceil(self.columns),
+            y0,
+            hole: None,
+            ..*self
+        }
+    }
+
+    fn top(&self) -> f64 {
+        self.y0 + self.rows as f64 * self.pitch_y
+    }
+
+    fn site(&self, row: u32, col: u32) -> (f64, f64) {
+        (
+            self.x0 + (col as f64 + 0.5) * self.pitch_x,
+            self.y0 + 0.5 * self.pitch_y + row as f64 * self.pitch_y,
+        )
+    }
+
+    fn open(&self, row: u32, col: u32, hole: Option<&Hole>) -> bool {
+        let Some(h) = hole else { return true };
+        let (x, y) = self.site(row, col);
+        let (hx, hy) = (0.5 * self.pitch_x, 0.5 * self.pitch_y);
+        !(x + hx > h.x_lo && x - hx < h.x_hi && y + hy > h.y_lo)
+    }
+
+    fn sites(&self, rows: u32, hole: Option<&Hole>) -> u32 {
+        let mut n = 0;
+        for row in 0..rows {
+            for col in 0..self.columns {
+                n += u32::from(self.open(row, col, hole));
+            }
+        }
+        n
+    }
+
+    /// Open sites in placement order: row by row; within the last, partial row, from the
+    /// walls inwards alternately, so that a partial row stays left–right balanced.
+    fn for_each_site(
+        &self,
+        mut f: impl FnMut(f64, f64) -> Result<(), BedError>,
+    ) -> Result<(), BedError> {
+        let hole = self.hole.as_ref();
+        let mut left = self.count;
+        for row in 0..self.rows {
+            let open = (0..self.columns)
+                .filter(|&c| self.open(row, c, hole))
+                .count() as u32;
+            if open <= left || self.hole.is_none() {
+                for col in 0..self.columns {
+                    if left == 0 {
+                        return Ok(());
+                    }
+                    if self.open(row, col, hole) {
+                        let (x, y) = self.site(row, col);
+                        f(x, y)?;
+                        left -= 1;
+                    }
+                }
+            } else {
+                let (mut lo, mut hi) = (0u32, self.columns);
+                let mut from_left = true;
+                while left > 0 && lo < hi {
+                    let col = if from_left {
+                        lo += 1;
+                        lo - 1
+                    } else {
+                        hi -= 1;
+                        hi
+                    };
+                    from_left = !from_left;
+                    if self.open(row, col, hole) {
+                        let (x, y) = self.site(row, col);
+                        f(x, y)?;
+                        left -= 1;
+                    }
+                }
+                return Ok(());
+            }
+        }
+        Ok(())
+    }
 }
 
 /// What preparing a bed did and what it gave.
@@ -315,18 +570,30 @@ pub fn place_lattice<R: Real, const N: usize, const K: usize, const C: usize>(
     }
     world.configure(&cfg)?;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
-    let r_max = params.mean_radius * (1.0 + params.radius_spread);
-    let slack_x = 0.5 * (l.pitch_x - 2.0 * r_max);
-    for k in 0..params.count {
-        let (row, col) = (k / l.columns, k % l.columns);
-        let radius =
-            params.mean_radius * (1.0 + params.radius_spread * (2.0 * uniform(&mut rng) - 1.0));
-        let jitter = slack_x * (2.0 * uniform(&mut rng) - 1.0);
-        let x = (col as f64 + 0.5) * l.pitch_x + jitter;
-        let y = 0.5 * l.pitch_y + row as f64 * l.pitch_y;
-        world.add_sphere(Vec2::new(lit(x), lit(y)), lit(radius))?;
+    // The fine surface layer first: contact histories live with the lower index, so the
+    // fine spheres keep those of their (few) coarse neighbours, and a coarse sphere, which
+    // can touch a dozen fine ones, keeps only its coarse neighbours'.
+    place_layer(world, &l.surface, params.radius_spread, &mut rng)?;
+    if let Some(substrate) = &l.substrate {
+        place_layer(world, substrate, params.radius_spread, &mut rng)?;
     }
     Ok(())
+}
+
+fn place_layer<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    l: &Layer,
+    spread: f64,
+    rng: &mut Xoshiro256PlusPlus,
+) -> Result<(), BedError> {
+    let r_max = l.mean_radius * (1.0 + spread);
+    let slack_x = 0.5 * (l.pitch_x - 2.0 * r_max);
+    l.for_each_site(|x, y| {
+        let radius = l.mean_radius * (1.0 + spread * (2.0 * uniform(rng) - 1.0));
+        let jitter = slack_x * (2.0 * uniform(rng) - 1.0);
+        world.add_sphere(Vec2::new(lit(x + jitter), lit(y)), lit(radius))?;
+        Ok(())
+    })
 }
 
 /// Prepare a bed in `world`: lattice, settle under the preparation gravity, switch to
@@ -453,8 +720,11 @@ pub fn bed_stats<R: Real, const N: usize, const K: usize, const C: usize>(
 }
 
 const MAGIC: [u8; 4] = *b"HOPB";
-/// Version of the saved-bed byte format.
+/// Version of the saved-bed byte format of a uniform bed.
 pub const BED_FORMAT_VERSION: u16 = 1;
+/// Version of a graded bed's saved form: as version 1, with the coarse-grain factor as an
+/// f64 record right after the header.
+pub const GRADED_BED_FORMAT_VERSION: u16 = 2;
 
 #[derive(serde::Serialize, serde::Deserialize)]
 struct BedHeader {
@@ -519,7 +789,11 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
     let mut at = 0;
     let header = BedHeader {
         magic: MAGIC,
-        version: BED_FORMAT_VERSION,
+        version: if config.is_graded() {
+            GRADED_BED_FORMAT_VERSION
+        } else {
+            BED_FORMAT_VERSION
+        },
         precision: core::mem::size_of::<R>() as u8,
         count: g.len() as u32,
         step: world.steps(),
@@ -528,6 +802,9 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
         config: *config,
     };
     put(&header, buf, &mut at)?;
+    if config.is_graded() {
+        put(&config.coarse_grain, buf, &mut at)?;
+    }
     for i in 0..g.len() {
         let slots = world.contact_slots(i);
         let live = slots.iter().filter(|s| s.partner != 0).count() as u8;
@@ -580,12 +857,19 @@ pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
     bytes: &[u8],
 ) -> Result<WorldConfig, BedError> {
     let mut rest = bytes;
-    let h: BedHeader = take(&mut rest)?;
-    if h.magic != MAGIC
-        || h.version != BED_FORMAT_VERSION
-        || h.precision as usize != core::mem::size_of::<R>()
-    {
+    let mut h: BedHeader = take(&mut rest)?;
+    if h.magic != MAGIC || h.precision as usize != core::mem::size_of::<R>() {
         return Err(BedError::Decode);
+    }
+    match h.version {
+        BED_FORMAT_VERSION => {}
+        GRADED_BED_FORMAT_VERSION => {
+            h.config.coarse_grain = take(&mut rest)?;
+            if !h.config.is_graded() {
+                return Err(BedError::Decode);
+            }
+        }
+        _ => return Err(BedError::Decode),
     }
     if h.count as usize > N {
         return Err(SetupError::Capacity(CapacityError {

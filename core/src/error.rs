@@ -48,6 +48,9 @@ pub enum ParamError {
     Torquer,
     /// A NaN or infinite value where a finite one is required.
     NotFinite,
+    /// The coarse-grain factor of a graded bed must be 1, or finite with F · r_min > r_max
+    /// (disjoint species), and the surface layer must leave room for the substrate.
+    CoarseGrain,
 }
 
 impl fmt::Display for ParamError {
@@ -79,6 +82,9 @@ impl fmt::Display for ParamError {
                 "torquer speed must be finite and non-zero, inertia and spin-up time positive"
             }
             ParamError::NotFinite => "a parameter is NaN or infinite",
+            ParamError::CoarseGrain => {
+                "coarse-grain factor must be 1 or separate the species (F r_min > r_max), with fewer surface spheres than spheres"
+            }
         };
         f.write_str(s)
     }

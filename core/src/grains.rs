@@ -33,6 +33,8 @@ pub struct Grains<R: Real, const N: usize> {
     pub inv_inertia: [R; N],
     /// False once a sphere has left the domain (ejecta) and is retired.
     pub active: [bool; N],
+    /// Species (0 fine, 1 coarse; see [`crate::world::COARSE`]).
+    pub species: [u8; N],
 }
 
 impl<R: Real, const N: usize> Grains<R, N> {
@@ -52,6 +54,7 @@ impl<R: Real, const N: usize> Grains<R, N> {
             inv_mass: [R::ZERO; N],
             inv_inertia: [R::ZERO; N],
             active: [false; N],
+            species: [0; N],
         }
     }
 
@@ -75,7 +78,13 @@ impl<R: Real, const N: usize> Grains<R, N> {
     ///
     /// # Errors
     /// [`Capacity::Particles`] when N spheres are stored already.
-    pub fn push(&mut self, pos: Vec2<R>, radius: R, density: R) -> Result<u32, CapacityError> {
+    pub fn push(
+        &mut self,
+        pos: Vec2<R>,
+        radius: R,
+        density: R,
+        species: u8,
+    ) -> Result<u32, CapacityError> {
         let i = self.len();
         if i >= N || i >= u32::MAX as usize - 16 {
             return Err(CapacityError {
@@ -98,6 +107,7 @@ impl<R: Real, const N: usize> Grains<R, N> {
             self.inv_mass[i] = R::ONE / mass;
             self.inv_inertia[i] = R::ONE / inertia;
             self.active[i] = true;
+            self.species[i] = species;
         }
         self.count += 1;
         Ok(i as u32)

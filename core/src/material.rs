@@ -73,6 +73,27 @@ impl Material {
         Ok(())
     }
 
+    /// The similarity-scaled material of spheres `factor` times larger that stand in a slab
+    /// one *fine* diameter thick (graded beds): E / F and ρ / F, everything else kept. A
+    /// sphere of radius F r then carries, per unit slab depth, the mass and the Hertz
+    /// force at a given strain of the fine sand (mass ∝ ρ R³ / d, force ∝ E R² ε^{3/2} / d
+    /// per contact, so per unit bed length ∝ ρ R and E R), its Rayleigh time is F times the
+    /// fine one, and friction, rolling friction and restitution are dimensionless.
+    ///
+    /// # Examples
+    /// ```
+    /// let m = hop_core::material::Material::sand(0.5, 0.2).coarse_grained(3.0);
+    /// assert!((m.young - 5.0e7 / 3.0).abs() < 1e-6 && (m.density - 2650.0 / 3.0).abs() < 1e-9);
+    /// ```
+    #[must_use]
+    pub fn coarse_grained(&self, factor: f64) -> Self {
+        Material {
+            young: self.young / factor,
+            density: self.density / factor,
+            ..*self
+        }
+    }
+
     /// Shear modulus G = E / (2(1+ν)).
     pub fn shear_modulus(&self) -> f64 {
         self.young / (2.0 * (1.0 + self.poisson))

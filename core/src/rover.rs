@@ -144,6 +144,8 @@ pub struct RoverBody<R: Real> {
     pub torquer_steps: u64,
     /// Rover–sphere contact law.
     pub sand_law: PairLaw<R>,
+    /// Rover–sphere contact law for the coarse species of a graded bed.
+    pub coarse_sand_law: PairLaw<R>,
     /// Rover–wall contact law.
     pub wall_law: PairLaw<R>,
     /// Histories of the corner–wall contacts: index corner × 3 + wall.
@@ -180,6 +182,7 @@ impl<R: Real> RoverBody<R> {
         torquer_start: 0,
         torquer_steps: 0,
         sand_law: PairLaw::ZERO,
+        coarse_sand_law: PairLaw::ZERO,
         wall_law: PairLaw::ZERO,
         wall_contacts: [ContactHistory {
             tangential_spring: R::ZERO,
@@ -266,13 +269,15 @@ impl<R: Real> RoverBody<R> {
     }
 }
 
-/// Build the rover slab for a world whose spheres have mean radius `mean_radius`.
+/// Build the rover slab for a world whose (fine) spheres have mean radius `mean_radius`;
+/// `coarse_sand` is the coarse species' material of a graded bed (pass `sand` otherwise).
 ///
 /// # Errors
 /// Invalid rover or torquer parameters.
 pub fn rover_slab<R: Real>(
     rover: &RoverParams,
     sand: &Material,
+    coarse_sand: &Material,
     wall: &Material,
     damping: crate::contact::damping::DampingModel,
     mean_radius: f64,
@@ -293,6 +298,7 @@ pub fn rover_slab<R: Real>(
         bound_radius: lit(rover.bound_radius()),
         slab_factor: lit(slab),
         sand_law: PairLaw::between(sand, &rover.material, damping)?,
+        coarse_sand_law: PairLaw::between(coarse_sand, &rover.material, damping)?,
         wall_law: PairLaw::between(&rover.material, wall, damping)?,
         ..RoverBody::ABSENT
     })

@@ -49,7 +49,28 @@ pub struct WorldConfig {
     pub time_step: TimeStep,
     /// Speed beyond which a body counts as a numerical blow-up (m/s).
     pub max_speed: f64,
+    /// Radius factor F of a second, coarse species (1 = one species, the default). Coarse
+    /// spheres have radii in F × [`min_radius`, `max_radius`] (a range disjoint from the
+    /// fine one, so F > max/min) and the similarity-scaled sand of
+    /// [`Material::coarse_grained`]: per unit slab depth they carry the fine sand's mass and
+    /// stiffness (docs/NOTES.md, "graded beds"). Not part of the serialised form (a saved bed
+    /// stores it in its own header record), so single-species configurations serialise as
+    /// before.
+    ///
+    /// [`min_radius`]: Self::min_radius
+    /// [`max_radius`]: Self::max_radius
+    #[serde(skip, default = "one")]
+    pub coarse_grain: f64,
 }
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Species of a sphere: index into the world's per-species constants.
+pub const FINE: u8 = 0;
+/// The coarse species of a graded world ([`WorldConfig::coarse_grain`] > 1).
+pub const COARSE: u8 = 1;
 
 impl WorldConfig {
     /// A box of sand of the study's material (DESIGN §2.7) with walls of the same material.
@@ -73,14 +94,52 @@ impl WorldConfig {
             max_radius: mean_radius * (1.0 + spread),
             time_step: TimeStep::RayleighFraction(0.15),
             max_speed: 50.0,
+            coarse_grain: 1.0,
         }
     }
 
-    /// Grid cells this domain needs: `⌊W / 2r_max⌋ × ⌊H / 2r_max⌋` (at least 1 × 1), the
-    /// count [`World::configure`] asks of the capacity C (computed here in f64; the
-    /// world's own grid uses the same rule in its precision). NaN sizes give 0.
+    /// True if the world has a coarse species.
+    pub fn is_graded(&self) -> bool {
+        self.coarse_grain != 1.0
+    }
+
+    /// Material of the coarse species (the sand itself in a single-species world).
+    pub fn coarse_sand(&self) -> Material {
+        if self.is_graded() {
+            self.sand.coarse_grained(self.coarse_grain)
+        } else {
+            self.sand
+        }
+    }
+
+    /// Largest radius of any species (sets the grid cell).
+    pub fn largest_radius(&self) -> f64 {
+        if self.is_graded() {
+            self.coarse_grain * self.max_radius
+        } else {
+            self.max_radius
+        }
+    }
+
+    /// Check the coarse-grain factor: 1, or finite with F · r_min > r_max.
+    ///
+    /// # Errors
+    /// [`ParamError::CoarseGrain`].
+    pub fn validate_coarse_grain(&self) -> Result<(), ParamError> {
+        let f = self.coarse_grain;
+        if f == 1.0 || (f.is_finite() && f * self.min_radius > self.max_radius) {
+            Ok(())
+        } else {
+            Err(ParamError::CoarseGrain)
+        }
+    }
+
+    /// Grid cells this domain needs: `⌊W / 2r_max⌋ × ⌊H / 2r_max⌋` (at least 1 × 1; r_max
+    /// of the largest species), the count [`World::configure`] asks of the capacity C
+    /// (computed here in f64; the world's own grid uses the same rule in its precision).
+    /// NaN sizes give 0.
     pub fn grid_cells(&self) -> usize {
-        let cell = 2.0 * self.max_radius;
+        let cell = 2.0 * self.largest_radius();
         let n = |len: f64| libm::floor(len / cell).max(1.0);
         let cells = n(self.width) * n(self.height);
         if cells.is_finite() { cells as usize } else { 0 }
@@ -94,7 +153,14 @@ impl WorldConfig {
         if !(self.min_radius.is_finite() && self.min_radius > 0.0) {
             return Err(ParamError::Radius);
         }
-        let t_r = self.sand.rayleigh_time(self.min_radius);
+        self.validate_coarse_grain()?;
+        let mut t_r = self.sand.rayleigh_time(self.min_radius);
+        if self.is_graded() {
+            t_r = t_r.min(
+                self.coarse_sand()
+                    .rayleigh_time(self.coarse_grain * self.min_radius),
+            );
+        }
         let dt = match self.time_step {
             TimeStep::RayleighFraction(f) => {
                 if !(f.is_finite() && f > 0.0) {
@@ -117,8 +183,10 @@ impl WorldConfig {
 /// Derived constants of a configured world, in the engine's precision.
 #[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
 pub(crate) struct Derived<R: Real> {
-    pub sand_law: PairLaw<R>,
-    pub wall_law: PairLaw<R>,
+    /// Sphere–sphere laws by species sum: fine–fine, fine–coarse, coarse–coarse.
+    pub sand_laws: [PairLaw<R>; 3],
+    /// Sphere–wall laws by species.
+    pub wall_laws: [PairLaw<R>; 2],
     pub width: R,
     pub height: R,
     pub gravity: R,
@@ -126,8 +194,11 @@ pub(crate) struct Derived<R: Real> {
     pub max_speed_sq: R,
     pub min_radius: R,
     pub max_radius: R,
-    pub density: R,
+    pub coarse_grain: R,
+    /// Density by species.
+    pub density: [R; 2],
     pub sand: Material,
+    pub coarse_sand: Material,
     pub wall: Material,
     pub calibrated: bool,
 }
@@ -187,8 +258,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             contacts: ContactStore::new(),
             grid: Grid::new(),
             p: Derived {
-                sand_law: PairLaw::ZERO,
-                wall_law: PairLaw::ZERO,
+                sand_laws: [PairLaw::ZERO; 3],
+                wall_laws: [PairLaw::ZERO; 2],
                 width: R::ZERO,
                 height: R::ZERO,
                 gravity: R::ZERO,
@@ -196,8 +267,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 max_speed_sq: R::ZERO,
                 min_radius: R::ZERO,
                 max_radius: R::ZERO,
-                density: R::ZERO,
+                coarse_grain: R::ZERO,
+                density: [R::ZERO; 2],
                 sand: Material::ZERO,
+                coarse_sand: Material::ZERO,
                 wall: Material::ZERO,
                 calibrated: false,
             },
@@ -233,15 +306,23 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         if !(cfg.max_speed.is_finite() && cfg.max_speed > 0.0) {
             return Err(ParamError::Threshold.into());
         }
-        let sand_law = PairLaw::between(&cfg.sand, &cfg.sand, cfg.damping)?;
-        let wall_law = PairLaw::between(&cfg.sand, &cfg.wall, cfg.damping)?;
+        let (fine, coarse) = (cfg.sand, cfg.coarse_sand());
+        let sand_laws = [
+            PairLaw::between(&fine, &fine, cfg.damping)?,
+            PairLaw::between(&fine, &coarse, cfg.damping)?,
+            PairLaw::between(&coarse, &coarse, cfg.damping)?,
+        ];
+        let wall_laws = [
+            PairLaw::between(&fine, &cfg.wall, cfg.damping)?,
+            PairLaw::between(&coarse, &cfg.wall, cfg.damping)?,
+        ];
         let width = lit(cfg.width);
         let height = lit(cfg.height);
         self.grid
-            .configure(width, height, lit(2.0 * cfg.max_radius))?;
+            .configure(width, height, lit(2.0 * cfg.largest_radius()))?;
         self.p = Derived {
-            sand_law,
-            wall_law,
+            sand_laws,
+            wall_laws,
             width,
             height,
             gravity: lit(cfg.gravity),
@@ -249,8 +330,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             max_speed_sq: lit(cfg.max_speed * cfg.max_speed),
             min_radius: lit(cfg.min_radius),
             max_radius: lit(cfg.max_radius),
-            density: lit(cfg.sand.density),
+            coarse_grain: lit(cfg.coarse_grain),
+            density: [lit(fine.density), lit(coarse.density)],
             sand: cfg.sand,
+            coarse_sand: coarse,
             wall: cfg.wall,
             calibrated: cfg.damping == DampingModel::Calibrated,
         };
@@ -334,28 +417,45 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         (self.p.sand, self.p.wall, d)
     }
 
-    /// Add a sphere at rest.
+    /// Material of the coarse species (the sand itself in a single-species world).
+    pub fn coarse_sand(&self) -> Material {
+        self.p.coarse_sand
+    }
+
+    /// Add a sphere at rest. Its species follows from its radius: fine in
+    /// [r_min, r_max], coarse in F × [r_min, r_max] in a graded world.
     ///
     /// # Errors
-    /// Not configured, a radius outside the configured range, a position outside the
+    /// Not configured, a radius outside the configured ranges, a position outside the
     /// box, or N exceeded.
     pub fn add_sphere(&mut self, pos: Vec2<R>, radius: R) -> Result<u32, SetupError> {
         if !self.configured {
             return Err(ParamError::NotFinite.into());
         }
         check_radius(radius)?;
-        if radius < self.p.min_radius * lit(0.999_999)
-            || radius > self.p.max_radius * lit(1.000_001)
-        {
+        let in_range = |scale: R| {
+            radius >= self.p.min_radius * scale * lit(0.999_999)
+                && radius <= self.p.max_radius * scale * lit(1.000_001)
+        };
+        let species = if in_range(R::ONE) {
+            FINE
+        } else if self.p.coarse_grain > R::ONE && in_range(self.p.coarse_grain) {
+            COARSE
+        } else {
             return Err(ParamError::Radius.into());
-        }
+        };
         if !(pos.x.is_finite() && pos.y.is_finite()) {
             return Err(ParamError::NotFinite.into());
         }
         if pos.x < R::ZERO || pos.x > self.p.width || pos.y < R::ZERO || pos.y > self.p.height {
             return Err(ParamError::BoxWidth.into());
         }
-        let i = self.grains.push(pos, radius, self.p.density)?;
+        let density = if species == COARSE {
+            self.p.density[1]
+        } else {
+            self.p.density[0]
+        };
+        let i = self.grains.push(pos, radius, density, species)?;
         self.contacts.retain(i as usize, 0);
         Ok(i)
     }
@@ -410,6 +510,21 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// Live contacts.
     pub fn contact_count(&self) -> usize {
         self.contacts.live()
+    }
+
+    /// The most contact slots any one sphere holds now (of K): how close the store is to
+    /// [`crate::error::Capacity::ContactsPerParticle`].
+    pub fn max_slots_in_use(&self) -> usize {
+        (0..self.grains.len())
+            .map(|i| {
+                self.contacts
+                    .slots(i)
+                    .iter()
+                    .filter(|s| s.partner != 0)
+                    .count()
+            })
+            .max()
+            .unwrap_or(0)
     }
 
     /// Contact history slots of sphere `i`.
@@ -673,7 +788,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                         let (slot, hist) =
                             self.contacts.find_or_insert(i, Partner::Sphere(j as u32))?;
                         touched |= 1 << slot;
-                        let out = resolve(&geom, &kin, &self.p.sand_law, hist, dt);
+                        let law = &self.p.sand_laws[((self.grains.species[i] & 1)
+                            + (self.grains.species[j] & 1))
+                            as usize];
+                        let out = resolve(&geom, &kin, law, hist, dt);
                         elastic += out.elastic_energy;
                         self.grains.force[i] += out.force_on_i;
                         self.grains.force[j] -= out.force_on_i;
@@ -712,7 +830,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 };
                 let (slot, hist) = self.contacts.find_or_insert(i, Partner::Wall(w as u8))?;
                 touched |= 1 << slot;
-                let out = resolve(&geom, &kin, &self.p.wall_law, hist, dt);
+                let law = &self.p.wall_laws[(self.grains.species[i] & 1) as usize];
+                let out = resolve(&geom, &kin, law, hist, dt);
                 elastic += out.elastic_energy;
                 self.grains.force[i] += out.force_on_i;
                 self.grains.torque[i] += out.torque_on_i;
@@ -737,7 +856,12 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                         };
                         let (slot, hist) = self.contacts.find_or_insert(i, Partner::Rover)?;
                         touched |= 1 << slot;
-                        let out = resolve(&geom, &kin, &self.rover.sand_law, hist, dt);
+                        let law = if self.grains.species[i] == COARSE {
+                            &self.rover.coarse_sand_law
+                        } else {
+                            &self.rover.sand_law
+                        };
+                        let out = resolve(&geom, &kin, law, hist, dt);
                         elastic += out.elastic_energy;
                         self.grains.force[i] += out.force_on_i;
                         self.grains.torque[i] += out.torque_on_i;

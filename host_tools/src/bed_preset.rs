@@ -8,6 +8,9 @@
 //! paper                                 16 081 spheres, 0.40 m (the study's bed)
 //! onboard                               the firmware's reduced patch (hop_core::onboard)
 //! spheres=1000,width=0.16,coarse=2.5    a custom patch
+//! spheres=1400,width=0.16,substrate=3,surface=800
+//!                                       a graded patch: 800 fine spheres on top of
+//!                                       600 spheres 3 × larger (BedParams::with_coarse_substrate)
 //! ```
 
 use crate::scenario::BED_GRAVITY;
@@ -28,15 +31,30 @@ pub struct BedSpec {
     pub width_m: f64,
     /// Coarse-graining factor: mean radius over the study's 0.63 mm (1 = the study's sand).
     pub coarse_grain: f64,
+    /// Graded bed: radius factor of the coarse substrate under the surface layer (1 = a
+    /// uniform bed).
+    pub substrate_grain: f64,
+    /// Graded bed: spheres of the fine surface layer (0 in a uniform bed).
+    pub surface: u32,
+    /// Graded bed: width of the fine surface layer, m, centred (0 = the whole box).
+    pub pocket_m: f64,
 }
 
 impl BedSpec {
-    fn key(&self) -> (u32, u64, u64) {
+    fn key(&self) -> (u32, u64, u64, u64, u32, u64) {
         (
             self.spheres,
             self.width_m.to_bits(),
             self.coarse_grain.to_bits(),
+            self.substrate_grain.to_bits(),
+            self.surface,
+            self.pocket_m.to_bits(),
         )
+    }
+
+    /// True for a graded bed.
+    pub fn is_graded(&self) -> bool {
+        self.substrate_grain != 1.0
     }
 }
 
@@ -83,8 +101,18 @@ impl BedPreset {
             BedPreset::Patch => BedParams::new(2400, 0.16, mu, mu_r, seed),
             BedPreset::Paper => BedParams::paper(mu, mu_r, seed),
             BedPreset::Onboard => return hop_core::onboard::patch_bed(mu, mu_r, seed),
-            BedPreset::Custom(s) => BedParams::new(s.spheres, s.width_m, mu, mu_r, seed)
-                .with_coarse_grain(s.coarse_grain),
+            BedPreset::Custom(s) => {
+                let p = BedParams::new(s.spheres, s.width_m, mu, mu_r, seed)
+                    .with_coarse_grain(s.coarse_grain);
+                if s.is_graded() {
+                    let mut p = p.with_coarse_substrate(s.substrate_grain, s.surface);
+                    p.surface_width = s.pocket_m;
+                    p.relax_time = p.default_relax_time();
+                    p
+                } else {
+                    p
+                }
+            }
         };
         p.gravity = BED_GRAVITY;
         p.headroom = 0.1;
@@ -101,6 +129,9 @@ impl BedPreset {
                     spheres: p.count,
                     width_m: p.width,
                     coarse_grain: p.mean_radius / BedParams::paper(0.5, 0.2, 0).mean_radius,
+                    substrate_grain: p.substrate_grain,
+                    surface: p.surface_count,
+                    pocket_m: p.surface_width,
                 }
             }
         }
@@ -113,11 +144,20 @@ impl fmt::Display for BedPreset {
             BedPreset::Patch => f.write_str("patch"),
             BedPreset::Paper => f.write_str("paper"),
             BedPreset::Onboard => f.write_str("onboard"),
-            BedPreset::Custom(s) => write!(
-                f,
-                "spheres={},width={},coarse={}",
-                s.spheres, s.width_m, s.coarse_grain
-            ),
+            BedPreset::Custom(s) => {
+                write!(
+                    f,
+                    "spheres={},width={},coarse={}",
+                    s.spheres, s.width_m, s.coarse_grain
+                )?;
+                if s.is_graded() {
+                    write!(f, ",substrate={},surface={}", s.substrate_grain, s.surface)?;
+                }
+                if s.pocket_m != 0.0 {
+                    write!(f, ",pocket={}", s.pocket_m)?;
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -131,10 +171,14 @@ impl FromStr for BedPreset {
             "onboard" => return Ok(BedPreset::Onboard),
             _ => {}
         }
-        let usage = "known beds: patch, paper, onboard, or `spheres=N,width=M[,coarse=F]`";
+        let usage = "known beds: patch, paper, onboard, or \
+                     `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]`";
         let mut spheres = None;
         let mut width = None;
         let mut coarse = 1.0;
+        let mut substrate = None;
+        let mut surface = None;
+        let mut pocket = 0.0;
         for part in s.split(',') {
             let (k, v) = part
                 .split_once('=')
@@ -162,19 +206,62 @@ impl FromStr for BedPreset {
                     }
                     coarse = c;
                 }
+                "substrate" => {
+                    let c: f64 = v.trim().parse().map_err(|_| bad("a number"))?;
+                    if !(c.is_finite() && c > 1.0) {
+                        return Err(bad("above 1"));
+                    }
+                    substrate = Some(c);
+                }
+                "surface" => {
+                    let n: u32 = v.trim().parse().map_err(|_| bad("a whole number"))?;
+                    if n == 0 {
+                        return Err(bad("at least 1"));
+                    }
+                    surface = Some(n);
+                }
+                "pocket" => {
+                    let w: f64 = v.trim().parse().map_err(|_| bad("a number (m)"))?;
+                    if !(w.is_finite() && w > 0.0) {
+                        return Err(bad("positive (m)"));
+                    }
+                    pocket = w;
+                }
                 other => return Err(format!("bed `{s}`: unknown key `{other}` ({usage})")),
             }
         }
-        match (spheres, width) {
-            (Some(spheres), Some(width_m)) => Ok(BedPreset::Custom(BedSpec {
-                spheres,
-                width_m,
-                coarse_grain: coarse,
-            })),
-            _ => Err(format!(
+        let (Some(spheres), Some(width_m)) = (spheres, width) else {
+            return Err(format!(
                 "bed `{s}`: a custom bed needs spheres= and width= ({usage})"
-            )),
-        }
+            ));
+        };
+        let (substrate_grain, surface) = match (substrate, surface) {
+            (None, None) if pocket != 0.0 => {
+                return Err(format!(
+                    "bed `{s}`: pocket= needs a graded bed (substrate= and surface=)"
+                ));
+            }
+            (None, None) => (1.0, 0),
+            (Some(f), Some(n)) if n < spheres => (f, n),
+            (Some(_), Some(_)) => {
+                return Err(format!(
+                    "bed `{s}`: surface= must be fewer than spheres= (the rest is the substrate)"
+                ));
+            }
+            _ => {
+                return Err(format!(
+                    "bed `{s}`: a graded bed needs both substrate= and surface= ({usage})"
+                ));
+            }
+        };
+        Ok(BedPreset::Custom(BedSpec {
+            spheres,
+            width_m,
+            coarse_grain: coarse,
+            substrate_grain,
+            surface,
+            pocket_m: pocket,
+        }))
     }
 }
 
@@ -203,6 +290,8 @@ mod tests {
             "onboard",
             "spheres=1000,width=0.16,coarse=2.5",
             "spheres=6400,width=0.16,coarse=1",
+            "spheres=1400,width=0.16,coarse=1,substrate=3,surface=800",
+            "spheres=1800,width=0.4,coarse=1,substrate=4,surface=770,pocket=0.1",
         ] {
             let b: BedPreset = s.parse().unwrap();
             assert_eq!(b.to_string(), s);
@@ -223,6 +312,11 @@ mod tests {
             ("spheres=10,width=-1", "positive"),
             ("spheres=10,width=0.1,coarse=nan", "positive"),
             ("spheres=10,width=0.1,depth=3", "unknown key"),
+            ("spheres=10,width=0.1,substrate=3", "needs both"),
+            ("spheres=10,width=0.1,surface=3", "needs both"),
+            ("spheres=10,width=0.1,substrate=1,surface=3", "above 1"),
+            ("spheres=10,width=0.1,substrate=3,surface=10", "fewer than"),
+            ("spheres=10,width=0.1,pocket=0.05", "needs a graded bed"),
         ] {
             let e = s.parse::<BedPreset>().unwrap_err();
             assert!(e.contains(why), "{s}: {e}");

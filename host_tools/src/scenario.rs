@@ -13,7 +13,9 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 /// The host's world: room for the study's 16 081-sphere bed (f64 reference precision).
-pub type HostWorld = World<f64, 16384, 8, 65536>;
+pub type HostWorld = World<f64, 16384, CONTACT_SLOTS, 65536>;
+/// Contact history slots per sphere of the host's worlds.
+pub const CONTACT_SLOTS: usize = 8;
 
 /// A zeroed host world on the heap (never built on the stack: it is ≈5 MB).
 pub fn new_world() -> Box<HostWorld> {

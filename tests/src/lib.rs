@@ -107,6 +107,7 @@ pub fn impact_config(
         max_radius: radius,
         time_step,
         max_speed: 100.0,
+        coarse_grain: 1.0,
     }
 }
 

@@ -74,6 +74,7 @@ fn config(width: f64, height: f64, r_min: f64, r_max: f64) -> WorldConfig {
         max_radius: r_max,
         time_step: TimeStep::RayleighFraction(0.15),
         max_speed: 10.0,
+        coarse_grain: 1.0,
     }
 }
 

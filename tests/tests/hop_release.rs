@@ -38,6 +38,7 @@ fn world_with_rover(pos: (f64, f64), vel: (f64, f64), omega: f64) -> (Box<Small>
     let body = rover_slab::<f64>(
         &hop.rover,
         &cfg.sand,
+        &cfg.sand,
         &cfg.wall,
         cfg.damping,
         ground.mean_radius,

@@ -31,6 +31,7 @@ fn run<Rl: Real>(gravity: f64, steps: u64) -> (f64, f64, u64) {
         max_radius: 1.1 * r,
         time_step: TimeStep::RayleighFraction(0.15),
         max_speed: 10.0,
+        coarse_grain: 1.0,
     };
     let mut w: Box<World<Rl, 128, 8, 2048>> = bytemuck::zeroed_box();
     w.configure(&cfg).unwrap();

@@ -33,6 +33,7 @@ fn roll<Rl: Real>(mu_r: f64, v0: f64) -> (f64, f64, f64, f64) {
         max_radius: r,
         time_step: TimeStep::RayleighFraction(0.15),
         max_speed: 10.0,
+        coarse_grain: 1.0,
     };
     let mut w: Box<W<Rl>> = bytemuck::zeroed_box();
     w.configure(&cfg).unwrap();

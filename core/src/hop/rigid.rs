@@ -46,6 +46,7 @@ impl RigidGround {
             max_radius: 0.01,
             time_step: TimeStep::RayleighFraction(0.15),
             max_speed: 50.0,
+            coarse_grain: 1.0,
         }
     }
 }
@@ -65,6 +66,7 @@ pub fn run_rigid_hop<R: Real, const N: usize, const K: usize, const C: usize>(
     world.configure(&cfg)?;
     let body = rover_slab::<R>(
         &hop.rover,
+        &cfg.sand,
         &cfg.sand,
         &cfg.wall,
         cfg.damping,

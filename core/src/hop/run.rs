@@ -230,7 +230,8 @@ pub fn run_hop<R: Real, const N: usize, const K: usize, const C: usize>(
 ) -> Result<HopReport, SetupError> {
     hop.validate()?;
     let (sand, wall, damping) = world.materials();
-    let body = crate::rover::rover_slab(&hop.rover, &sand, &wall, damping, mean_radius)?;
+    let coarse = world.coarse_sand();
+    let body = crate::rover::rover_slab(&hop.rover, &sand, &coarse, &wall, damping, mean_radius)?;
     let surface = place_rover_on_bed(world, body)?;
     run_placed_hop(world, hop, surface, observe)
 }

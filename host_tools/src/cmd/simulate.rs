@@ -194,6 +194,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         last_peak_step: 0,
     };
     let mut start: Option<Snapshot> = None;
+    let mut max_slots = 0usize;
     let max_time = hop.max_time;
     let started = std::time::Instant::now();
     let mut observe = |sample: &HopSample, world: &crate::scenario::HostWorld| {
@@ -217,6 +218,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             rec.last_peak_step = rec.step;
             rec.peak = Some(Snapshot::capture(world, "peak sinkage", sample.time));
         }
+        max_slots = max_slots.max(world.max_slots_in_use());
         rec.step += 1;
     };
     let (report, bed_report, world) = simulate_hop(
@@ -257,6 +259,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         "wall_time_s": wall,
         "surface_m": report.surface,
         "ejected_spheres": report.ejected,
+        "max_contact_slots_in_use": max_slots,
         "bed_report": bed_report,
         "parameters": scenario_json,
     });
@@ -324,8 +327,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         }
     }
     text += &format!(
-        "  {} steps, {:.4} s simulated in {:.1} s wall\n",
-        report.steps, report.simulated_time, wall
+        "  {} steps, {:.4} s simulated in {:.1} s wall; at most {} contact slots of {} in use by one sphere during the hop\n",
+        report.steps,
+        report.simulated_time,
+        wall,
+        max_slots,
+        crate::scenario::CONTACT_SLOTS
     );
     std::fs::write(
         a.out.join("summary.json"),

@@ -1,0 +1,229 @@
+//! Graded beds: a fine surface layer over (or set into) a substrate of spheres F times
+//! larger made of the similarity-scaled sand (E/F, ρ/F; `Material::coarse_grained`).
+//!
+//! Checks, with their theory:
+//! * **Similarity.** A head-on collision of two coarse spheres at speed v is the fine one
+//!   scaled: Hertz gives t_c ∝ (m*² / (R* E*² v))^{1/5}, and m* → F² m*, R* → F R*,
+//!   E* → E*/F, so t_c → F t_c; the restitution (a function of e alone for this damping)
+//!   is unchanged; the peak acceleration F_max / m → F^{-2/5}·F^{1/5}·F^{6/5}/F² = 1/F
+//!   (F_max ∝ E*^{2/5} R*^{1/5} m*^{3/5} v^{6/5}): the same change of velocity over F
+//!   times the time. Tolerance: 1 % on each (the coarse contact is resolved by F times
+//!   more steps, so the two differ only by Δt resolution, ≈ 0.1 % here).
+//! * **Species from radius.** A radius in the fine range is fine, in F × that range coarse,
+//!   anything else is refused.
+//! * **Bed.** A small graded bed with a pocket settles with every sphere kept, without
+//!   exhausting the contact slots, its fine spheres stay in the pocket (above the
+//!   substrate), the coarse spheres weigh ρ/F · 4/3 π r³, and it saves (format version 2)
+//!   and loads back to a world that continues bit-identically.
+//! * **Bad parameters** give `ParamError::CoarseGrain`.
+
+use hop_core::World;
+use hop_core::bed::{BedParams, GRADED_BED_FORMAT_VERSION, build_bed, load, save};
+use hop_core::contact::damping::DampingModel;
+use hop_core::error::{ParamError, SetupError};
+use hop_core::material::Material;
+use hop_core::math::Vec2;
+use hop_core::world::{COARSE, FINE, TimeStep};
+use hop_tests::{Target, impact_config, record_impact, rel_err};
+
+type Small = World<f64, 8, 8, 4096>;
+type Bed = World<f64, 700, 8, 4096>;
+
+/// Two spheres of radius `r` (species by radius) approaching head-on at `v` each way.
+fn collide(coarse_grain: f64, r: f64, v: f64) -> (hop_tests::Impact, f64) {
+    let sand = Material::sand(0.5, 0.1);
+    let r_fine = 5.0e-4;
+    let mut cfg = impact_config(
+        sand,
+        r_fine,
+        0.05,
+        TimeStep::Fixed(2.0e-7),
+        DampingModel::Seed,
+    );
+    cfg.coarse_grain = coarse_grain;
+    let mut w: Box<Small> = bytemuck::zeroed_box();
+    w.configure(&cfg).expect("configure");
+    let y = 0.025;
+    let a = w
+        .add_sphere(Vec2::new(0.025 - r - 1e-6, y), r)
+        .expect("add") as usize;
+    let b = w
+        .add_sphere(Vec2::new(0.025 + r + 1e-6, y), r)
+        .expect("add") as usize;
+    w.grains.vel[a] = Vec2::new(v, 0.0);
+    w.grains.vel[b] = Vec2::new(-v, 0.0);
+    let m = w.grains.mass[a];
+    let imp = record_impact(&mut *w, a, Target::Sphere(b), 200_000).expect("impact");
+    (imp, m)
+}
+
+#[test]
+fn a_coarse_collision_is_the_fine_one_scaled() {
+    let f = 3.0;
+    let v = 0.05;
+    let (fine, m_f) = collide(1.0, 5.0e-4, v);
+    let (coarse, m_c) = collide(f, f * 5.0e-4, v);
+    let restitution = |i: &hop_tests::Impact| (i.v_j[1][0] - i.v_i[1][0]) / (2.0 * v);
+    eprintln!(
+        "fine: t_c {:.4e} s, e {:.5}, F/m {:.4e}; coarse: t_c {:.4e} s, e {:.5}, F/m {:.4e}",
+        fine.contact_time,
+        restitution(&fine),
+        fine.max_force / m_f,
+        coarse.contact_time,
+        restitution(&coarse),
+        coarse.max_force / m_c
+    );
+    assert!((m_c / m_f - f * f).abs() < 1e-9 * f * f, "mass ratio");
+    assert!(rel_err(coarse.contact_time / fine.contact_time, f) < 0.01);
+    assert!(rel_err(restitution(&coarse), restitution(&fine)) < 0.01);
+    let force_per_mass = (coarse.max_force / m_c) / (fine.max_force / m_f);
+    assert!(rel_err(force_per_mass, 1.0 / f) < 0.01, "{force_per_mass}");
+}
+
+#[test]
+fn species_follow_the_radius() {
+    let mut cfg = impact_config(
+        Material::sand(0.5, 0.1),
+        5.0e-4,
+        0.05,
+        TimeStep::RayleighFraction(0.15),
+        DampingModel::Seed,
+    );
+    cfg.min_radius = 4.5e-4;
+    cfg.max_radius = 5.5e-4;
+    cfg.coarse_grain = 2.0;
+    let mut w: Box<Small> = bytemuck::zeroed_box();
+    w.configure(&cfg).expect("configure");
+    let p = Vec2::new(0.01, 0.01);
+    let fine = w.add_sphere(p, 5.0e-4).expect("fine") as usize;
+    let coarse = w.add_sphere(Vec2::new(0.03, 0.01), 1.0e-3).expect("coarse") as usize;
+    assert_eq!(w.grains.species[fine], FINE);
+    assert_eq!(w.grains.species[coarse], COARSE);
+    let rho = 2650.0;
+    let m = |r: f64, rho: f64| 4.0 / 3.0 * std::f64::consts::PI * r * r * r * rho;
+    assert!(rel_err(w.grains.mass[fine], m(5.0e-4, rho)) < 1e-12);
+    assert!(rel_err(w.grains.mass[coarse], m(1.0e-3, rho / 2.0)) < 1e-12);
+    for r in [7.0e-4, 1.2e-3, 4.0e-4] {
+        assert_eq!(
+            w.add_sphere(Vec2::new(0.02, 0.02), r),
+            Err(SetupError::Param(ParamError::Radius)),
+            "radius {r} between or outside the species"
+        );
+    }
+    // The Rayleigh time of the coarse species is F times the fine one: Δt is the fine's.
+    let mut one = cfg;
+    one.coarse_grain = 1.0;
+    assert_eq!(cfg.dt(), one.dt());
+}
+
+fn graded_bed() -> BedParams {
+    // 60 mm box, a 30 mm pocket of 5 rows of fine sand (21 columns) set into a 3 ×
+    // substrate of 12 rows (152 spheres fill them exactly).
+    let mut p = BedParams::new(257, 0.06, 0.5, 0.2, 7).with_coarse_substrate(3.0, 105);
+    p.surface_width = 0.03;
+    p.headroom = 0.01;
+    p.relax_time = p.default_relax_time();
+    p
+}
+
+#[test]
+fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
+    let p = graded_bed();
+    let mut w: Box<Bed> = bytemuck::zeroed_box();
+    let rep = build_bed(&mut *w, &p).expect("graded bed settles");
+    let g = &w.grains;
+    let n = g.len();
+    eprintln!(
+        "graded bed: {} spheres, settle {} + relax {} steps, surface {:.4} m, max overlap/r {:.4}",
+        rep.stats.spheres,
+        rep.settle_steps,
+        rep.relax_steps,
+        rep.stats.surface,
+        rep.stats.max_overlap_ratio
+    );
+    assert_eq!(rep.stats.spheres, 257, "no sphere lost");
+    assert!(rep.stats.max_overlap_ratio < 0.01);
+    let fine: Vec<usize> = (0..n).filter(|&i| g.species[i] == FINE).collect();
+    assert_eq!(fine.len(), 105);
+    assert!(fine.iter().all(|&i| i < 105), "fine spheres come first");
+    // Fine spheres stay in the pocket, give or take one coarse diameter at its rim …
+    let xs: Vec<f64> = fine.iter().map(|&i| g.pos[i].x).collect();
+    let (lo, hi) = (
+        xs.iter().copied().fold(f64::INFINITY, f64::min),
+        xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    eprintln!("fine x range {lo:.4}..{hi:.4} m (pocket 0.015..0.045)");
+    let rim = 2.0 * 3.0 * 6.93e-4;
+    assert!(
+        lo > 0.015 - rim && hi < 0.045 + rim,
+        "fine sand left the pocket"
+    );
+    // … and the rover meets fine sand: over the pocket's middle, the topmost sphere of
+    // every strip one fine diameter wide is fine.
+    let strip = 2.0 * 6.3e-4;
+    let mut x = 0.02;
+    while x < 0.04 {
+        let top = (0..n)
+            .filter(|&i| (x..x + strip).contains(&g.pos[i].x))
+            .max_by(|&a, &b| (g.pos[a].y + g.radius[a]).total_cmp(&(g.pos[b].y + g.radius[b])))
+            .expect("a sphere in the strip");
+        assert_eq!(
+            g.species[top], FINE,
+            "strip at x = {x}: top sphere {top} is coarse"
+        );
+        x += strip;
+    }
+    // Coarse spheres: ρ/F.
+    let i = (0..n)
+        .find(|&i| g.species[i] == COARSE)
+        .expect("a coarse sphere");
+    let r = g.radius[i];
+    let m = 4.0 / 3.0 * std::f64::consts::PI * r * r * r * 2650.0 / 3.0;
+    assert!(rel_err(g.mass[i], m) < 1e-12);
+
+    let cfg = p.world_config().expect("config");
+    let mut buf = vec![0u8; 400 * 1024];
+    let len = save(&*w, &cfg, &mut buf).expect("save");
+    // Postcard: the 4 magic bytes, then the version as a varint (one byte).
+    assert_eq!(u16::from(buf[4]), GRADED_BED_FORMAT_VERSION);
+    let mut v: Box<Bed> = bytemuck::zeroed_box();
+    let loaded = load(&mut *v, &buf[..len]).expect("load");
+    assert_eq!(loaded.coarse_grain, 3.0);
+    assert_eq!(v.digest(), w.digest());
+    for _ in 0..200 {
+        w.step().expect("step");
+        v.step().expect("step");
+    }
+    assert_eq!(
+        v.digest(),
+        w.digest(),
+        "the loaded bed continues bit-identically"
+    );
+}
+
+#[test]
+fn bad_graded_parameters_are_refused() {
+    let base = BedParams::new(100, 0.04, 0.5, 0.2, 0);
+    let mut pocket_too_wide = base.with_coarse_substrate(3.0, 50);
+    pocket_too_wide.surface_width = 0.04;
+    let mut pocket_without_grading = base;
+    pocket_without_grading.surface_width = 0.02;
+    let mut surface_without_grading = base;
+    surface_without_grading.surface_count = 10;
+    for (label, p) in [
+        // 1.2 < (1 + 0.1) / (1 − 0.1): the species' radius ranges would overlap.
+        ("overlapping species", base.with_coarse_substrate(1.2, 50)),
+        ("no substrate", base.with_coarse_substrate(3.0, 100)),
+        ("no surface", base.with_coarse_substrate(3.0, 0)),
+        ("NaN factor", base.with_coarse_substrate(f64::NAN, 50)),
+        ("pocket as wide as the box", pocket_too_wide),
+        ("pocket in a uniform bed", pocket_without_grading),
+        ("surface count in a uniform bed", surface_without_grading),
+    ] {
+        assert_eq!(
+            p.world_config(),
+            Err(ParamError::CoarseGrain),
+            "{label}: {p:?}"
+        );
+    }
+}
