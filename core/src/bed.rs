@@ -259,13 +259,8 @@ impl BedParams {
         {
             return Err(ParamError::CoarseGrain);
         }
-        let (surface_x0, surface_w) = if full_width {
-            (0.0, self.width)
-        } else {
-            (0.5 * (self.width - self.surface_width), self.surface_width)
-        };
-        let fine = Layer::new(surface_x0, surface_w, self.mean_radius, self.radius_spread)?;
         if substrate_count == 0 {
+            let fine = Layer::new(0.0, self.width, self.mean_radius, self.radius_spread)?;
             let surface = fine.with_rows(surface_count, 0.0);
             let top = surface.top() + surface.pitch_y;
             return Ok(Lattice {
@@ -280,35 +275,51 @@ impl BedParams {
             self.substrate_grain * self.mean_radius,
             self.radius_spread,
         )?;
-        let fine_depth = surface_count.div_ceil(fine.columns) as f64 * fine.pitch_y;
-        let (substrate, base) = if full_width {
-            let l = coarse.with_rows(substrate_count, 0.0);
-            let base = l.top();
-            (l, base)
+        // The fine layer fills a rectangle of whole substrate cells: the substrate columns
+        // that the requested width touches (all of them for a full-width layer), and as
+        // many substrate rows at the top as its rows need, so no gap is left between the
+        // two lattices.
+        let (col_lo, col_hi) = if full_width {
+            (0, coarse.columns)
         } else {
-            // The substrate's rows rise until they hold its spheres; the fine layer's
-            // bottom sits its own depth below their top, and substrate sites that would
-            // reach into it are skipped.
-            let mut rows = libm::ceil(fine_depth / coarse.pitch_y).max(1.0) as u32;
-            loop {
-                let top = rows as f64 * coarse.pitch_y;
-                let hole = Hole {
-                    x_lo: surface_x0,
-                    x_hi: surface_x0 + surface_w,
-                    y_lo: top - fine_depth,
-                };
-                if coarse.sites(rows, Some(&hole)) >= substrate_count {
-                    let mut l = coarse.with_rows(substrate_count, 0.0);
-                    l.rows = rows;
-                    l.hole = Some(hole);
-                    break (l, hole.y_lo);
-                }
-                rows += 1;
-                if rows > 100_000 {
-                    return Err(ParamError::BoxWidth);
-                }
+            let half = 0.5 * self.surface_width / coarse.pitch_x;
+            let mid = 0.5 * coarse.columns as f64;
+            (
+                libm::floor(mid - half).max(0.0) as u32,
+                (libm::ceil(mid + half) as u32).min(coarse.columns),
+            )
+        };
+        let x_lo = col_lo as f64 * coarse.pitch_x;
+        let fine = Layer::new(
+            x_lo,
+            (col_hi - col_lo) as f64 * coarse.pitch_x,
+            self.mean_radius,
+            self.radius_spread,
+        )?;
+        let fine_rows = surface_count.div_ceil(fine.columns);
+        // Rows of the substrate the fine layer takes (a relative tolerance so that, e.g.,
+        // 12 fine rows under a 4 × substrate take exactly 3).
+        let pocket_rows =
+            libm::ceil(fine_rows as f64 * fine.pitch_y / coarse.pitch_y - 1e-9).max(1.0) as u32;
+        let mut rows = pocket_rows;
+        let substrate = loop {
+            let hole = Hole {
+                col_lo,
+                col_hi,
+                row_lo: rows - pocket_rows,
+            };
+            if coarse.sites(rows, Some(&hole)) >= substrate_count {
+                let mut l = coarse.with_rows(substrate_count, 0.0);
+                l.rows = rows;
+                l.hole = Some(hole);
+                break l;
+            }
+            rows += 1;
+            if rows > 100_000 {
+                return Err(ParamError::BoxWidth);
             }
         };
+        let base = (rows - pocket_rows) as f64 * coarse.pitch_y;
         let surface = fine.with_rows(surface_count, base);
         let top = substrate.top().max(surface.top()) + surface.pitch_y;
         Ok(Lattice {
@@ -327,12 +338,12 @@ struct Lattice {
     top: f64,
 }
 
-/// A rectangle open at the top (the fine layer's place) that substrate sites avoid.
+/// Substrate sites left to the fine layer: columns `col_lo..col_hi` from row `row_lo` up.
 #[derive(Clone, Copy)]
 struct Hole {
-    x_lo: f64,
-    x_hi: f64,
-    y_lo: f64,
+    col_lo: u32,
+    col_hi: u32,
+    row_lo: u32,
 }
 
 /// `count` spheres of mean radius `mean_radius` on lattice sites in rows from `y0` up,
@@ -393,9 +404,7 @@ impl Layer {
 
     fn open(&self, row: u32, col: u32, hole: Option<&Hole>) -> bool {
         let Some(h) = hole else { return true };
-        let (x, y) = self.site(row, col);
-        let (hx, hy) = (0.5 * self.pitch_x, 0.5 * self.pitch_y);
-        !(x + hx > h.x_lo && x - hx < h.x_hi && y + hy > h.y_lo)
+        !((h.col_lo..h.col_hi).contains(&col) && row >= h.row_lo)
     }
 
     fn sites(&self, rows: u32, hole: Option<&Hole>) -> u32 {
@@ -596,6 +605,37 @@ fn place_layer<R: Real, const N: usize, const K: usize, const C: usize>(
     })
 }
 
+/// Steps between kinetic-energy checks while settling.
+const CHECK_EVERY: u64 = 200;
+
+/// Put the surface layer's spheres (the first ones) back on their lattice sites, at rest:
+/// the sites are replayed from the seed, so nothing is stored.
+fn hold_surface<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    l: &Layer,
+    params: &BedParams,
+) -> Result<(), BedError> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
+    let spread = params.radius_spread;
+    let r_max = l.mean_radius * (1.0 + spread);
+    let slack_x = 0.5 * (l.pitch_x - 2.0 * r_max);
+    let mut k = 0usize;
+    let g = &mut world.grains;
+    l.for_each_site(|x, y| {
+        let _radius = uniform(&mut rng);
+        let jitter = slack_x * (2.0 * uniform(&mut rng) - 1.0);
+        if let (Some(p), Some(v), Some(w)) =
+            (g.pos.get_mut(k), g.vel.get_mut(k), g.omega.get_mut(k))
+        {
+            *p = Vec2::new(lit(x + jitter), lit(y));
+            *v = Vec2::zeros();
+            *w = R::ZERO;
+        }
+        k += 1;
+        Ok(())
+    })
+}
+
 /// Prepare a bed in `world`: lattice, settle under the preparation gravity, switch to
 /// the scenario gravity and relax.
 ///
@@ -619,29 +659,53 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
 ) -> Result<BedReport, BedError> {
     place_lattice(world, params)?;
     let dt = world.dt().to_f64();
-    let mean_mass = 4.0 / 3.0
-        * core::f64::consts::PI
-        * params.mean_radius
-        * params.mean_radius
-        * params.mean_radius
-        * params.sand.density;
-    let threshold =
-        params.settle_energy_ratio * mean_mass * params.prep_gravity * params.mean_radius;
-    let check_every = 200u64;
+    let species_threshold = |scale: f64| {
+        let r = scale * params.mean_radius;
+        let mass = 4.0 / 3.0 * core::f64::consts::PI * r * r * r * params.sand.density / scale;
+        params.settle_energy_ratio * mass * params.prep_gravity * r
+    };
+    let threshold = species_threshold(1.0);
     let min_steps = libm::ceil(params.min_settle_time / dt) as u64;
     let max_steps = libm::ceil(params.max_settle_time / dt) as u64;
+    if params.is_graded() {
+        // A graded bed settles in two phases. First the substrate, with the fine layer
+        // held at its lattice sites: in the loose initial lattice the substrate's pores
+        // are wider than a fine sphere, and a free fine layer would rain into them.
+        // Settled, the substrate's pores are too small to let fine spheres through
+        // (checked in tests/graded_bed.rs); then the fine layer is let go and settles on it.
+        let l = params.lattice()?;
+        let fine = params.surface_count as usize;
+        let coarse = (params.count as usize).saturating_sub(fine).max(1);
+        let coarse_threshold = species_threshold(params.substrate_grain);
+        let start = world.steps();
+        loop {
+            for _ in 0..CHECK_EVERY {
+                world.step()?;
+                hold_surface(world, &l.surface, params)?;
+            }
+            let energy = world.grains.kinetic_energy().to_f64() / coarse as f64;
+            progress(world.time().to_f64(), energy);
+            if world.steps() - start >= min_steps && energy < coarse_threshold {
+                break;
+            }
+            if world.steps() - start >= max_steps {
+                return Err(BedError::NotSettled { energy });
+            }
+        }
+    }
+    let start = world.steps();
     let mut settle_energy;
     loop {
-        for _ in 0..check_every {
+        for _ in 0..CHECK_EVERY {
             world.step()?;
         }
         let n = world.grains.active_count().max(1);
         settle_energy = world.grains.kinetic_energy().to_f64() / n as f64;
         progress(world.time().to_f64(), settle_energy);
-        if world.steps() >= min_steps && settle_energy < threshold {
+        if world.steps() - start >= min_steps && settle_energy < threshold {
             break;
         }
-        if world.steps() >= max_steps {
+        if world.steps() - start >= max_steps {
             return Err(BedError::NotSettled {
                 energy: settle_energy,
             });
@@ -918,4 +982,56 @@ pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
     world.step = h.step;
     world.ejected = h.ejected;
     Ok(h.config)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    type W = World<f64, 400, 8, 4096>;
+
+    fn graded() -> BedParams {
+        let mut p = BedParams::new(296, 0.06, 0.5, 0.2, 7).with_coarse_substrate(3.0, 144);
+        p.surface_width = 0.03;
+        p.headroom = 0.01;
+        p
+    }
+
+    #[test]
+    fn a_pocket_takes_whole_substrate_cells() {
+        let l = graded().lattice().unwrap();
+        let sub = l.substrate.as_ref().unwrap();
+        let hole = sub.hole.unwrap();
+        // 14 substrate columns of 4.24 mm; 30 mm touch the middle 8 (3..11).
+        assert_eq!((sub.columns, hole.col_lo, hole.col_hi), (14, 3, 11));
+        assert!((l.surface.x0 - 3.0 * sub.pitch_x).abs() < 1e-15);
+        // 24 fine columns in 8 × 4.286 mm; 6 fine rows are exactly 2 substrate rows.
+        assert_eq!((l.surface.columns, l.surface.rows), (24, 6));
+        assert!((6.0 * l.surface.pitch_y - 2.0 * sub.pitch_y).abs() < 1e-15);
+        assert_eq!((sub.rows, hole.row_lo), (12, 10));
+        assert_eq!(sub.sites(sub.rows, Some(&hole)), 152, "152 fill it exactly");
+        assert!((l.surface.y0 - 10.0 * sub.pitch_y).abs() < 1e-15);
+        assert!((l.surface.top() - sub.top()).abs() < 1e-12, "level top");
+    }
+
+    #[test]
+    fn the_initial_lattice_has_no_overlap() {
+        for p in [graded(), {
+            // A full-width fine layer over a partial substrate row.
+            let mut p = graded();
+            p.surface_width = 0.0;
+            p.count = 140 + 2 * 85 + 5;
+            p.surface_count = 2 * 85;
+            p
+        }] {
+            let mut w = W::new();
+            place_lattice(&mut w, &p).unwrap();
+            assert_eq!(w.grains.len(), p.count as usize);
+            w.grid
+                .rebuild(&w.grains.pos, &w.grains.active, w.grains.len());
+            let mut overlaps = 0;
+            w.for_each_overlap(|_, _, _| overlaps += 1);
+            assert_eq!(overlaps, 0, "{p:?}");
+        }
+    }
 }
