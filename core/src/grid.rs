@@ -17,15 +17,25 @@ pub struct Grid<R: Real, const N: usize, const C: usize> {
     pub ny: u32,
     /// 1 / cell side.
     pub inv_cell: R,
-    cell_of: [u32; N],
-    start: [u32; C],
-    len: [u32; C],
-    ids: [u32; N],
+    cell_of: [Index; N],
+    start: [Index; C],
+    len: [Index; C],
+    ids: [Index; N],
 }
+
+/// Sphere and cell indices of the grid: 16 bits (half the memory of u32), so N ≤ 65 535
+/// and C ≤ 65 536 (checked at compile time in [`Grid::new`]).
+pub type Index = u16;
 
 impl<R: Real, const N: usize, const C: usize> Grid<R, N, C> {
     /// Empty grid (call [`Grid::configure`] before use).
     pub const fn new() -> Self {
+        const {
+            assert!(
+                N <= Index::MAX as usize && C <= Index::MAX as usize + 1,
+                "grid indices are 16 bits: N <= 65 535, C <= 65 536"
+            );
+        }
         Grid {
             nx: 0,
             ny: 0,
@@ -85,11 +95,12 @@ impl<R: Real, const N: usize, const C: usize> Grid<R, N, C> {
             if active[i] {
                 let (cx, cy) = self.coords(&pos[i]);
                 let c = (cy * self.nx + cx) as usize;
-                self.cell_of[i] = c as u32;
+                self.cell_of[i] = c as Index;
                 self.len[c] += 1;
             }
         }
-        let mut acc = 0u32;
+        // Running sum ≤ n ≤ N ≤ 65 535: fits the index type.
+        let mut acc: Index = 0;
         for c in 0..cells {
             acc += self.len[c];
             self.start[c] = acc;
@@ -98,20 +109,23 @@ impl<R: Real, const N: usize, const C: usize> Grid<R, N, C> {
             if active[i] {
                 let c = self.cell_of[i] as usize;
                 self.start[c] -= 1;
-                self.ids[self.start[c] as usize] = i as u32;
+                self.ids[self.start[c] as usize] = i as Index;
             }
         }
     }
 
     /// Sphere indices in cell (cx, cy), increasing; empty outside the grid.
     #[inline]
-    pub fn cell(&self, cx: i64, cy: i64) -> &[u32] {
+    pub fn cell(&self, cx: i64, cy: i64) -> &[Index] {
         if cx < 0 || cy < 0 || cx >= self.nx as i64 || cy >= self.ny as i64 {
             return &[];
         }
         let c = (cy as usize) * (self.nx as usize) + cx as usize;
         match (self.start.get(c), self.len.get(c)) {
-            (Some(&s), Some(&l)) => self.ids.get(s as usize..(s + l) as usize).unwrap_or(&[]),
+            (Some(&s), Some(&l)) => self
+                .ids
+                .get(s as usize..s as usize + l as usize)
+                .unwrap_or(&[]),
             _ => &[],
         }
     }
@@ -119,7 +133,7 @@ impl<R: Real, const N: usize, const C: usize> Grid<R, N, C> {
     /// Cell coordinates of sphere `i` from the last rebuild.
     #[inline]
     pub fn cell_of(&self, i: usize) -> (i64, i64) {
-        let c = self.cell_of.get(i).copied().unwrap_or(0);
+        let c = u32::from(self.cell_of.get(i).copied().unwrap_or(0));
         let nx = self.nx.max(1);
         ((c % nx) as i64, (c / nx) as i64)
     }
