@@ -176,6 +176,24 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
         );
         x += strip;
     }
+    // … with no fine sphere under the substrate's top there (none rained into its pores).
+    let middle = |i: &usize| (0.025..0.035).contains(&g.pos[*i].x);
+    let lowest_fine = fine
+        .iter()
+        .filter(|i| middle(i))
+        .map(|&i| g.pos[i].y)
+        .fold(f64::INFINITY, f64::min);
+    let highest_coarse = (0..n)
+        .filter(|i| g.species[*i] == COARSE && middle(i))
+        .map(|i| g.pos[i].y)
+        .fold(f64::NEG_INFINITY, f64::max);
+    eprintln!(
+        "middle third: lowest fine centre {lowest_fine:.4} m, highest coarse centre {highest_coarse:.4} m"
+    );
+    assert!(
+        lowest_fine > highest_coarse,
+        "fine sand inside the substrate"
+    );
     // Coarse spheres: ρ/F.
     let i = (0..n)
         .find(|&i| g.species[i] == COARSE)
