@@ -275,53 +275,21 @@ impl BedParams {
             self.substrate_grain * self.mean_radius,
             self.radius_spread,
         )?;
-        // The fine layer fills a rectangle of whole substrate cells: the substrate columns
-        // that the requested width touches (all of them for a full-width layer), and as
-        // many substrate rows at the top as its rows need, so no gap is left between the
-        // two lattices.
-        let (col_lo, col_hi) = if full_width {
-            (0, coarse.columns)
+        // The substrate fills whole rows from the floor; the fine layer lies on top of it,
+        // centred, `surface_width` wide (or the whole width). It is placed on the lattice's
+        // top and lowered onto the settled substrate before it settles itself
+        // (`build_bed`).
+        let mut substrate = coarse.with_rows(substrate_count, 0.0);
+        substrate.balanced = true;
+        let (x0, w) = if full_width {
+            (0.0, self.width)
         } else {
-            let half = 0.5 * self.surface_width / coarse.pitch_x;
-            let mid = 0.5 * coarse.columns as f64;
-            (
-                libm::floor(mid - half).max(0.0) as u32,
-                (libm::ceil(mid + half) as u32).min(coarse.columns),
-            )
+            (0.5 * (self.width - self.surface_width), self.surface_width)
         };
-        let x_lo = col_lo as f64 * coarse.pitch_x;
-        let fine = Layer::new(
-            x_lo,
-            (col_hi - col_lo) as f64 * coarse.pitch_x,
-            self.mean_radius,
-            self.radius_spread,
-        )?;
-        let fine_rows = surface_count.div_ceil(fine.columns);
-        // Rows of the substrate the fine layer takes (a relative tolerance so that, e.g.,
-        // 12 fine rows under a 4 × substrate take exactly 3).
-        let pocket_rows =
-            libm::ceil(fine_rows as f64 * fine.pitch_y / coarse.pitch_y - 1e-9).max(1.0) as u32;
-        let mut rows = pocket_rows;
-        let substrate = loop {
-            let hole = Hole {
-                col_lo,
-                col_hi,
-                row_lo: rows - pocket_rows,
-            };
-            if coarse.sites(rows, Some(&hole)) >= substrate_count {
-                let mut l = coarse.with_rows(substrate_count, 0.0);
-                l.rows = rows;
-                l.hole = Some(hole);
-                break l;
-            }
-            rows += 1;
-            if rows > 100_000 {
-                return Err(ParamError::BoxWidth);
-            }
-        };
-        let base = (rows - pocket_rows) as f64 * coarse.pitch_y;
-        let surface = fine.with_rows(surface_count, base);
-        let top = substrate.top().max(surface.top()) + surface.pitch_y;
+        let fine = Layer::new(x0, w, self.mean_radius, self.radius_spread)?;
+        let mut surface = fine.with_rows(surface_count, substrate.top());
+        surface.balanced = true;
+        let top = surface.top() + surface.pitch_y;
         Ok(Lattice {
             surface,
             substrate: Some(substrate),
@@ -330,24 +298,15 @@ impl BedParams {
     }
 }
 
-/// The spheres' starting positions: a fine layer on top of (or set into) an optional
-/// coarse one.
+/// The spheres' starting positions: a fine layer on top of an optional coarse one.
 struct Lattice {
     surface: Layer,
     substrate: Option<Layer>,
     top: f64,
 }
 
-/// Substrate sites left to the fine layer: columns `col_lo..col_hi` from row `row_lo` up.
-#[derive(Clone, Copy)]
-struct Hole {
-    col_lo: u32,
-    col_hi: u32,
-    row_lo: u32,
-}
-
 /// `count` spheres of mean radius `mean_radius` on lattice sites in rows from `y0` up,
-/// in columns from `x0`, skipping sites that reach into `hole`.
+/// in columns from `x0`.
 struct Layer {
     count: u32,
     mean_radius: f64,
@@ -357,7 +316,9 @@ struct Layer {
     pitch_y: f64,
     rows: u32,
     y0: f64,
-    hole: Option<Hole>,
+    /// Fill a partial last row from the walls inwards (graded beds) instead of from the
+    /// left (uniform beds, as they always were).
+    balanced: bool,
 }
 
 impl Layer {
@@ -377,7 +338,7 @@ impl Layer {
             pitch_y: pitch,
             rows: 0,
             y0: 0.0,
-            hole: None,
+            balanced: false,
         })
     }
 
@@ -386,7 +347,6 @@ impl Layer {
             count,
             rows: count.div_ceil(self.columns),
             y0,
-            hole: None,
             ..*self
         }
     }
@@ -402,64 +362,30 @@ impl Layer {
         )
     }
 
-    fn open(&self, row: u32, col: u32, hole: Option<&Hole>) -> bool {
-        let Some(h) = hole else { return true };
-        !((h.col_lo..h.col_hi).contains(&col) && row >= h.row_lo)
-    }
-
-    fn sites(&self, rows: u32, hole: Option<&Hole>) -> u32 {
-        let mut n = 0;
-        for row in 0..rows {
-            for col in 0..self.columns {
-                n += u32::from(self.open(row, col, hole));
-            }
-        }
-        n
-    }
-
-    /// Open sites in placement order: row by row; within the last, partial row, from the
-    /// walls inwards alternately, so that a partial row stays left–right balanced.
+    /// Sites in placement order: row by row; a partial last row from the left, or, if
+    /// `balanced`, from the walls inwards alternately so that it stays left–right balanced.
     fn for_each_site(
         &self,
         mut f: impl FnMut(f64, f64) -> Result<(), BedError>,
     ) -> Result<(), BedError> {
-        let hole = self.hole.as_ref();
-        let mut left = self.count;
-        for row in 0..self.rows {
-            let open = (0..self.columns)
-                .filter(|&c| self.open(row, c, hole))
-                .count() as u32;
-            if open <= left || self.hole.is_none() {
-                for col in 0..self.columns {
-                    if left == 0 {
-                        return Ok(());
-                    }
-                    if self.open(row, col, hole) {
-                        let (x, y) = self.site(row, col);
-                        f(x, y)?;
-                        left -= 1;
-                    }
-                }
-            } else {
-                let (mut lo, mut hi) = (0u32, self.columns);
-                let mut from_left = true;
-                while left > 0 && lo < hi {
-                    let col = if from_left {
-                        lo += 1;
-                        lo - 1
-                    } else {
-                        hi -= 1;
-                        hi
-                    };
-                    from_left = !from_left;
-                    if self.open(row, col, hole) {
-                        let (x, y) = self.site(row, col);
-                        f(x, y)?;
-                        left -= 1;
-                    }
-                }
-                return Ok(());
+        let full_rows = self.count / self.columns;
+        for row in 0..full_rows {
+            for col in 0..self.columns {
+                let (x, y) = self.site(row, col);
+                f(x, y)?;
             }
+        }
+        let left = self.count - full_rows * self.columns;
+        for k in 0..left {
+            let col = if !self.balanced {
+                k
+            } else if k % 2 == 0 {
+                k / 2
+            } else {
+                self.columns - 1 - k / 2
+            };
+            let (x, y) = self.site(full_rows, col);
+            f(x, y)?;
         }
         Ok(())
     }
@@ -669,10 +595,13 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
     let max_steps = libm::ceil(params.max_settle_time / dt) as u64;
     if params.is_graded() {
         // A graded bed settles in two phases. First the substrate, with the fine layer
-        // held at its lattice sites: in the loose initial lattice the substrate's pores
-        // are wider than a fine sphere, and a free fine layer would rain into them.
-        // Settled, the substrate's pores are too small to let fine spheres through
-        // (checked in tests/graded_bed.rs); then the fine layer is let go and settles on it.
+        // held at its lattice sites above it: in the loose initial lattice the
+        // substrate's pores are wider than a fine sphere, and a free fine layer would rain
+        // into them. Then the fine layer, still a lattice at rest, is lowered until its
+        // bottom row touches the highest substrate sphere under it (dropped from its
+        // initial height it would splash into a bumpy surface), let go, and the whole bed
+        // settles as a uniform one does. Settled, the substrate's pores are too small to
+        // let fine spheres through (checked in tests/graded_bed.rs).
         let l = params.lattice()?;
         let fine = params.surface_count as usize;
         let coarse = (params.count as usize).saturating_sub(fine).max(1);
@@ -692,6 +621,21 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
                 return Err(BedError::NotSettled { energy });
             }
         }
+        let s = &l.surface;
+        let reach = params.substrate_grain * params.mean_radius * (1.0 + params.radius_spread);
+        let (x_lo, x_hi) = (s.x0 - reach, s.x0 + s.columns as f64 * s.pitch_x + reach);
+        let g = &world.grains;
+        let mut floor = 0.0f64;
+        for i in fine..g.len() {
+            if let (Some(p), Some(r)) = (g.pos.get(i), g.radius.get(i)) {
+                let (x, y) = (p.x.to_f64(), p.y.to_f64());
+                if (x_lo..=x_hi).contains(&x) {
+                    floor = floor.max(y + r.to_f64());
+                }
+            }
+        }
+        let lowered = Layer { y0: floor, ..*s };
+        hold_surface(world, &lowered, params)?;
     }
     let start = world.steps();
     let mut settle_energy;
@@ -991,27 +935,57 @@ mod tests {
     type W = World<f64, 400, 8, 4096>;
 
     fn graded() -> BedParams {
-        let mut p = BedParams::new(296, 0.06, 0.5, 0.2, 7).with_coarse_substrate(3.0, 144);
+        let mut p = BedParams::new(266, 0.06, 0.5, 0.2, 7).with_coarse_substrate(3.0, 126);
         p.surface_width = 0.03;
         p.headroom = 0.01;
         p
     }
 
     #[test]
-    fn a_pocket_takes_whole_substrate_cells() {
+    fn a_graded_lattice_stacks_the_layers() {
         let l = graded().lattice().unwrap();
         let sub = l.substrate.as_ref().unwrap();
-        let hole = sub.hole.unwrap();
-        // 14 substrate columns of 4.24 mm; 30 mm touch the middle 8 (3..11).
-        assert_eq!((sub.columns, hole.col_lo, hole.col_hi), (14, 3, 11));
-        assert!((l.surface.x0 - 3.0 * sub.pitch_x).abs() < 1e-15);
-        // 24 fine columns in 8 × 4.286 mm; 6 fine rows are exactly 2 substrate rows.
-        assert_eq!((l.surface.columns, l.surface.rows), (24, 6));
-        assert!((6.0 * l.surface.pitch_y - 2.0 * sub.pitch_y).abs() < 1e-15);
-        assert_eq!((sub.rows, hole.row_lo), (12, 10));
-        assert_eq!(sub.sites(sub.rows, Some(&hole)), 152, "152 fill it exactly");
-        assert!((l.surface.y0 - 10.0 * sub.pitch_y).abs() < 1e-15);
-        assert!((l.surface.top() - sub.top()).abs() < 1e-12, "level top");
+        // 140 substrate spheres: 10 full rows of 14 columns (4.24 mm pitch) from the floor.
+        assert_eq!(
+            (sub.columns, sub.rows, sub.count, sub.y0),
+            (14, 10, 140, 0.0)
+        );
+        // 126 fine spheres: 6 rows of 21 columns in the middle 30 mm, on the substrate's top.
+        let s = &l.surface;
+        assert_eq!((s.columns, s.rows, s.count), (21, 6, 126));
+        assert!((s.x0 - 0.015).abs() < 1e-15 && (s.y0 - sub.top()).abs() < 1e-15);
+        assert!((l.top - (s.top() + s.pitch_y)).abs() < 1e-15);
+        let mut xs = [0.0f64; 126];
+        let mut k = 0;
+        s.for_each_site(|x, _| {
+            xs[k] = x;
+            k += 1;
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(k, 126);
+        assert!(xs.iter().all(|x| (0.015..0.045).contains(x)));
+    }
+
+    #[test]
+    fn a_partial_row_is_balanced_only_in_graded_layers() {
+        let mut l = Layer::new(0.0, 0.1, 1e-3, 0.1).unwrap().with_rows(5, 0.0);
+        let cols = |l: &Layer| {
+            let mut v = [0.0; 5];
+            let mut k = 0;
+            l.for_each_site(|x, _| {
+                v[k] = x;
+                k += 1;
+                Ok(())
+            })
+            .unwrap();
+            v
+        };
+        let uniform = cols(&l);
+        assert!(uniform.windows(2).all(|w| w[1] > w[0]), "left to right");
+        l.balanced = true;
+        let graded = cols(&l);
+        assert!(graded[0] < 0.01 && graded[1] > 0.09 && graded[2] < 0.01 && graded[3] > 0.09);
     }
 
     #[test]

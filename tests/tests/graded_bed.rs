@@ -11,9 +11,10 @@
 //!   more steps, so the two differ only by Δt resolution, ≈ 0.1 % here).
 //! * **Species from radius.** A radius in the fine range is fine, in F × that range coarse,
 //!   anything else is refused.
-//! * **Bed.** A small graded bed with a pocket settles with every sphere kept, without
-//!   exhausting the contact slots, its fine spheres stay in the pocket (above the
-//!   substrate), the coarse spheres weigh ρ/F · 4/3 π r³, and it saves (format version 2)
+//! * **Bed.** A small graded bed with a surface layer narrower than the box settles with
+//!   every sphere kept, without exhausting the contact slots; its fine spheres stay near
+//!   their place, on the substrate (none deeper than the dips between its top spheres), and
+//!   fine sand is what the rover would meet in the middle; the coarse spheres weigh ρ/F · 4/3 π r³, and it saves (format version 2)
 //!   and loads back to a world that continues bit-identically.
 //! * **Bad parameters** give `ParamError::CoarseGrain`.
 
@@ -117,10 +118,9 @@ fn species_follow_the_radius() {
 }
 
 fn graded_bed() -> BedParams {
-    // 60 mm box, 14 columns of a 3 × substrate; a 30 mm pocket takes its 8 middle
-    // columns (34.3 mm), filled by 6 rows of 24 fine spheres (= 2 substrate rows); 152
-    // substrate spheres fill 12 rows around and below it exactly.
-    let mut p = BedParams::new(296, 0.06, 0.5, 0.2, 7).with_coarse_substrate(3.0, 144);
+    // 60 mm box: 10 full rows of a 3 × substrate (14 columns, 140 spheres), and on them
+    // a 30 mm wide layer of 6 rows of 21 fine spheres.
+    let mut p = BedParams::new(266, 0.06, 0.5, 0.2, 7).with_coarse_substrate(3.0, 126);
     p.surface_width = 0.03;
     p.headroom = 0.01;
     p.relax_time = p.default_relax_time();
@@ -142,11 +142,11 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
         rep.stats.surface,
         rep.stats.max_overlap_ratio
     );
-    assert_eq!(rep.stats.spheres, 296, "no sphere lost");
+    assert_eq!(rep.stats.spheres, 266, "no sphere lost");
     assert!(rep.stats.max_overlap_ratio < 0.01);
     let fine: Vec<usize> = (0..n).filter(|&i| g.species[i] == FINE).collect();
-    assert_eq!(fine.len(), 144);
-    assert!(fine.iter().all(|&i| i < 144), "fine spheres come first");
+    assert_eq!(fine.len(), 126);
+    assert!(fine.iter().all(|&i| i < 126), "fine spheres come first");
     // Fine spheres stay near the pocket (released onto the settled substrate, the layer
     // spreads over its rims by up to two coarse diameters here) …
     let xs: Vec<f64> = fine.iter().map(|&i| g.pos[i].x).collect();
@@ -154,10 +154,10 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
         xs.iter().copied().fold(f64::INFINITY, f64::min),
         xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
-    eprintln!("fine x range {lo:.4}..{hi:.4} m (pocket 0.0129..0.0471)");
+    eprintln!("fine x range {lo:.4}..{hi:.4} m (pocket 0.015..0.045)");
     let rim = 2.0 * 3.0 * 6.93e-4;
     assert!(
-        lo > 0.0129 - 2.0 * rim && hi < 0.0471 + 2.0 * rim,
+        lo > 0.015 - 2.0 * rim && hi < 0.045 + 2.0 * rim,
         "fine sand left the pocket"
     );
     // … and the rover meets fine sand: over the pocket's middle third (a coarse rim
@@ -176,7 +176,8 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
         );
         x += strip;
     }
-    // … with no fine sphere under the substrate's top there (none rained into its pores).
+    // … with no fine sphere deeper than the dips between the substrate's top spheres
+    // (one coarse diameter below the highest coarse centre): none rained into its pores.
     let middle = |i: &usize| (0.025..0.035).contains(&g.pos[*i].x);
     let lowest_fine = fine
         .iter()
@@ -190,8 +191,9 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
     eprintln!(
         "middle third: lowest fine centre {lowest_fine:.4} m, highest coarse centre {highest_coarse:.4} m"
     );
+    let coarse_diameter = 2.0 * 3.0 * 6.3e-4;
     assert!(
-        lowest_fine > highest_coarse,
+        lowest_fine > highest_coarse - coarse_diameter,
         "fine sand inside the substrate"
     );
     // Coarse spheres: ρ/F.
