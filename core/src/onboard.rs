@@ -78,6 +78,45 @@ pub fn patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
     p
 }
 
+/// Spheres in the graded patch ([`graded_patch_bed`]).
+pub const GRADED_SPHERES: u32 = 1380;
+/// Fine (study-sand) spheres in its surface layer.
+pub const GRADED_SURFACE_SPHERES: u32 = 840;
+/// Radius factor of its substrate.
+pub const GRADED_SUBSTRATE_GRAIN: f64 = 4.0;
+/// Width of its box, m.
+pub const GRADED_WIDTH_M: f64 = 0.26;
+/// Width of its fine surface layer, m (centred).
+pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
+/// Cell capacity of [`GradedPatchWorld`] (the domain uses 46 × 33 = 1 518).
+pub const GRADED_CELLS: usize = 1518;
+/// The world type of the graded patch, in the target's precision (214 KiB).
+pub type GradedPatchWorld = World<f32, { GRADED_SPHERES as usize }, 8, GRADED_CELLS>;
+
+/// The graded patch, the most accurate patch of the study that fits the target
+/// (docs/PATCH_STUDY.md, "Graded beds"): **840 spheres of the study's sand (12 rows of 70)
+/// in a 0.10 m layer on 540 spheres 4 × larger of similarity-scaled sand (12 full rows of
+/// 45), 0.26 m wide**, 8.6 cm of lattice in all, headroom 0.1 m. Against the 16 081-sphere
+/// bed over the quick grid: worst cell 6.5° and 11.5 %, mean bias −4.4° and −0.5 %, seed
+/// scatter 1.35° and 6 % (the coarse [`patch_bed`]: 4.3°, 50 %, +0.0°/+17 %, 3.2°/21 %).
+/// It costs ≈ 2.5 × the steps (its time step is the fine sand's) and ≈ 1.5 × the work per
+/// particle-step of [`patch_bed`]; the firmware's rover cycle still runs [`patch_bed`].
+///
+/// # Examples
+/// ```
+/// let p = hop_core::onboard::graded_patch_bed(0.5, 0.2, 1);
+/// assert_eq!((p.count, p.surface_count, p.substrate_grain), (1380, 840, 4.0));
+/// ```
+pub fn graded_patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
+    let mut p = BedParams::new(GRADED_SPHERES, GRADED_WIDTH_M, mu, mu_r, seed)
+        .with_coarse_substrate(GRADED_SUBSTRATE_GRAIN, GRADED_SURFACE_SPHERES);
+    p.surface_width = GRADED_SURFACE_WIDTH_M;
+    p.headroom = PATCH_HEADROOM_M;
+    p.gravity = PATCH_GRAVITY_M_S2;
+    p.relax_time = p.default_relax_time();
+    p
+}
+
 /// The study's hop (rover, torquer, timings) at ω on sand `sand` (the rover's skin is the
 /// sand's material, as in the host's tables).
 pub fn patch_hop(sand: Material, omega_rad_s: f64) -> HopParams {
@@ -125,12 +164,30 @@ pub fn predict_hop<R: Real, const N: usize, const K: usize, const C: usize>(
     omega_rad_s: f64,
     g_m_s2: f64,
 ) -> Result<HopReport, PatchError> {
+    predict_hop_within(world, bed_bytes, omega_rad_s, g_m_s2, None)
+}
+
+/// [`predict_hop`], giving up (outcome `timeout`) `max_time_s` after the torquer starts
+/// instead of the study's 2 s: a bounded segment of a hop, for tests and timing.
+///
+/// # Errors
+/// As [`predict_hop`].
+pub fn predict_hop_within<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    bed_bytes: &[u8],
+    omega_rad_s: f64,
+    g_m_s2: f64,
+    max_time_s: Option<f64>,
+) -> Result<HopReport, PatchError> {
     let cfg = bed::load(world, bed_bytes)?;
     world
         .set_gravity(crate::math::lit(g_m_s2))
         .map_err(SetupError::from)?;
     let (sand, _, _) = world.materials();
-    let hop = patch_hop(sand, omega_rad_s);
+    let mut hop = patch_hop(sand, omega_rad_s);
+    if let Some(t) = max_time_s {
+        hop.max_time = t;
+    }
     let mean_radius = 0.5 * (cfg.min_radius + cfg.max_radius);
     Ok(run_hop(world, &hop, mean_radius, &mut |_, _| {})?)
 }
@@ -426,5 +483,27 @@ mod tests {
             "{cells} cells: PATCH_CELLS is loose"
         );
         assert_eq!(p.relax_time, p.default_relax_time());
+    }
+
+    #[test]
+    fn the_graded_preset_fits_its_world_and_the_target() {
+        let p = graded_patch_bed(0.5, 0.2, 0);
+        let cfg = p.world_config().unwrap();
+        assert_eq!(cfg.grid_cells(), GRADED_CELLS);
+        let mut world = GradedPatchWorld::new();
+        world.configure(&cfg).unwrap();
+        bed::place_lattice(&mut world, &p).unwrap();
+        assert_eq!(world.grains.len(), GRADED_SPHERES as usize);
+        let fine = world.grains.species.iter().take(world.grains.len());
+        assert_eq!(
+            fine.filter(|&&s| s == crate::world::FINE).count(),
+            GRADED_SURFACE_SPHERES as usize
+        );
+        // Whole rows: 12 of 70 fine spheres on 12 of 45 coarse ones.
+        assert_eq!((p.count - p.surface_count) % 45, 0);
+        assert_eq!(p.surface_count % 70, 0);
+        // 214 KiB of static RAM: with a 5 KiB stack it leaves ≈ 37 KiB of 256 KiB.
+        let size = core::mem::size_of::<GradedPatchWorld>();
+        assert!(size < 215 * 1024, "{size} B");
     }
 }

@@ -7,6 +7,7 @@
 //! patch                                 2 400 spheres, 0.16 m (the quick tables)
 //! paper                                 16 081 spheres, 0.40 m (the study's bed)
 //! onboard                               the firmware's reduced patch (hop_core::onboard)
+//! graded                                the graded patch (hop_core::onboard::graded_patch_bed)
 //! spheres=1000,width=0.16,coarse=2.5    a custom patch
 //! spheres=1400,width=0.16,substrate=3,surface=800
 //!                                       a graded patch: 800 fine spheres on top of
@@ -89,6 +90,8 @@ pub enum BedPreset {
     Paper,
     /// The firmware's reduced patch, exactly as `hop_core::onboard::patch_bed` defines it.
     Onboard,
+    /// The graded patch, exactly as `hop_core::onboard::graded_patch_bed` defines it.
+    Graded,
     /// Any other patch.
     Custom(BedSpec),
 }
@@ -101,6 +104,7 @@ impl BedPreset {
             BedPreset::Patch => BedParams::new(2400, 0.16, mu, mu_r, seed),
             BedPreset::Paper => BedParams::paper(mu, mu_r, seed),
             BedPreset::Onboard => return hop_core::onboard::patch_bed(mu, mu_r, seed),
+            BedPreset::Graded => return hop_core::onboard::graded_patch_bed(mu, mu_r, seed),
             BedPreset::Custom(s) => {
                 let p = BedParams::new(s.spheres, s.width_m, mu, mu_r, seed)
                     .with_coarse_grain(s.coarse_grain);
@@ -144,6 +148,7 @@ impl fmt::Display for BedPreset {
             BedPreset::Patch => f.write_str("patch"),
             BedPreset::Paper => f.write_str("paper"),
             BedPreset::Onboard => f.write_str("onboard"),
+            BedPreset::Graded => f.write_str("graded"),
             BedPreset::Custom(s) => {
                 write!(
                     f,
@@ -169,9 +174,10 @@ impl FromStr for BedPreset {
             "patch" => return Ok(BedPreset::Patch),
             "paper" => return Ok(BedPreset::Paper),
             "onboard" => return Ok(BedPreset::Onboard),
+            "graded" => return Ok(BedPreset::Graded),
             _ => {}
         }
-        let usage = "known beds: patch, paper, onboard, or \
+        let usage = "known beds: patch, paper, onboard, graded, or \
                      `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]`";
         let mut spheres = None;
         let mut width = None;
@@ -288,6 +294,7 @@ mod tests {
             "patch",
             "paper",
             "onboard",
+            "graded",
             "spheres=1000,width=0.16,coarse=2.5",
             "spheres=6400,width=0.16,coarse=1",
             "spheres=1400,width=0.16,coarse=1,substrate=3,surface=800",
@@ -321,6 +328,24 @@ mod tests {
             let e = s.parse::<BedPreset>().unwrap_err();
             assert!(e.contains(why), "{s}: {e}");
         }
+    }
+
+    #[test]
+    fn the_graded_preset_is_its_custom_spec() {
+        let custom: BedPreset = "spheres=1380,width=0.26,substrate=4,surface=840,pocket=0.1"
+            .parse()
+            .unwrap();
+        for (mu, seed) in [(0.1, 0), (0.7, 3)] {
+            assert_eq!(
+                BedPreset::Graded.params(mu, 0.2, seed),
+                custom.params(mu, 0.2, seed)
+            );
+        }
+        let s = BedPreset::Graded.spec();
+        assert_eq!(
+            (s.spheres, s.surface, s.substrate_grain, s.pocket_m),
+            (1380, 840, 4.0, 0.1)
+        );
     }
 
     #[test]
