@@ -407,3 +407,73 @@ pub fn check_memory_budget(firmware: &Firmware, names: &[&str], test: &str) {
         problems.join("\n  ")
     );
 }
+
+/// A result record: tag and words.
+pub type Rec = (String, Vec<u32>);
+
+/// The `REC tag [w, …]` lines of a run.
+pub fn target_records(run: &Run) -> Vec<Rec> {
+    run.lines
+        .iter()
+        .filter_map(|l| l.strip_prefix("REC "))
+        .map(|l| {
+            let (tag, rest) = l.split_once(' ').expect("REC tag");
+            let inner = rest.trim().trim_start_matches('[').trim_end_matches(']');
+            let words = inner
+                .split(',')
+                .map(str::trim)
+                .filter(|s| !s.is_empty())
+                .map(|s| s.parse().expect("REC word"))
+                .collect();
+            (tag.to_string(), words)
+        })
+        .collect()
+}
+
+/// The `COUNT what n` lines of a run.
+pub fn counts(run: &Run) -> Vec<(String, u64)> {
+    run.lines
+        .iter()
+        .filter_map(|l| l.strip_prefix("COUNT "))
+        .map(|l| {
+            let (k, v) = l.split_once(' ').expect("COUNT line");
+            (k.to_string(), v.trim().parse().expect("COUNT value"))
+        })
+        .collect()
+}
+
+/// Compares target and host records word by word; on a mismatch reports the first
+/// differing records and the largest difference in f32 ULPs.
+pub fn assert_same_records(what: &str, target: &[Rec], host: &[Rec]) {
+    let mut bad = Vec::new();
+    for (k, (t, h)) in target.iter().zip(host).enumerate() {
+        if t != h {
+            let worst =
+                t.1.iter()
+                    .zip(&h.1)
+                    .map(|(&a, &b)| ulps(a, b))
+                    .max()
+                    .unwrap_or(0);
+            bad.push(format!(
+                "record {k}: target {t:?}\n            host   {h:?} (largest word difference {worst} f32 ULPs)"
+            ));
+        }
+    }
+    assert_eq!(
+        target.len(),
+        host.len(),
+        "{what}: {} records on target, {} on the host\n target {target:?}\n host {host:?}",
+        target.len(),
+        host.len()
+    );
+    assert!(
+        bad.is_empty(),
+        "{what}: results differ between Cortex-M4F and x86-64:\n  {}",
+        bad.join("\n  ")
+    );
+    let words: usize = host.iter().map(|r| r.1.len()).sum();
+    eprintln!(
+        "{what}: bit-identical ({} records, {words} words)",
+        host.len()
+    );
+}

@@ -25,8 +25,8 @@ use hop_core::onboard::{self, HopCycle, PatchRover, PatchWorld};
 use hop_core::planner::{Direction, GroundEstimator, MuEstimate, Planner};
 use hop_core::table::{Axes, Cell, HopValues, Provenance, Validity};
 use hop_tests::qemu_support::{
-    Firmware, Run, build_firmware, check_memory_budget, field, firmware_dir, qemu_or_skip,
-    run_qemu, show, ulps,
+    Firmware, Rec, assert_same_records, build_firmware, check_memory_budget, counts, field,
+    firmware_dir, qemu_or_skip, run_qemu, show, target_records,
 };
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -36,76 +36,6 @@ use std::time::Instant;
 fn firmware() -> &'static Firmware {
     static FW: OnceLock<Firmware> = OnceLock::new();
     FW.get_or_init(|| build_firmware(&["--bin", "onboard", "--bin", "rover_cycle"]))
-}
-
-/// A result record: tag and words.
-type Rec = (String, Vec<u32>);
-
-/// The `REC tag [w, …]` lines of a run.
-fn target_records(run: &Run) -> Vec<Rec> {
-    run.lines
-        .iter()
-        .filter_map(|l| l.strip_prefix("REC "))
-        .map(|l| {
-            let (tag, rest) = l.split_once(' ').expect("REC tag");
-            let inner = rest.trim().trim_start_matches('[').trim_end_matches(']');
-            let words = inner
-                .split(',')
-                .map(str::trim)
-                .filter(|s| !s.is_empty())
-                .map(|s| s.parse().expect("REC word"))
-                .collect();
-            (tag.to_string(), words)
-        })
-        .collect()
-}
-
-/// The `COUNT what n` lines of a run.
-fn counts(run: &Run) -> Vec<(String, u64)> {
-    run.lines
-        .iter()
-        .filter_map(|l| l.strip_prefix("COUNT "))
-        .map(|l| {
-            let (k, v) = l.split_once(' ').expect("COUNT line");
-            (k.to_string(), v.trim().parse().expect("COUNT value"))
-        })
-        .collect()
-}
-
-/// Compares target and host records word by word; on a mismatch reports the first
-/// differing records and the largest difference in f32 ULPs.
-fn assert_same_records(what: &str, target: &[Rec], host: &[Rec]) {
-    let mut bad = Vec::new();
-    for (k, (t, h)) in target.iter().zip(host).enumerate() {
-        if t != h {
-            let worst =
-                t.1.iter()
-                    .zip(&h.1)
-                    .map(|(&a, &b)| ulps(a, b))
-                    .max()
-                    .unwrap_or(0);
-            bad.push(format!(
-                "record {k}: target {t:?}\n            host   {h:?} (largest word difference {worst} f32 ULPs)"
-            ));
-        }
-    }
-    assert_eq!(
-        target.len(),
-        host.len(),
-        "{what}: {} records on target, {} on the host\n target {target:?}\n host {host:?}",
-        target.len(),
-        host.len()
-    );
-    assert!(
-        bad.is_empty(),
-        "{what}: results differ between Cortex-M4F and x86-64:\n  {}",
-        bad.join("\n  ")
-    );
-    let words: usize = host.iter().map(|r| r.1.len()).sum();
-    eprintln!(
-        "{what}: bit-identical ({} records, {words} words)",
-        host.len()
-    );
 }
 
 /// The `onboard` computation on the host: the same calls in the same order.

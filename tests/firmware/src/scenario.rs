@@ -112,6 +112,34 @@ pub static PATCH_BED: &[u8] = include_bytes!("../fixtures/patch_bed.bin");
 /// `fixtures_are_reproducible`): the rover cycle's table.
 pub static PATCH_TABLE: &[u8] = include_bytes!("../fixtures/patch_table.bin");
 
+/// A settled graded patch (`hop_core::onboard::graded_patch_bed(GRADED_MU, PATCH_MU_R,
+/// GRADED_SEED)`, f32, `bed::save`; see `qemu_graded.rs`).
+pub static GRADED_BED: &[u8] = include_bytes!("../fixtures/graded_bed.bin");
+/// Sand friction of the graded bed.
+pub const GRADED_MU: f64 = 0.5;
+/// Lattice seed of the graded bed.
+pub const GRADED_SEED: u64 = 1;
+/// Length of the graded hop segment after the torquer starts, s (≈ 600 steps after the
+/// 5 ms rest): a whole graded hop is ≈ 10¹¹ instructions, too long for the test suite.
+pub const GRADED_SEGMENT_S: f64 = 0.002;
+
+/// The first [`GRADED_SEGMENT_S`] of the study's hop at [`PREDICT_OMEGA`] on the graded bed
+/// (outcome `timeout` unless it released by then).
+///
+/// # Errors
+/// Whatever `predict_hop_within` returns.
+pub fn graded_segment(
+    world: &mut hop_core::onboard::GradedPatchWorld,
+) -> Result<HopReport, hop_core::onboard::PatchError> {
+    hop_core::onboard::predict_hop_within(
+        world,
+        GRADED_BED,
+        PREDICT_OMEGA,
+        f64::from(G),
+        Some(GRADED_SEGMENT_S),
+    )
+}
+
 /// Cell capacity of the decoded tables.
 pub const TABLE_CELLS: usize = 64;
 /// A decoded table.

@@ -1,0 +1,54 @@
+//! The graded patch on the Cortex-M4F (issue 5, item 2): load a settled graded bed (fine
+//! sand on a 4 × substrate, `hop_core::onboard::graded_patch_bed`) from flash into a static
+//! `GradedPatchWorld` (214 KiB) and run a bounded segment of the study's hop on it
+//! (`scenario::graded_segment`: the 5 ms rest and 2 ms of torquer spin-up).
+//!
+//! Logs the segment's `REC` records (compared bit for bit by `tests/tests/qemu_graded.rs`
+//! with the same f32 computation on x86-64), its instruction count (`COUNT`, under
+//! `qemu -icount shift=0`) and a closing `RESULT` line. Exits 0, or 2 on an engine error.
+#![no_std]
+#![no_main]
+
+use hop_core::onboard::GradedPatchWorld;
+use hop_firmware::scenario;
+use hop_firmware::{EXIT_ENGINE_ERROR, EXIT_PANIC, StaticCell, exit, icount, stack};
+
+static WORLD: StaticCell<GradedPatchWorld> = StaticCell::new(GradedPatchWorld::new());
+
+fn rec(tag: &str, words: &[u32]) {
+    defmt::println!("REC {=str} {=[?]}", tag, words);
+}
+
+#[cortex_m_rt::entry]
+fn main() -> ! {
+    let (Some(cp), Some(world)) = (cortex_m::Peripherals::take(), WORLD.take()) else {
+        exit(EXIT_PANIC)
+    };
+    let counter = icount::Counter::start(cp.SYST);
+    let t = counter.insns();
+    let segment = scenario::graded_segment(world);
+    let insns = counter.insns() - t;
+    let report = match segment {
+        Ok(r) => r,
+        Err(e) => {
+            defmt::error!("graded segment failed: {}", e);
+            exit(EXIT_ENGINE_ERROR)
+        }
+    };
+    defmt::println!("COUNT graded_segment {=u64}", insns);
+    rec("hop", &scenario::hop_words(&report));
+    let d = world.digest();
+    rec(
+        "world",
+        &[(d >> 32) as u32, d as u32, world.grains.len() as u32],
+    );
+    defmt::println!(
+        "RESULT name=graded segment_insns={=u64} steps={=u64} spheres={=usize} stack={=usize} outcome={=str}",
+        insns,
+        report.steps,
+        world.grains.len(),
+        stack::high_water(),
+        report.outcome.name()
+    );
+    exit(0)
+}

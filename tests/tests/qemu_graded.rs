@@ -1,0 +1,126 @@
+//! The graded patch on target (issue 5, item 2): builds the `graded` firmware
+//! (tests/firmware), boots it under `qemu-system-arm -machine mps2-an386 -cpu cortex-m4
+//! -icount shift=0`, and compares its records with the same f32 computation on x86-64
+//! (`scenario::graded_segment`, one file compiled into both): the graded engine path
+//! (two species, per-species laws, a 4 × substrate under fine sand) gives the same bits on
+//! the Cortex-M4F. Also checks that the bed fixture is what the preset gives, and that the
+//! firmware with its static `GradedPatchWorld` fits the memory map (size golden).
+//!
+//! A whole graded hop is ≈ 10¹¹ instructions (minutes in QEMU), so the test runs a bounded
+//! segment (5 ms rest + 2 ms of spin-up) and reports its instructions per particle-step.
+//!
+//! Regenerate the fixture: `HOP_BLESS=1 cargo test -p hop-tests --test qemu_graded fixture`.
+
+#[allow(dead_code)]
+#[path = "../firmware/src/scenario.rs"]
+mod scenario;
+
+use hop_core::bed::{self, build_bed};
+use hop_core::onboard::{self, GradedPatchWorld};
+use hop_tests::qemu_support::{
+    Firmware, Rec, assert_same_records, build_firmware, check_memory_budget, counts, field,
+    firmware_dir, qemu_or_skip, run_qemu, show, target_records,
+};
+use std::sync::OnceLock;
+use std::time::Instant;
+
+fn firmware() -> &'static Firmware {
+    static FW: OnceLock<Firmware> = OnceLock::new();
+    FW.get_or_init(|| build_firmware(&["--bin", "graded"]))
+}
+
+/// The graded bed as the preset makes it, f32, saved.
+fn make_bed() -> Vec<u8> {
+    let mut world: Box<GradedPatchWorld> = bytemuck::zeroed_box();
+    *world = GradedPatchWorld::new();
+    let p = onboard::graded_patch_bed(
+        scenario::GRADED_MU,
+        scenario::PATCH_MU_R,
+        scenario::GRADED_SEED,
+    );
+    let rep = build_bed(&mut *world, &p).expect("graded bed settles");
+    eprintln!(
+        "graded bed: {} spheres, surface {:.4} m, {} + {} steps, most contact slots in use {}",
+        rep.stats.spheres,
+        rep.stats.surface,
+        rep.settle_steps,
+        rep.relax_steps,
+        world.max_slots_in_use()
+    );
+    let mut buf = vec![0u8; 1 << 20];
+    let n = bed::save(&*world, &p.world_config().unwrap(), &mut buf).expect("save bed");
+    buf.truncate(n);
+    buf
+}
+
+/// The segment on the host: records as the firmware emits them.
+fn host_segment() -> Vec<Rec> {
+    let mut world: Box<GradedPatchWorld> = bytemuck::zeroed_box();
+    *world = GradedPatchWorld::new();
+    let report = scenario::graded_segment(&mut world).expect("host graded segment");
+    eprintln!("host graded segment: {report:?}");
+    let d = world.digest();
+    vec![
+        ("hop".to_string(), scenario::hop_words(&report).to_vec()),
+        (
+            "world".to_string(),
+            vec![(d >> 32) as u32, d as u32, world.grains.len() as u32],
+        ),
+    ]
+}
+
+#[test]
+fn graded_fixture_is_reproducible() {
+    let t0 = Instant::now();
+    let bytes = make_bed();
+    if std::env::var_os("HOP_BLESS").is_some_and(|v| v == "1") {
+        std::fs::write(firmware_dir().join("fixtures/graded_bed.bin"), &bytes).unwrap();
+        eprintln!("blessed fixtures/graded_bed.bin ({} B)", bytes.len());
+        return;
+    }
+    eprintln!(
+        "graded bed regenerated in {:.1} s",
+        t0.elapsed().as_secs_f64()
+    );
+    assert!(
+        bytes == scenario::GRADED_BED,
+        "tests/firmware/fixtures/graded_bed.bin differs from what the preset gives now: \
+         HOP_BLESS=1 cargo test -p hop-tests --test qemu_graded fixture"
+    );
+}
+
+#[test]
+fn graded_segment_matches_host() {
+    if !qemu_or_skip() {
+        return;
+    }
+    let elf = firmware().elf("graded");
+    let (run, host) = std::thread::scope(|s| {
+        let h = s.spawn(host_segment);
+        (run_qemu(elf, &[]), h.join().expect("host thread"))
+    });
+    show("graded", &run);
+    assert_eq!(run.code, 0, "graded firmware exit code (2 = engine error)");
+    assert_same_records("graded", &target_records(&run), &host);
+    let f = run.result();
+    let insns: u64 = field(&f, "segment_insns");
+    let steps: u64 = field(&f, "steps");
+    let spheres: u64 = field(&f, "spheres");
+    assert!(insns > 0, "instruction counter did not run");
+    assert_eq!(counts(&run).len(), 1);
+    eprintln!(
+        "graded segment: {insns} instructions (QEMU -icount), {steps} steps × {spheres} spheres \
+         = {:.0} per particle-step (bed load included); stack peak {} B; QEMU {:.1} s wall",
+        insns as f64 / (steps * spheres) as f64,
+        f["stack"],
+        run.wall.as_secs_f64()
+    );
+}
+
+#[test]
+fn graded_firmware_fits_the_memory_budget() {
+    if !qemu_or_skip() {
+        return;
+    }
+    check_memory_budget(firmware(), &["graded"], "qemu_graded");
+}
