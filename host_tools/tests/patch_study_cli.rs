@@ -1,7 +1,7 @@
 //! `host-tools patch-study` end to end on two tiny coarse beds and a one-cell grid: a
 //! candidate equal to the reference compares to exactly zero error, a different one does
 //! not, the files are written, a rerun takes everything from the journals, bad beds are
-//! refused before any computing.
+//! refused before any computing; a finished table can stand in for the reference.
 
 use std::path::Path;
 use std::process::Command;
@@ -106,6 +106,58 @@ fn study_compares_candidates_with_the_reference() {
         .as_f64()
         .unwrap();
     assert!((got - theta0).abs() < 1e-9, "{got} vs seed 0 {theta0}");
+
+    a_finished_table_serves_as_the_reference(dir.path(), &out);
+}
+
+/// `--reference-table`, on the finished study in `out` (by
+/// `study_compares_candidates_with_the_reference`, which calls this to reuse its runs).
+fn a_finished_table_serves_as_the_reference(dir: &Path, out: &Path) {
+    let o = study(out, &["--report-only"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let from_runs: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
+    let table = out.join("spheres200_width0.15_coarse3/table.bin");
+    assert!(table.exists());
+
+    // The reference's own table, read instead of its runs, in a fresh folder: the same
+    // comparison up to the table's f32 rounding.
+    let out2 = dir.join("from_table");
+    let o = study(&out2, &["--reference-table", table.to_str().unwrap()]);
+    let log = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{log}");
+    let from_table: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("study.json")).unwrap()).unwrap();
+    for (a, b) in [("theta_ref_deg", 1e-4), ("speed_ref_m_s", 1e-7)] {
+        for k in 0..2 {
+            let x = from_runs["candidates"][k]["cells"][0][a].as_f64().unwrap();
+            let y = from_table["candidates"][k]["cells"][0][a].as_f64().unwrap();
+            assert!((x - y).abs() <= b * x.abs().max(1.0), "{a}: {x} vs {y}");
+        }
+    }
+
+    // A table of another grid, or made for another bed, is refused before computing.
+    let out3 = dir.join("refused");
+    let other_grid = dir.join("other_grid.toml");
+    std::fs::write(&other_grid, "omega = \"1000\"\nmu = \"0.3\"\nseeds = 2\n").unwrap();
+    for (reference, file, why) in [
+        (REFERENCE, &other_grid, "its grid is not the study's"),
+        (OTHER, &out.with_extension("toml"), "another scenario"),
+    ] {
+        let o = host_tools()
+            .args(["patch-study", "-q", "--reference", reference])
+            .args(["--candidate", REFERENCE, "--reference-table"])
+            .arg(&table)
+            .arg("--study")
+            .arg(file)
+            .arg("--out")
+            .arg(&out3)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && e.contains(why), "{reference}: {e}");
+        assert!(!out3.exists(), "{reference}: computed something");
+    }
 }
 
 #[test]

@@ -39,6 +39,12 @@ pub struct Args {
     /// found there are not recomputed.
     #[arg(long = "reference-from", value_name = "DIR")]
     pub reference_from: Vec<PathBuf>,
+    /// The reference as a finished table instead of runs: the `table.bin` of a
+    /// `build-table` run on the reference bed over the study's grid, with its
+    /// `provenance.json` beside it (checked against this engine's scenario). Nothing of
+    /// the reference is computed; its values are the table's f32 values.
+    #[arg(long = "reference-table", value_name = "TABLE.bin")]
+    pub reference_table: Option<PathBuf>,
     /// Seeds per cell [default: 2].
     #[arg(long)]
     pub seeds: Option<u32>,
@@ -73,6 +79,8 @@ pub struct StudyFile {
     pub candidates: Option<Vec<String>>,
     /// Folders with reference runs.
     pub reference_from: Option<Vec<PathBuf>>,
+    /// The reference's finished table (see `--reference-table`).
+    pub reference_table: Option<PathBuf>,
     /// Seeds per cell.
     pub seeds: Option<u32>,
     /// Seeds per cell on the reference bed (default: `seeds`).
@@ -131,6 +139,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .map(|s| s.parse().map_err(anyhow::Error::msg))
         .collect::<anyhow::Result<_>>()?;
     let mut reference_from = file.reference_from.clone().unwrap_or_default();
+    let reference_table = a.reference_table.clone().or(file.reference_table.clone());
     reference_from.extend(a.reference_from.iter().cloned());
     let criteria = Criteria {
         theta_tol_deg: file.theta_tol_deg.unwrap_or(2.0),
@@ -160,6 +169,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         study::footprint(bed)?;
     }
 
+    // A finished reference table is checked before anything is computed.
+    let reference_from_table = match &reference_table {
+        Some(path) => Some(table_as_reference(
+            path,
+            &sweep_for(reference, reference_seeds)?,
+            reference,
+        )?),
+        None => None,
+    };
+
     let stop = Arc::new(AtomicBool::new(false));
     super::build_table::install_ctrl_c(stop.clone());
     let beds_dir = a.out.join("beds");
@@ -177,7 +196,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         let params = sweep_for(bed, if is_reference { reference_seeds } else { seeds })?;
         let dir = a.out.join(folder_name(bed));
         let extra: &[PathBuf] = if is_reference { &reference_from } else { &[] };
-        let mut table = collect(&params, &dir, extra)?;
+        let mut table = match (&reference_from_table, is_reference) {
+            (Some(t), true) => Some(t.clone()),
+            _ => collect(&params, &dir, extra)?,
+        };
         let skip_reference = is_reference && a.no_reference_runs;
         let compute = !(a.report_only || skip_reference);
         if table.is_none() && compute && !stop.load(Ordering::Relaxed) {
@@ -301,6 +323,119 @@ fn collect(
     h.params = params.clone();
     h.provenance.seeds_per_cell = u8::try_from(params.seeds).unwrap_or(u8::MAX);
     Ok(Some(assemble(&h, &results)?))
+}
+
+/// The reference's [`SweepTable`] from a finished table file (`--reference-table`).
+///
+/// The table must cover the study's grid, and its scenario (the provenance in the file and
+/// the evaluator description in the `provenance.json` beside it) must be the one this
+/// engine would compute for `bed`: a table from another scenario or engine is refused.
+/// The values are the file's f32 means and spreads; the spreads of v_x and v_y are not
+/// in the format and read NaN (the study does not use them).
+fn table_as_reference(
+    path: &Path,
+    params: &SweepParams,
+    bed: BedPreset,
+) -> anyhow::Result<SweepTable> {
+    use crate::sweep::aggregate::{CellStats, CellValidity};
+    use crate::sweep::{Evaluator, FailKind};
+    use hop_core::table::Validity;
+    let (t, _) = crate::table_file::read_table(path)?;
+    let axes = crate::table_file::core_axes(params)
+        .map_err(|e| anyhow::anyhow!("the study's grid: {e}"))?;
+    if t.axes != axes {
+        anyhow::bail!(
+            "{}: its grid is not the study's ({})",
+            path.display(),
+            params.summary()
+        );
+    }
+    let eval = DemEvaluator::with_bed(PathBuf::new(), bed);
+    let mut want = eval.provenance();
+    want.seeds_per_cell = t.provenance.seeds_per_cell;
+    want.scenario_hash = t.provenance.scenario_hash;
+    if want != t.provenance {
+        anyhow::bail!(
+            "{}: made for another scenario or engine than the bed `{bed}` here\n  table: \
+             {:?}\n  here:  {want:?}",
+            path.display(),
+            t.provenance
+        );
+    }
+    let side = path.with_file_name("provenance.json");
+    let text = std::fs::read_to_string(&side).with_context(|| {
+        format!(
+            "reading {} (the evaluator that made the table)",
+            side.display()
+        )
+    })?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", side.display()))?;
+    let evaluator = eval.describe();
+    // The description has grown keys since the first tables (the bed's name, coarse-grain,
+    // headroom, relax time): compare what both name.
+    let made = json.get("evaluator").unwrap_or(&serde_json::Value::Null);
+    let same = |path: &[&str]| {
+        let pick =
+            |v: &serde_json::Value| path.iter().try_fold(v.clone(), |v, k| v.get(k).cloned());
+        pick(made).is_some() && pick(made) == pick(&evaluator)
+    };
+    let shared: [&[&str]; 9] = [
+        &["engine"],
+        &["rover"],
+        &["torquer"],
+        &["hop"],
+        &["sand"],
+        &["slab_factor"],
+        &["bed", "prep_gravity_m_s2"],
+        &["bed", "relax_gravity_m_s2"],
+        &["bed", "time_step"],
+    ];
+    if let Some(diff) = shared.iter().find(|p| !same(p)) {
+        anyhow::bail!(
+            "{}: the table was made with another evaluator than this engine's for `{bed}` \
+             (`{}` differs)",
+            side.display(),
+            diff.join(".")
+        );
+    }
+    let seeds = u32::from(t.provenance.seeds_per_cell);
+    let mut cells = Vec::with_capacity(t.cells.len());
+    for (i, c) in t.cells.iter().enumerate() {
+        let validity = match c.validity {
+            Validity::Hop => CellValidity::Hop,
+            Validity::Mixed => CellValidity::Mixed,
+            Validity::Stuck => CellValidity::Failed(FailKind::Stuck),
+            Validity::Timeout => CellValidity::Failed(FailKind::Timeout),
+            Validity::NumericalFailure => CellValidity::Failed(FailKind::Numerical),
+            Validity::NotComputed => {
+                anyhow::bail!("{}: cell {i} was not computed", path.display())
+            }
+        };
+        let f = f64::from;
+        cells.push(CellStats {
+            theta_rad: f(c.theta_deg).to_radians(),
+            speed_m_s: f(c.speed_m_s),
+            vx_m_s: f(c.vx_m_s),
+            vy_m_s: f(c.vy_m_s),
+            theta_spread_rad: f(c.theta_spread_deg).to_radians(),
+            speed_spread_m_s: f(c.speed_spread_m_s),
+            vx_spread_m_s: f64::NAN,
+            vy_spread_m_s: f64::NAN,
+            hops: u32::from(c.seeds_used),
+            seeds,
+            validity,
+        });
+    }
+    let mut params = params.clone();
+    params.seeds = seeds;
+    Ok(SweepTable {
+        params_hash: format!("fnv1a64:{:016x}", t.provenance.scenario_hash),
+        params,
+        provenance: t.provenance,
+        evaluator,
+        cells,
+    })
 }
 
 fn write_report(
