@@ -46,7 +46,9 @@ pub struct Args {
     #[arg(long)]
     pub seed_base: Option<u64>,
     /// Sand bed: `patch` (2 400 spheres, 0.16 m), `paper` (the study's 16 081 spheres,
-    /// 0.40 m), `onboard` (the firmware's patch) or `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see host_tools/README.md).
+    /// 0.40 m), `onboard` (the firmware's patch), `graded` (the firmware's graded patch) or
+    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see
+    /// host_tools/README.md).
     #[arg(long)]
     pub bed: Option<String>,
     /// A TOML sweep file with any of: preset, omega, mu, mu_r, g, seeds, seed_base, bed.

@@ -29,7 +29,9 @@ pub struct Args {
     /// theta_tol_deg, speed_tol, world_budget_kib, reference_from. Flags override it.
     #[arg(long, value_name = "FILE.toml")]
     pub study: Option<PathBuf>,
-    /// Candidate beds (repeat): `patch`, `onboard` or `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see host_tools/README.md).
+    /// Candidate beds (repeat): `patch`, `onboard`, `graded` or
+    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see
+    /// host_tools/README.md).
     #[arg(long = "candidate", value_name = "BED")]
     pub candidates: Vec<String>,
     /// Reference bed [default: paper].

@@ -32,7 +32,9 @@ pub struct Args {
     #[arg(long)]
     pub g: Option<f64>,
     /// Bed: `patch` (2 400 spheres, 0.16 m), `paper` (16 081 spheres, 0.40 m), `onboard`
-    /// (the firmware's patch) or `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see host_tools/README.md) [default: patch].
+    /// (the firmware's patch), `graded` (the firmware's graded patch) or
+    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see
+    /// host_tools/README.md) [default: patch].
     #[arg(long)]
     pub bed: Option<BedPreset>,
     /// Ground: `sand` (DEM bed) or `rigid` (the rigid-ground reference) [default: sand].
