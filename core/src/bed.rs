@@ -727,6 +727,65 @@ pub fn bed_stats<R: Real, const N: usize, const K: usize, const C: usize>(
     }
 }
 
+/// The free surface of a bed over a strip of its width (see [`surface_relief`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfaceRelief {
+    /// Lowest column top in the strip (m; 0 for a column without spheres: the floor).
+    pub lowest: f64,
+    /// Highest column top in the strip (m).
+    pub highest: f64,
+    /// Mean column top (m).
+    pub mean: f64,
+    /// Columns in the strip.
+    pub columns: u32,
+}
+
+impl SurfaceRelief {
+    /// Highest minus lowest column top (m).
+    pub fn relief(&self) -> f64 {
+        self.highest - self.lowest
+    }
+}
+
+/// The free surface of `world` over `x0 ≤ x < x1`: the top of the highest active sphere in
+/// each of the columns `column` wide that tile the strip (at most 512; a last, narrower
+/// column included), as `bed_stats` measures the whole width. Under the rover's footprint
+/// this tells how flat the ground it is set on is. A column that holds no sphere centre
+/// reads as the floor, so make `column` at least the spheres' spacing (a mean diameter
+/// in a settled bed).
+///
+/// Returns `None` for an empty or non-finite strip or a column width ≤ 0.
+pub fn surface_relief<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &World<R, N, K, C>,
+    x0: f64,
+    x1: f64,
+    column: f64,
+) -> Option<SurfaceRelief> {
+    if !(x0.is_finite() && x1.is_finite() && column.is_finite() && x1 > x0 && column > 0.0) {
+        return None;
+    }
+    let columns = (libm::ceil((x1 - x0) / column) as usize).clamp(1, 512);
+    let mut tops = [0.0f64; 512];
+    let g = &world.grains;
+    for ((p, r), a) in g.pos.iter().zip(&g.radius).zip(&g.active).take(g.len()) {
+        let x = p.x.to_f64();
+        if !*a || x < x0 || x >= x1 {
+            continue;
+        }
+        let c = (((x - x0) / (x1 - x0) * columns as f64) as usize).min(columns - 1);
+        if let Some(t) = tops.get_mut(c) {
+            *t = t.max(p.y.to_f64() + r.to_f64());
+        }
+    }
+    let tops = tops.get(..columns)?;
+    Some(SurfaceRelief {
+        lowest: tops.iter().copied().fold(f64::INFINITY, f64::min),
+        highest: tops.iter().copied().fold(0.0, f64::max),
+        mean: tops.iter().sum::<f64>() / columns as f64,
+        columns: columns as u32,
+    })
+}
+
 const MAGIC: [u8; 4] = *b"HOPB";
 /// Version of the saved-bed byte format of a uniform bed.
 pub const BED_FORMAT_VERSION: u16 = 1;
@@ -986,6 +1045,33 @@ mod tests {
         l.balanced = true;
         let graded = cols(&l);
         assert!(graded[0] < 0.01 && graded[1] > 0.09 && graded[2] < 0.01 && graded[3] > 0.09);
+    }
+
+    #[test]
+    fn surface_relief_measures_the_column_tops() {
+        let p = graded();
+        let mut w = W::new();
+        place_lattice(&mut w, &p).unwrap();
+        let l = p.lattice().unwrap();
+        let s = &l.surface;
+        let r = p.mean_radius;
+        // Over the fine layer: every column's top is the top row's height plus one radius
+        // (r̄ ± 10 %).
+        let top = s.top() - 0.5 * s.pitch_y;
+        let f = surface_relief(&w, s.x0, s.x0 + 20.0 * s.pitch_x, s.pitch_x).unwrap();
+        assert_eq!(f.columns, 20);
+        assert!(f.lowest >= top + 0.9 * r - 1e-12 && f.highest <= top + 1.1 * r + 1e-12);
+        assert!(f.relief() <= 0.2 * r + 1e-12 && f.lowest <= f.mean && f.mean <= f.highest);
+        // Across the layer's edge the step down to the bare substrate shows.
+        let sub_top = l.substrate.as_ref().unwrap().top();
+        let e = surface_relief(&w, 0.0, 0.03, 2.0 * r).unwrap();
+        assert!(e.lowest < sub_top && e.highest > top, "{e:?}");
+        // An empty strip is the floor; bad strips are refused.
+        let empty = surface_relief(&W::new(), 0.0, 0.01, 1e-3).unwrap();
+        assert_eq!((empty.lowest, empty.highest, empty.columns), (0.0, 0.0, 10));
+        for (x0, x1, c) in [(0.02, 0.01, 1e-3), (0.0, 0.01, 0.0), (0.0, f64::NAN, 1e-3)] {
+            assert_eq!(surface_relief(&w, x0, x1, c), None);
+        }
     }
 
     #[test]

@@ -196,6 +196,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         last_peak_step: 0,
     };
     let mut start: Option<Snapshot> = None;
+    let mut relief: Option<hop_core::bed::SurfaceRelief> = None;
+    let (side, column) = (hop.rover.side, 2.0 * bed.mean_radius);
     let mut max_slots = 0usize;
     let max_time = hop.max_time;
     let started = std::time::Instant::now();
@@ -204,6 +206,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             bar.set_prefix("hop");
             bar.set_position(0);
             start = Some(Snapshot::capture(world, "start (torquer on)", sample.time));
+            let c = 0.5 * world.width();
+            relief = hop_core::bed::surface_relief(world, c - 0.5 * side, c + 0.5 * side, column);
         }
         if rec.step.is_multiple_of(rec.stride) {
             rec.rows.push(*sample);
@@ -262,6 +266,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         "surface_m": report.surface,
         "ejected_spheres": report.ejected,
         "max_contact_slots_in_use": max_slots,
+        "surface_under_rover": relief.map(|r| serde_json::json!({
+            "lowest_m": r.lowest, "highest_m": r.highest, "mean_m": r.mean,
+            "relief_m": r.relief(), "columns": r.columns,
+        })),
         "bed_report": bed_report,
         "parameters": scenario_json,
     });
@@ -327,6 +335,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 .context("summary object")?
                 .insert("failure".into(), serde_json::json!(format!("{r:?}")));
         }
+    }
+    if let Some(r) = relief {
+        text += &format!(
+            "  sand under the rover at torquer start: column tops {:.2}–{:.2} cm (relief {:.2} mm \
+             over {} columns one grain wide)\n",
+            r.lowest * 100.0,
+            r.highest * 100.0,
+            r.relief() * 1e3,
+            r.columns
+        );
     }
     text += &format!(
         "  {} steps, {:.4} s simulated in {:.1} s wall; at most {} contact slots of {} in use by one sphere during the hop\n",
