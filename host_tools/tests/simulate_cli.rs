@@ -129,6 +129,24 @@ fn sand_hop_end_to_end_from_a_scenario_file() {
     );
     let sink = s["sinkage_m"].as_f64().unwrap();
     assert!(sink > 0.0 && sink < 0.05, "sinkage {sink}");
+    // The sand under the rover: 40 columns of one grain across its 5 cm; the rover's
+    // initial height is the highest of them (zero overlap) and the settled patch is
+    // 2–2.5 cm deep, rough by a few grains.
+    let u = &s["surface_under_rover"];
+    let (lo, hi, mean) = (
+        u["lowest_m"].as_f64().unwrap(),
+        u["highest_m"].as_f64().unwrap(),
+        u["mean_m"].as_f64().unwrap(),
+    );
+    assert_eq!(u["columns"], 40, "{u:#}");
+    assert!(0.015 < lo && lo <= mean && mean <= hi && hi < 0.03, "{u:#}");
+    assert!((u["relief_m"].as_f64().unwrap() - (hi - lo)).abs() < 1e-15);
+    assert!(hi - lo < 4.0 * 2.0 * 6.3e-4, "{u:#}");
+    let surface = s["surface_m"].as_f64().unwrap();
+    assert!(
+        (surface - hi).abs() < 1e-3,
+        "rover set at {surface}, column tops {u:#}"
+    );
     assert!(
         std::fs::read_dir(dir.path().join("beds")).unwrap().count() >= 1,
         "bed cached"
