@@ -8,9 +8,9 @@
 //! mean radius 2.5 × the study's 0.63 mm (1.575 mm, same material and ±10 % spread) in a
 //! 0.16 m wide box** (3.2 rover widths), 23 lattice rows (8.5 cm of lattice, ≈ 6.4 cm
 //! settled: the depth of the study's 16 081-sphere bed), 0.1 m of headroom as on the host.
-//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 177.5 KiB of static
-//! RAM on the target; the firmware adds ≈ 2.4 KiB of statics (table, planner) and its
-//! stack (5 KiB peak).
+//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 165.1 KiB of static
+//! RAM on the target (154 B per sphere, 4 B per cell); the firmware adds ≈ 2.4 KiB of
+//! statics (table, planner) and its stack (5 KiB peak).
 //!
 //! It was chosen by the patch study (`host-tools patch-study`, docs/PATCH_STUDY.md): the
 //! quick table grid on candidate patches against the 16 081-sphere bed. **No candidate
