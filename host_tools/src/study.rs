@@ -43,6 +43,8 @@ pub struct BedFootprint {
     pub width_m: f64,
     /// Coarse-graining factor (mean radius / 0.63 mm).
     pub coarse_grain: f64,
+    /// Radius factor of a graded bed's substrate (1 in a uniform bed).
+    pub substrate_grain: f64,
     /// Mean sphere radius, m.
     pub mean_radius_m: f64,
     /// Depth of the initial square lattice, m (the settled bed is ≈ 0.77 × as deep).
@@ -65,6 +67,7 @@ pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
         spheres: p.count,
         width_m: p.width,
         coarse_grain: spec.coarse_grain,
+        substrate_grain: spec.substrate_grain,
         mean_radius_m: p.mean_radius,
         lattice_depth_m: cfg.height - p.headroom,
         cells,

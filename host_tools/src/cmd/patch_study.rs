@@ -518,12 +518,17 @@ fn write_report(
 }
 
 fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
-    // One series per (coarse-graining, width): along it, more spheres = a deeper bed.
-    let mut groups: BTreeMap<(u64, u64), Vec<&Comparison>> = BTreeMap::new();
+    // One series per (coarse-graining, substrate, width): along it, more spheres = a
+    // deeper bed.
+    let mut groups: BTreeMap<(u64, u64, u64), Vec<&Comparison>> = BTreeMap::new();
     for r in rows {
         let f = &r.footprint;
         groups
-            .entry((f.coarse_grain.to_bits(), f.width_m.to_bits()))
+            .entry((
+                f.coarse_grain.to_bits(),
+                f.substrate_grain.to_bits(),
+                f.width_m.to_bits(),
+            ))
             .or_default()
             .push(r);
     }
@@ -533,10 +538,15 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
     let mut speed = Vec::new();
     for (i, (_, mut g)) in groups.into_iter().enumerate() {
         g.sort_by(|a, b| x(a).total_cmp(&x(b)));
-        let label = format!(
-            "{}× sand, {} m box",
-            g[0].footprint.coarse_grain, g[0].footprint.width_m
-        );
+        let f = &g[0].footprint;
+        let label = if f.substrate_grain > 1.0 {
+            format!(
+                "{}× sand on {}× substrate, {} m box",
+                f.coarse_grain, f.substrate_grain, f.width_m
+            )
+        } else {
+            format!("{}× sand, {} m box", f.coarse_grain, f.width_m)
+        };
         theta.push(Series {
             label: label.clone(),
             color: i % 6,
