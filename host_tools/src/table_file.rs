@@ -93,6 +93,35 @@ pub fn core_cell(c: &CellStats) -> Cell {
     }
 }
 
+/// Aggregated statistics back from hop-core's cell (the inverse of [`core_cell`], in f32
+/// precision) for a table of `seeds` seeds per cell. The spreads of v_x and v_y are not in
+/// the format and read NaN; a numerical, capacity or other failure reads `Numerical`.
+/// `None` for a cell that was not computed.
+pub fn cell_stats(c: &Cell, seeds: u32) -> Option<CellStats> {
+    let validity = match c.validity {
+        Validity::Hop => CellValidity::Hop,
+        Validity::Mixed => CellValidity::Mixed,
+        Validity::Stuck => CellValidity::Failed(FailKind::Stuck),
+        Validity::Timeout => CellValidity::Failed(FailKind::Timeout),
+        Validity::NumericalFailure => CellValidity::Failed(FailKind::Numerical),
+        Validity::NotComputed => return None,
+    };
+    let f = f64::from;
+    Some(CellStats {
+        theta_rad: f(c.theta_deg).to_radians(),
+        speed_m_s: f(c.speed_m_s),
+        vx_m_s: f(c.vx_m_s),
+        vy_m_s: f(c.vy_m_s),
+        theta_spread_rad: f(c.theta_spread_deg).to_radians(),
+        speed_spread_m_s: f(c.speed_spread_m_s),
+        vx_spread_m_s: f64::NAN,
+        vy_spread_m_s: f64::NAN,
+        hops: u32::from(c.seeds_used),
+        seeds,
+        validity,
+    })
+}
+
 /// Runs `f` on a thread with a large stack: a `Table<HOST_CELLS>` is a few MiB inline.
 pub fn with_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     std::thread::scope(|s| {

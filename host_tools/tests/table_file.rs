@@ -50,3 +50,37 @@ fn round_trip_and_damage() {
     long.push(0);
     assert!(decode(&long).is_err());
 }
+
+#[test]
+fn cell_stats_inverts_core_cell() {
+    use hop_core::table::{Cell, HopValues, Validity};
+    use host_tools::table_file::{cell_stats, core_cell};
+    let hop = |validity| {
+        let mut c = Cell::hop(
+            HopValues {
+                theta_deg: 38.5,
+                speed_m_s: 0.12,
+                vx_m_s: 0.075,
+                vy_m_s: 0.094,
+            },
+            1.25,
+            0.01,
+            2,
+        );
+        c.validity = validity;
+        c
+    };
+    for c in [
+        hop(Validity::Hop),
+        hop(Validity::Mixed),
+        Cell::no_hop(Validity::Stuck, 0),
+        Cell::no_hop(Validity::Timeout, 0),
+        Cell::no_hop(Validity::NumericalFailure, 0),
+    ] {
+        let s = cell_stats(&c, 2).unwrap();
+        assert_eq!(s.seeds, 2);
+        assert!(s.vx_spread_m_s.is_nan() && s.vy_spread_m_s.is_nan());
+        assert_eq!(core_cell(&s), c, "{s:?}");
+    }
+    assert!(cell_stats(&Cell::no_hop(Validity::NotComputed, 0), 2).is_none());
+}

@@ -332,16 +332,13 @@ fn collect(
 /// The table must cover the study's grid, and its scenario (the provenance in the file and
 /// the evaluator description in the `provenance.json` beside it) must be the one this
 /// engine would compute for `bed`: a table from another scenario or engine is refused.
-/// The values are the file's f32 means and spreads; the spreads of v_x and v_y are not
-/// in the format and read NaN (the study does not use them).
+/// The values are the file's f32 means and spreads ([`crate::table_file::cell_stats`]).
 fn table_as_reference(
     path: &Path,
     params: &SweepParams,
     bed: BedPreset,
 ) -> anyhow::Result<SweepTable> {
-    use crate::sweep::aggregate::{CellStats, CellValidity};
-    use crate::sweep::{Evaluator, FailKind};
-    use hop_core::table::Validity;
+    use crate::sweep::Evaluator;
     let (t, _) = crate::table_file::read_table(path)?;
     let axes = crate::table_file::core_axes(params)
         .map_err(|e| anyhow::anyhow!("the study's grid: {e}"))?;
@@ -402,33 +399,15 @@ fn table_as_reference(
         );
     }
     let seeds = u32::from(t.provenance.seeds_per_cell);
-    let mut cells = Vec::with_capacity(t.cells.len());
-    for (i, c) in t.cells.iter().enumerate() {
-        let validity = match c.validity {
-            Validity::Hop => CellValidity::Hop,
-            Validity::Mixed => CellValidity::Mixed,
-            Validity::Stuck => CellValidity::Failed(FailKind::Stuck),
-            Validity::Timeout => CellValidity::Failed(FailKind::Timeout),
-            Validity::NumericalFailure => CellValidity::Failed(FailKind::Numerical),
-            Validity::NotComputed => {
-                anyhow::bail!("{}: cell {i} was not computed", path.display())
-            }
-        };
-        let f = f64::from;
-        cells.push(CellStats {
-            theta_rad: f(c.theta_deg).to_radians(),
-            speed_m_s: f(c.speed_m_s),
-            vx_m_s: f(c.vx_m_s),
-            vy_m_s: f(c.vy_m_s),
-            theta_spread_rad: f(c.theta_spread_deg).to_radians(),
-            speed_spread_m_s: f(c.speed_spread_m_s),
-            vx_spread_m_s: f64::NAN,
-            vy_spread_m_s: f64::NAN,
-            hops: u32::from(c.seeds_used),
-            seeds,
-            validity,
-        });
-    }
+    let cells = t
+        .cells
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            crate::table_file::cell_stats(c, seeds)
+                .with_context(|| format!("{}: cell {i} was not computed", path.display()))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let mut params = params.clone();
     params.seeds = seeds;
     Ok(SweepTable {
