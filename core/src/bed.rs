@@ -1000,6 +1000,21 @@ mod tests {
         p
     }
 
+    /// The x of a layer's first `M` sites in placement order, and how many sites it has.
+    fn site_xs<const M: usize>(l: &Layer) -> ([f64; M], usize) {
+        let mut xs = [0.0f64; M];
+        let mut k = 0;
+        l.for_each_site(|x, _| {
+            if let Some(v) = xs.get_mut(k) {
+                *v = x;
+            }
+            k += 1;
+            Ok(())
+        })
+        .unwrap();
+        (xs, k)
+    }
+
     #[test]
     fn a_graded_lattice_stacks_the_layers() {
         let l = graded().lattice().unwrap();
@@ -1014,14 +1029,7 @@ mod tests {
         assert_eq!((s.columns, s.rows, s.count), (21, 6, 126));
         assert!((s.x0 - 0.015).abs() < 1e-15 && (s.y0 - sub.top()).abs() < 1e-15);
         assert!((l.top - (s.top() + s.pitch_y)).abs() < 1e-15);
-        let mut xs = [0.0f64; 126];
-        let mut k = 0;
-        s.for_each_site(|x, _| {
-            xs[k] = x;
-            k += 1;
-            Ok(())
-        })
-        .unwrap();
+        let (xs, k) = site_xs::<126>(s);
         assert_eq!(k, 126);
         assert!(xs.iter().all(|x| (0.015..0.045).contains(x)));
     }
@@ -1030,14 +1038,8 @@ mod tests {
     fn a_partial_row_is_balanced_only_in_graded_layers() {
         let mut l = Layer::new(0.0, 0.1, 1e-3, 0.1).unwrap().with_rows(5, 0.0);
         let cols = |l: &Layer| {
-            let mut v = [0.0; 5];
-            let mut k = 0;
-            l.for_each_site(|x, _| {
-                v[k] = x;
-                k += 1;
-                Ok(())
-            })
-            .unwrap();
+            let (v, k) = site_xs::<5>(l);
+            assert_eq!(k, 5);
             v
         };
         let uniform = cols(&l);
