@@ -67,6 +67,12 @@ pub struct BedParams {
     /// fills the box around and below it. 0 (the default) spans the whole width.
     #[serde(default, skip_serializing_if = "is_zero_f64")]
     pub surface_width: f64,
+    /// Graded bed with a narrower surface layer (`surface_width` > 0): inlay the fine layer
+    /// in a pocket of the substrate, whose top rows rise beside it as shoulders to its
+    /// height, instead of laying it on the substrate as a plateau with free edges. The
+    /// shoulder spheres come out of the `count − surface_count` substrate spheres.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub surface_inlaid: bool,
 }
 
 fn unit() -> f64 {
@@ -80,6 +86,9 @@ fn is_zero(x: &u32) -> bool {
 }
 fn is_zero_f64(x: &f64) -> bool {
     *x == 0.0
+}
+fn is_false(x: &bool) -> bool {
+    !*x
 }
 
 impl BedParams {
@@ -106,6 +115,7 @@ impl BedParams {
             substrate_grain: 1.0,
             surface_count: 0,
             surface_width: 0.0,
+            surface_inlaid: false,
         };
         p.relax_time = p.default_relax_time();
         p
@@ -259,6 +269,10 @@ impl BedParams {
         {
             return Err(ParamError::CoarseGrain);
         }
+        if self.surface_inlaid && full_width {
+            // Nothing to inlay into: a wall-to-wall layer has no shoulders.
+            return Err(ParamError::CoarseGrain);
+        }
         if substrate_count == 0 {
             let fine = Layer::new(0.0, self.width, self.mean_radius, self.radius_spread)?;
             let surface = fine.with_rows(surface_count, 0.0);
@@ -266,6 +280,7 @@ impl BedParams {
             return Ok(Lattice {
                 surface,
                 substrate: None,
+                shoulders: None,
                 top,
             });
         }
@@ -279,34 +294,74 @@ impl BedParams {
         // centred, `surface_width` wide (or the whole width). It is placed on the lattice's
         // top and lowered onto the settled substrate before it settles itself
         // (`build_bed`).
-        let mut substrate = coarse.with_rows(substrate_count, 0.0);
-        substrate.balanced = true;
         let (x0, w) = if full_width {
             (0.0, self.width)
         } else {
             (0.5 * (self.width - self.surface_width), self.surface_width)
         };
         let fine = Layer::new(x0, w, self.mean_radius, self.radius_spread)?;
-        let mut surface = fine.with_rows(surface_count, substrate.top());
+        let fine_rows = surface_count.div_ceil(fine.columns);
+        // An inlaid layer: the substrate's columns clear of the pocket (whole lattice
+        // cells outside it) carry shoulder rows, as many as make the layer's height.
+        let shoulders = if self.surface_inlaid {
+            let per_side = libm::floor(x0 / coarse.pitch_x) as u32;
+            let height = fine_rows as f64 * fine.pitch_y;
+            let rows = (libm::round(height / coarse.pitch_y) as u32).max(1);
+            let count = 2 * per_side * rows;
+            if per_side == 0 || substrate_count < count + coarse.columns {
+                // No room beside the pocket, or not a full substrate row under it.
+                return Err(ParamError::CoarseGrain);
+            }
+            Some((per_side, rows, count))
+        } else {
+            None
+        };
+        let shoulder_count = shoulders.map_or(0, |(_, _, n)| n);
+        let mut substrate = coarse.with_rows(substrate_count - shoulder_count, 0.0);
+        substrate.balanced = true;
+        let floor = substrate.top();
+        let shoulders = shoulders.map(|(per_side, rows, count)| {
+            let side = Layer {
+                count: count / 2,
+                columns: per_side,
+                rows,
+                y0: floor,
+                ..substrate
+            };
+            let right_x0 = substrate.x0 + (substrate.columns - per_side) as f64 * substrate.pitch_x;
+            [
+                side,
+                Layer {
+                    x0: right_x0,
+                    ..side
+                },
+            ]
+        });
+        let mut surface = fine.with_rows(surface_count, floor);
         surface.balanced = true;
-        let top = surface.top() + surface.pitch_y;
+        let shoulder_top = shoulders.as_ref().map_or(0.0, |[l, _]| l.top());
+        let top = surface.top().max(shoulder_top) + surface.pitch_y;
         Ok(Lattice {
             surface,
             substrate: Some(substrate),
+            shoulders,
             top,
         })
     }
 }
 
-/// The spheres' starting positions: a fine layer on top of an optional coarse one.
+/// The spheres' starting positions: a fine layer on top of an optional coarse one, and,
+/// for an inlaid fine layer, the substrate's shoulders left and right of it.
 struct Lattice {
     surface: Layer,
     substrate: Option<Layer>,
+    shoulders: Option<[Layer; 2]>,
     top: f64,
 }
 
 /// `count` spheres of mean radius `mean_radius` on lattice sites in rows from `y0` up,
 /// in columns from `x0`.
+#[derive(Clone, Copy)]
 struct Layer {
     count: u32,
     mean_radius: f64,
@@ -512,6 +567,9 @@ pub fn place_lattice<R: Real, const N: usize, const K: usize, const C: usize>(
     if let Some(substrate) = &l.substrate {
         place_layer(world, substrate, params.radius_spread, &mut rng)?;
     }
+    for side in l.shoulders.iter().flatten() {
+        place_layer(world, side, params.radius_spread, &mut rng)?;
+    }
     Ok(())
 }
 
@@ -607,10 +665,18 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
         let coarse = (params.count as usize).saturating_sub(fine).max(1);
         let coarse_threshold = species_threshold(params.substrate_grain);
         let start = world.steps();
+        // An inlaid layer is held as a block that follows the substrate down as it
+        // compacts (lowered onto it at every check): held where it was placed, it would
+        // leave a gap beneath it that the shoulders beside it would fall into.
+        let mut block = l.surface;
         loop {
             for _ in 0..CHECK_EVERY {
                 world.step()?;
-                hold_surface(world, &l.surface, params)?;
+                hold_surface(world, &block, params)?;
+            }
+            if params.surface_inlaid {
+                block.y0 = block.y0.min(floor_under(world, &block, fine));
+                hold_surface(world, &block, params)?;
             }
             let energy = world.grains.kinetic_energy().to_f64() / coarse as f64;
             progress(world.time().to_f64(), energy);
@@ -622,6 +688,10 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
             }
         }
         let s = &l.surface;
+        if params.surface_inlaid {
+            // Already resting on the substrate, confined by the shoulders.
+            return finish_settling(world, params, progress, threshold, min_steps, max_steps);
+        }
         let reach = params.substrate_grain * params.mean_radius * (1.0 + params.radius_spread);
         let (x_lo, x_hi) = (s.x0 - reach, s.x0 + s.columns as f64 * s.pitch_x + reach);
         let g = &world.grains;
@@ -637,6 +707,41 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
         let lowered = Layer { y0: floor, ..*s };
         hold_surface(world, &lowered, params)?;
     }
+    finish_settling(world, params, progress, threshold, min_steps, max_steps)
+}
+
+/// The height to which a held block of fine spheres (`block`, the first `fine` spheres)
+/// can come down: the highest point of the substrate spheres below its bottom (centres
+/// below it) that reach under its span.
+fn floor_under<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &World<R, N, K, C>,
+    block: &Layer,
+    fine: usize,
+) -> f64 {
+    let (x_lo, x_hi) = (block.x0, block.x0 + block.columns as f64 * block.pitch_x);
+    let g = &world.grains;
+    let mut floor = 0.0f64;
+    for (p, r) in g.pos.iter().zip(&g.radius).take(g.len()).skip(fine) {
+        let (x, y, r) = (p.x.to_f64(), p.y.to_f64(), r.to_f64());
+        let dx = (x_lo - x).max(x - x_hi).max(0.0);
+        if y < block.y0 && dx < r {
+            floor = floor.max(y + libm::sqrt(r * r - dx * dx));
+        }
+    }
+    floor
+}
+
+/// The common end of [`build_bed_with_progress`]: every sphere free, settle until the
+/// kinetic energy per sphere falls below `threshold`, then unload the gravity gently.
+fn finish_settling<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    params: &BedParams,
+    progress: &mut dyn FnMut(f64, f64),
+    threshold: f64,
+    min_steps: u64,
+    max_steps: u64,
+) -> Result<BedReport, BedError> {
+    let dt = world.dt().to_f64();
     let start = world.steps();
     let mut settle_energy;
     loop {
@@ -1032,6 +1137,64 @@ mod tests {
         let (xs, k) = site_xs::<126>(s);
         assert_eq!(k, 126);
         assert!(xs.iter().all(|x| (0.015..0.045).contains(x)));
+    }
+
+    #[test]
+    fn an_inlaid_layer_sits_between_shoulders_of_its_height() {
+        // 14 substrate columns of 4.29 mm; the 30 mm pocket leaves 3 whole columns on
+        // each side, and its 6 fine rows (8.48 mm) match 2 coarse rows (8.48 mm).
+        let mut p = graded();
+        p.count += 12;
+        p.surface_inlaid = true;
+        let l = p.lattice().unwrap();
+        let sub = l.substrate.as_ref().unwrap();
+        let [left, right] = l.shoulders.as_ref().unwrap();
+        assert_eq!((sub.count, sub.rows), (140, 10));
+        let s = &l.surface;
+        assert!(
+            (s.y0 - sub.top()).abs() < 1e-15,
+            "the layer lies in the pocket"
+        );
+        for side in [left, right] {
+            assert_eq!((side.count, side.columns, side.rows), (6, 3, 2));
+            assert!((side.y0 - sub.top()).abs() < 1e-15);
+            assert!((side.top() - s.top()).abs() < 0.5 * side.pitch_y, "level");
+        }
+        // Whole lattice cells clear of the pocket: a shoulder sphere cannot reach into it.
+        let r_max = 3.0 * p.mean_radius * 1.1;
+        let (xl, _) = site_xs::<6>(left);
+        let (xr, _) = site_xs::<6>(right);
+        let slack = 0.5 * (sub.pitch_x - 2.0 * r_max);
+        assert!(
+            xl.iter().all(|x| x + slack + r_max <= 0.015 + 1e-12),
+            "{xl:?}"
+        );
+        assert!(
+            xr.iter().all(|x| x - slack - r_max >= 0.045 - 1e-12),
+            "{xr:?}"
+        );
+        let mut w = W::new();
+        place_lattice(&mut w, &p).unwrap();
+        assert_eq!(w.grains.len(), 278);
+        w.grid
+            .rebuild(&w.grains.pos, &w.grains.active, w.grains.len());
+        let mut overlaps = 0;
+        w.for_each_overlap(|_, _, _| overlaps += 1);
+        assert_eq!(overlaps, 0);
+        // Refused: nothing to inlay into, no room beside the pocket, no full row under it.
+        let mut wall_to_wall = p;
+        wall_to_wall.surface_width = 0.0;
+        let mut no_room = p;
+        no_room.surface_width = 0.055;
+        let mut no_floor = p;
+        no_floor.count = 126 + 12 + 13;
+        for q in [wall_to_wall, no_room, no_floor] {
+            assert_eq!(
+                q.world_config().err(),
+                Some(ParamError::CoarseGrain),
+                "{q:?}"
+            );
+        }
     }
 
     #[test]

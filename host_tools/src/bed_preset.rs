@@ -12,6 +12,9 @@
 //! spheres=1400,width=0.16,substrate=3,surface=800
 //!                                       a graded patch: 800 fine spheres on top of
 //!                                       600 spheres 3 × larger (BedParams::with_coarse_substrate)
+//! …,pocket=0.1                          the fine layer 0.1 m wide, centred, as a plateau
+//! …,pocket=0.1,inlay=1                  … inlaid between substrate shoulders
+//!                                       (BedParams::surface_inlaid)
 //! ```
 
 use crate::scenario::BED_GRAVITY;
@@ -39,10 +42,13 @@ pub struct BedSpec {
     pub surface: u32,
     /// Graded bed: width of the fine surface layer, m, centred (0 = the whole box).
     pub pocket_m: f64,
+    /// Graded bed with a pocket: the fine layer is inlaid between substrate shoulders
+    /// rather than lying on the substrate as a plateau.
+    pub inlaid: bool,
 }
 
 impl BedSpec {
-    fn key(&self) -> (u32, u64, u64, u64, u32, u64) {
+    fn key(&self) -> (u32, u64, u64, u64, u32, u64, bool) {
         (
             self.spheres,
             self.width_m.to_bits(),
@@ -50,6 +56,7 @@ impl BedSpec {
             self.substrate_grain.to_bits(),
             self.surface,
             self.pocket_m.to_bits(),
+            self.inlaid,
         )
     }
 
@@ -111,6 +118,7 @@ impl BedPreset {
                 if s.is_graded() {
                     let mut p = p.with_coarse_substrate(s.substrate_grain, s.surface);
                     p.surface_width = s.pocket_m;
+                    p.surface_inlaid = s.inlaid;
                     p.relax_time = p.default_relax_time();
                     p
                 } else {
@@ -136,6 +144,7 @@ impl BedPreset {
                     substrate_grain: p.substrate_grain,
                     surface: p.surface_count,
                     pocket_m: p.surface_width,
+                    inlaid: p.surface_inlaid,
                 }
             }
         }
@@ -161,6 +170,9 @@ impl fmt::Display for BedPreset {
                 if s.pocket_m != 0.0 {
                     write!(f, ",pocket={}", s.pocket_m)?;
                 }
+                if s.inlaid {
+                    f.write_str(",inlay=1")?;
+                }
                 Ok(())
             }
         }
@@ -178,13 +190,14 @@ impl FromStr for BedPreset {
             _ => {}
         }
         let usage = "known beds: patch, paper, onboard, graded, or \
-                     `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]`";
+                     `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]`";
         let mut spheres = None;
         let mut width = None;
         let mut coarse = 1.0;
         let mut substrate = None;
         let mut surface = None;
         let mut pocket = 0.0;
+        let mut inlaid = false;
         for part in s.split(',') {
             let (k, v) = part
                 .split_once('=')
@@ -233,6 +246,13 @@ impl FromStr for BedPreset {
                     }
                     pocket = w;
                 }
+                "inlay" => {
+                    inlaid = match v.trim() {
+                        "1" => true,
+                        "0" => false,
+                        _ => return Err(bad("0 or 1")),
+                    };
+                }
                 other => return Err(format!("bed `{s}`: unknown key `{other}` ({usage})")),
             }
         }
@@ -241,6 +261,11 @@ impl FromStr for BedPreset {
                 "bed `{s}`: a custom bed needs spheres= and width= ({usage})"
             ));
         };
+        if inlaid && pocket == 0.0 {
+            return Err(format!(
+                "bed `{s}`: inlay=1 needs pocket= (a fine layer narrower than the box)"
+            ));
+        }
         let (substrate_grain, surface) = match (substrate, surface) {
             (None, None) if pocket != 0.0 => {
                 return Err(format!(
@@ -267,6 +292,7 @@ impl FromStr for BedPreset {
             substrate_grain,
             surface,
             pocket_m: pocket,
+            inlaid,
         }))
     }
 }
@@ -299,6 +325,7 @@ mod tests {
             "spheres=6400,width=0.16,coarse=1",
             "spheres=1400,width=0.16,coarse=1,substrate=3,surface=800",
             "spheres=1800,width=0.4,coarse=1,substrate=4,surface=770,pocket=0.1",
+            "spheres=1461,width=0.26,coarse=1,substrate=4,surface=840,pocket=0.1,inlay=1",
         ] {
             let b: BedPreset = s.parse().unwrap();
             assert_eq!(b.to_string(), s);
@@ -324,6 +351,14 @@ mod tests {
             ("spheres=10,width=0.1,substrate=1,surface=3", "above 1"),
             ("spheres=10,width=0.1,substrate=3,surface=10", "fewer than"),
             ("spheres=10,width=0.1,pocket=0.05", "needs a graded bed"),
+            (
+                "spheres=10,width=0.1,substrate=3,surface=5,inlay=1",
+                "needs pocket=",
+            ),
+            (
+                "spheres=10,width=0.1,substrate=3,surface=5,pocket=0.05,inlay=yes",
+                "0 or 1",
+            ),
         ] {
             let e = s.parse::<BedPreset>().unwrap_err();
             assert!(e.contains(why), "{s}: {e}");

@@ -16,6 +16,10 @@
 //!   their place, on the substrate (none deeper than the dips between its top spheres), and
 //!   fine sand is what the rover would meet in the middle; the coarse spheres weigh ρ/F · 4/3 π r³, and it saves (format version 2)
 //!   and loads back to a world that continues bit-identically.
+//! * **Inlaid layer.** Set into a pocket between substrate shoulders of its height, the fine
+//!   layer stays in the pocket (within a coarse radius) and settles level with the
+//!   shoulders (mean tops within a coarse diameter: both lattices settle by about the
+//!   same fraction), fine on top where the rover stands.
 //! * **Bad parameters** give `ParamError::CoarseGrain`.
 
 use hop_core::World;
@@ -117,6 +121,25 @@ fn species_follow_the_radius() {
     assert_eq!(cfg.dt(), one.dt());
 }
 
+type BedGrains = hop_core::grains::Grains<f64, 700>;
+
+/// The topmost sphere of every strip one fine diameter wide over `x0..x1` is fine.
+fn assert_fine_on_top(g: &BedGrains, x0: f64, x1: f64) {
+    let strip = 2.0 * 6.3e-4;
+    let mut x = x0;
+    while x < x1 {
+        let top = (0..g.len())
+            .filter(|&i| (x..x + strip).contains(&g.pos[i].x))
+            .max_by(|&a, &b| (g.pos[a].y + g.radius[a]).total_cmp(&(g.pos[b].y + g.radius[b])))
+            .expect("a sphere in the strip");
+        assert_eq!(
+            g.species[top], FINE,
+            "strip at x = {x}: top sphere {top} is coarse"
+        );
+        x += strip;
+    }
+}
+
 fn graded_bed() -> BedParams {
     // 60 mm box: 10 full rows of a 3 × substrate (14 columns, 140 spheres), and on them
     // a 30 mm wide layer of 6 rows of 21 fine spheres.
@@ -163,19 +186,7 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
     // … and the rover meets fine sand: over the pocket's middle third (a coarse rim
     // sphere may roll onto its edge while settling), the topmost sphere of
     // every strip one fine diameter wide is fine.
-    let strip = 2.0 * 6.3e-4;
-    let mut x = 0.025;
-    while x < 0.035 {
-        let top = (0..n)
-            .filter(|&i| (x..x + strip).contains(&g.pos[i].x))
-            .max_by(|&a, &b| (g.pos[a].y + g.radius[a]).total_cmp(&(g.pos[b].y + g.radius[b])))
-            .expect("a sphere in the strip");
-        assert_eq!(
-            g.species[top], FINE,
-            "strip at x = {x}: top sphere {top} is coarse"
-        );
-        x += strip;
-    }
+    assert_fine_on_top(g, 0.025, 0.035);
     // … with no fine sphere deeper than the dips between the substrate's top spheres
     // (one coarse diameter below the highest coarse centre): none rained into its pores.
     let middle = |i: &usize| (0.025..0.035).contains(&g.pos[*i].x);
@@ -222,6 +233,65 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
         w.digest(),
         "the loaded bed continues bit-identically"
     );
+}
+
+/// The mean of the column tops of `species` spheres over `x0..x1`, in columns `col` wide
+/// (a column without such a sphere is skipped).
+fn mean_top(g: &BedGrains, species: u8, x0: f64, x1: f64, col: f64) -> f64 {
+    let columns = ((x1 - x0) / col).round() as usize;
+    let mut tops = vec![f64::NEG_INFINITY; columns];
+    for i in 0..g.len() {
+        let x = g.pos[i].x;
+        if g.species[i] == species && (x0..x1).contains(&x) {
+            let c = (((x - x0) / col) as usize).min(columns - 1);
+            tops[c] = tops[c].max(g.pos[i].y + g.radius[i]);
+        }
+    }
+    let found: Vec<f64> = tops.into_iter().filter(|t| t.is_finite()).collect();
+    found.iter().sum::<f64>() / found.len() as f64
+}
+
+#[test]
+fn an_inlaid_layer_settles_level_with_its_shoulders() {
+    // The bed above with its fine layer inlaid: 12 more substrate spheres stand as
+    // shoulders (3 columns × 2 rows each side) beside the 30 mm pocket.
+    let mut p = graded_bed();
+    p.count += 12;
+    p.surface_inlaid = true;
+    let mut w: Box<Bed> = bytemuck::zeroed_box();
+    let rep = build_bed(&mut *w, &p).expect("inlaid bed settles");
+    let g = &w.grains;
+    assert_eq!(rep.stats.spheres, 278, "no sphere lost");
+    assert!(rep.stats.max_overlap_ratio < 0.01);
+    // Confined: every fine sphere stays in the pocket, give or take one coarse radius
+    // (a shoulder's inner face is a row of coarse spheres; fine ones fill the gaps).
+    let coarse_r = 3.0 * 6.3e-4;
+    let fine: Vec<usize> = (0..g.len()).filter(|&i| g.species[i] == FINE).collect();
+    assert_eq!(fine.len(), 126);
+    let outside = fine
+        .iter()
+        .filter(|&&i| !(0.015 - coarse_r..0.045 + coarse_r).contains(&g.pos[i].x))
+        .count();
+    assert_eq!(outside, 0, "fine sand left the pocket");
+    // Level: the fine surface over the pocket's middle and the shoulders' tops agree
+    // within a coarse diameter. Both lattices were the same height (8.48 mm) and settle
+    // by about the same fraction, the fine one a little more as it also fills the dips of
+    // the substrate under it (measured: 2.44 mm lower here, 1.3 coarse radii); a plateau
+    // instead stands its whole settled height above the bare substrate.
+    let fine_top = mean_top(g, FINE, 0.02, 0.04, 2.0 * 6.3e-4);
+    let shoulder_top = 0.5
+        * (mean_top(g, COARSE, 0.0, 0.0129, 6.0 * 6.3e-4)
+            + mean_top(g, COARSE, 0.0471, 0.06, 6.0 * 6.3e-4));
+    eprintln!(
+        "inlaid bed: fine surface {fine_top:.5} m, shoulders {shoulder_top:.5} m, settle {} + relax {} steps",
+        rep.settle_steps, rep.relax_steps
+    );
+    assert!(
+        (fine_top - shoulder_top).abs() < 2.0 * coarse_r,
+        "fine surface {fine_top} vs shoulders {shoulder_top}"
+    );
+    // The rover meets fine sand over the middle third.
+    assert_fine_on_top(g, 0.025, 0.035);
 }
 
 #[test]
