@@ -34,7 +34,7 @@
 //!
 //! [`graded_patch_bed`] is the closest patch that fits (fine sand on a 4 × substrate,
 //! [`GradedPatchWorld`] 214.1 KiB): the right speed and a third of the scatter, θ 4.4° too
-//! flat, at ≈ 12 × the instructions per hop.
+//! small (hops too steep), at ≈ 12 × the instructions per hop.
 
 use crate::bed::{self, BedError, BedParams};
 use crate::error::SetupError;
@@ -103,12 +103,12 @@ pub type GradedPatchWorld = World<f32, { GRADED_SPHERES as usize }, 8, GRADED_CE
 /// 45), 0.26 m wide**, 8.6 cm of lattice in all, headroom 0.1 m. Against the 16 081-sphere
 /// bed over the quick grid: worst cell 6.45° and 11.5 %, mean bias −4.4° and −0.5 %, seed
 /// scatter 1.35° and 6 % (the coarse [`patch_bed`]: 4.3°, 50 %, +0.0°/+17 %, 3.2°/21 %):
-/// the right speed, but θ 2–6.45° too flat in every cell. Its fine plateau settles with
+/// the right speed, but θ 2–6.45° too small (hops too steep) in every cell. Its fine plateau settles with
 /// mounds and dips (column tops under the rover spread over 4.4–7.2 mm, against 3.0 mm on
 /// the full bed), which may be part of that bias (not separated). It costs ≈ 2.5 × the
 /// steps (its time step is the fine sand's) and 1.52 × the instructions per particle-step
 /// of [`patch_bed`] on the Cortex-M4F (2 363, QEMU): ≈ 7.8·10¹⁰ instructions per hop. The
-/// firmware's rover cycle still runs [`patch_bed`]; `tests/tests/qemu_graded.rs` runs a
+/// firmware's rover cycle still runs [`patch_bed`]; `tests/tests/qemu_onboard/graded.rs` runs a
 /// segment of a graded hop on target, bit-identical with the host.
 ///
 /// # Examples

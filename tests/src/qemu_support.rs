@@ -13,9 +13,10 @@ use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-/// Wall-clock limit of one QEMU run (the full settle takes ~31 s on an idle core, up to ~2 min
-/// on a loaded 2-core machine).
-pub const QEMU_TIMEOUT: Duration = Duration::from_secs(300);
+/// Wall-clock limit of one QEMU run: it catches a hang or a fault loop. The longest run, the
+/// rover cycle (7.9·10¹⁰ instructions), takes ≈ 3 min on an idle core and took over 5 min
+/// on a 2-core machine busy with a study, so the limit is twice that.
+pub const QEMU_TIMEOUT: Duration = Duration::from_secs(600);
 /// The linker's RAM region (tests/firmware/memory.x).
 pub const RAM_BYTES: u64 = 256 * 1024;
 /// The linker's FLASH region.

@@ -8,8 +8,9 @@
 //! are what the presets produce, that the rover cycle's μ estimate approaches the hidden
 //! μ, and reports RAM, flash and instruction counts.
 //!
-//! The QEMU helpers are shared with `qemu.rs` (`hop_tests::qemu_support`); each test binary
-//! still builds only the firmware it boots.
+//! The graded patch's tests (the `graded` firmware) are the module `graded`
+//! (`qemu_onboard/graded.rs`) of this binary. The QEMU helpers are shared with `qemu.rs`
+//! (`hop_tests::qemu_support`); each test binary builds only the firmware it boots.
 //!
 //! Regenerate the patch fixtures (after an engine change that moves the f32 bits):
 //! `HOP_BLESS=1 cargo test -p hop-tests --test qemu_onboard fixtures`. The host table
@@ -18,6 +19,10 @@
 #[allow(dead_code)]
 #[path = "../firmware/src/scenario.rs"]
 mod scenario;
+
+/// The graded patch's segment on target (`qemu_onboard/graded.rs`).
+#[path = "qemu_onboard/graded.rs"]
+mod graded;
 
 use hop_core::bed::{self, build_bed};
 use hop_core::hop::HopOutcome;
@@ -274,8 +279,10 @@ fn onboard_planner_and_patch_hop_match_host() {
     );
 }
 
+// Named to sort first: libtest starts tests in name order, and this is the longest run
+// of the binary (≈ 3 min of QEMU); started first, the others run beside it.
 #[test]
-fn rover_cycle_learns_the_hidden_mu() {
+fn a_rover_cycle_learns_the_hidden_mu() {
     if !qemu_or_skip() {
         return;
     }

@@ -113,7 +113,7 @@ pub static PATCH_BED: &[u8] = include_bytes!("../fixtures/patch_bed.bin");
 pub static PATCH_TABLE: &[u8] = include_bytes!("../fixtures/patch_table.bin");
 
 /// A settled graded patch (`hop_core::onboard::graded_patch_bed(GRADED_MU, PATCH_MU_R,
-/// GRADED_SEED)`, f32, `bed::save`; see `qemu_graded.rs`).
+/// GRADED_SEED)`, f32, `bed::save`; see `qemu_onboard/graded.rs`).
 pub static GRADED_BED: &[u8] = include_bytes!("../fixtures/graded_bed.bin");
 /// Sand friction of the graded bed.
 pub const GRADED_MU: f64 = 0.5;

@@ -3,7 +3,7 @@
 //! `GradedPatchWorld` (214 KiB) and run a bounded segment of the study's hop on it
 //! (`scenario::graded_segment`: the 5 ms rest and 2 ms of torquer spin-up).
 //!
-//! Logs the segment's `REC` records (compared bit for bit by `tests/tests/qemu_graded.rs`
+//! Logs the segment's `REC` records (compared bit for bit by `tests/tests/qemu_onboard/graded.rs`
 //! with the same f32 computation on x86-64), its instruction count (`COUNT`, under
 //! `qemu -icount shift=0`) and a closing `RESULT` line. Exits 0, or 2 on an engine error.
 #![no_std]

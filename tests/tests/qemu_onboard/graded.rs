@@ -1,4 +1,6 @@
-//! The graded patch on target (issue 5, item 2): builds the `graded` firmware
+//! The graded patch on target (issue 5, item 2), a module of the `qemu_onboard` test
+//! binary (one binary, so that its long fixture rebuild runs beside the long rover cycle
+//! instead of after it): builds the `graded` firmware
 //! (tests/firmware), boots it under `qemu-system-arm -machine mps2-an386 -cpu cortex-m4
 //! -icount shift=0`, and compares its records with the same f32 computation on x86-64
 //! (`scenario::graded_segment`, one file compiled into both): the graded engine path
@@ -9,12 +11,9 @@
 //! A whole graded hop is ≈ 10¹¹ instructions (minutes in QEMU), so the test runs a bounded
 //! segment (5 ms rest + 2 ms of spin-up) and reports its instructions per particle-step.
 //!
-//! Regenerate the fixture: `HOP_BLESS=1 cargo test -p hop-tests --test qemu_graded fixture`.
+//! Regenerate the fixture: `HOP_BLESS=1 cargo test -p hop-tests --test qemu_onboard graded_fixture`.
 
-#[allow(dead_code)]
-#[path = "../firmware/src/scenario.rs"]
-mod scenario;
-
+use super::scenario;
 use hop_core::bed::{self, build_bed};
 use hop_core::onboard::{self, GradedPatchWorld};
 use hop_tests::qemu_support::{
@@ -24,7 +23,7 @@ use hop_tests::qemu_support::{
 use std::sync::OnceLock;
 use std::time::Instant;
 
-fn firmware() -> &'static Firmware {
+fn graded_firmware() -> &'static Firmware {
     static FW: OnceLock<Firmware> = OnceLock::new();
     FW.get_or_init(|| build_firmware(&["--bin", "graded"]))
 }
@@ -85,7 +84,7 @@ fn graded_fixture_is_reproducible() {
     assert!(
         bytes == scenario::GRADED_BED,
         "tests/firmware/fixtures/graded_bed.bin differs from what the preset gives now: \
-         HOP_BLESS=1 cargo test -p hop-tests --test qemu_graded fixture"
+         HOP_BLESS=1 cargo test -p hop-tests --test qemu_onboard graded_fixture"
     );
 }
 
@@ -94,7 +93,7 @@ fn graded_segment_matches_host() {
     if !qemu_or_skip() {
         return;
     }
-    let elf = firmware().elf("graded");
+    let elf = graded_firmware().elf("graded");
     let (run, host) = std::thread::scope(|s| {
         let h = s.spawn(host_segment);
         (run_qemu(elf, &[]), h.join().expect("host thread"))
@@ -122,5 +121,5 @@ fn graded_firmware_fits_the_memory_budget() {
     if !qemu_or_skip() {
         return;
     }
-    check_memory_budget(firmware(), &["graded"], "qemu_graded");
+    check_memory_budget(graded_firmware(), &["graded"], "qemu_onboard");
 }
