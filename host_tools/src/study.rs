@@ -45,6 +45,8 @@ pub struct BedFootprint {
     pub coarse_grain: f64,
     /// Radius factor of a graded bed's substrate (1 in a uniform bed).
     pub substrate_grain: f64,
+    /// A graded bed's fine layer is inlaid between substrate shoulders (`inlay=1`).
+    pub surface_inlaid: bool,
     /// Mean sphere radius, m.
     pub mean_radius_m: f64,
     /// Depth of the initial square lattice, m (the settled bed is ≈ 0.77 × as deep).
@@ -68,6 +70,7 @@ pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
         width_m: p.width,
         coarse_grain: spec.coarse_grain,
         substrate_grain: spec.substrate_grain,
+        surface_inlaid: spec.inlaid,
         mean_radius_m: p.mean_radius,
         lattice_depth_m: cfg.height - p.headroom,
         cells,

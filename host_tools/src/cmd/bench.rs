@@ -10,7 +10,7 @@ use std::time::Instant;
 /// Arguments of `bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Bed: `patch`, `paper` (16 081 spheres), `onboard` or `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see host_tools/README.md).
+    /// Bed: `patch`, `paper` (16 081 spheres), `onboard` or `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]` (see host_tools/README.md).
     #[arg(long, default_value = "paper")]
     pub bed: BedPreset,
     /// Sand friction μ of the bed.

@@ -47,7 +47,7 @@ pub struct Args {
     pub seed_base: Option<u64>,
     /// Sand bed: `patch` (2 400 spheres, 0.16 m), `paper` (the study's 16 081 spheres,
     /// 0.40 m), `onboard` (the firmware's patch), `graded` (the firmware's graded patch) or
-    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see
+    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]` (see
     /// host_tools/README.md).
     #[arg(long)]
     pub bed: Option<String>,

@@ -30,7 +30,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE.toml")]
     pub study: Option<PathBuf>,
     /// Candidate beds (repeat): `patch`, `onboard`, `graded` or
-    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see
+    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]` (see
     /// host_tools/README.md).
     #[arg(long = "candidate", value_name = "BED")]
     pub candidates: Vec<String>,
@@ -497,9 +497,9 @@ fn write_report(
 }
 
 fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
-    // One series per (coarse-graining, substrate, width): along it, more spheres = a
-    // deeper bed.
-    let mut groups: BTreeMap<(u64, u64, u64), Vec<&Comparison>> = BTreeMap::new();
+    // One series per (coarse-graining, substrate, width, inlay): along it, more spheres =
+    // a deeper bed.
+    let mut groups: BTreeMap<(u64, u64, u64, bool), Vec<&Comparison>> = BTreeMap::new();
     for r in rows {
         let f = &r.footprint;
         groups
@@ -507,6 +507,7 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
                 f.coarse_grain.to_bits(),
                 f.substrate_grain.to_bits(),
                 f.width_m.to_bits(),
+                f.surface_inlaid,
             ))
             .or_default()
             .push(r);
@@ -520,8 +521,11 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
         let f = &g[0].footprint;
         let label = if f.substrate_grain > 1.0 {
             format!(
-                "{}× sand on {}× substrate, {} m box",
-                f.coarse_grain, f.substrate_grain, f.width_m
+                "{}× sand {} {}× substrate, {} m box",
+                f.coarse_grain,
+                if f.surface_inlaid { "inlaid in" } else { "on" },
+                f.substrate_grain,
+                f.width_m
             )
         } else {
             format!("{}× sand, {} m box", f.coarse_grain, f.width_m)

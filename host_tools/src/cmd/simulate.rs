@@ -33,7 +33,7 @@ pub struct Args {
     pub g: Option<f64>,
     /// Bed: `patch` (2 400 spheres, 0.16 m), `paper` (16 081 spheres, 0.40 m), `onboard`
     /// (the firmware's patch), `graded` (the firmware's graded patch) or
-    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W]]` (see
+    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]` (see
     /// host_tools/README.md) [default: patch].
     #[arg(long)]
     pub bed: Option<BedPreset>,
