@@ -105,7 +105,8 @@ pub type GradedPatchWorld = World<f32, { GRADED_SPHERES as usize }, 8, GRADED_CE
 /// scatter 1.35° and 6 % (the coarse [`patch_bed`]: 4.3°, 50 %, +0.0°/+17 %, 3.2°/21 %):
 /// the right speed, but θ 2–6.45° too small (hops too steep) in every cell. Its fine plateau settles with
 /// mounds and dips (column tops under the rover spread over 4.4–7.2 mm, against 3.0 mm on
-/// the full bed), which may be part of that bias (not separated). It costs ≈ 2.5 × the
+/// the full bed), but they are not the cause of that bias: the same layer inlaid level
+/// between substrate shoulders (`BedParams::surface_inlaid`) hops as steeply (mean −4.1°). It costs ≈ 2.5 × the
 /// steps (its time step is the fine sand's) and 1.52 × the instructions per particle-step
 /// of [`patch_bed`] on the Cortex-M4F (2 363, QEMU): ≈ 7.8·10¹⁰ instructions per hop. The
 /// firmware's rover cycle still runs [`patch_bed`]; `tests/tests/qemu_onboard/graded.rs` runs a
