@@ -20,14 +20,23 @@ step "clippy of the firmware crate (thumbv7em-none-eabihf)"
 step "cargo doc (hop-core, warnings denied)"
 RUSTDOCFLAGS="-D warnings" cargo doc -p hop-core --no-deps -q
 step "cargo test --workspace (QEMU required), in two lanes"
-# `cargo test` runs its test binaries one after another, and several of them spend minutes
-# in one thread (QEMU runs, a bed rebuilt for a fixture check, one host-tool run). Built
-# once, the workspace's tests run as two concurrent `cargo test`s split by package, so that
-# one lane's single-threaded stretches use the core the other leaves idle. Together the
-# lanes run exactly what `cargo test --workspace` runs.
+# `cargo test` runs its test binaries one after another, and the on-target ones spend
+# minutes in one thread (QEMU runs, beds rebuilt for fixture checks). Built once, the
+# workspace's tests run as two concurrent `cargo test --workspace`s (the same packages, so
+# the same features and no second build): lane `on-target` runs the QEMU test binaries
+# (tests/tests/qemu.rs, qemu_onboard.rs), lane `host` runs everything with the tests whose
+# names contain `qemu_` skipped — every test of those two binaries is named so, and no test
+# elsewhere may be (checked below). Together they run what `cargo test --workspace` runs.
+if grep -rnE '^\s*(pub )?(fn|mod) qemu_' --include=*.rs core host_tools tests/tests tests/src \
+    | grep -vE '^tests/tests/qemu(\.rs|_onboard\.rs|_onboard/)' \
+    || find core host_tools tests -path '*/target' -prune -o -name '*qemu_*' -print \
+    | grep -vE '^tests/tests/qemu_onboard(\.rs)?$'; then
+    echo "names with qemu_ are reserved for the on-target lane's tests (see above)" >&2
+    exit 1
+fi
 HOP_REQUIRE_QEMU=1 cargo test --workspace --no-run
 logs=$(mktemp -d)
-trap 'rm -rf "$logs"' EXIT
+trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$logs"' EXIT
 lane() {
     local name=$1
     shift
@@ -39,28 +48,31 @@ lane() {
     fi
     echo "$((SECONDS - t0))" >"$logs/$name.seconds"
 }
-echo "lane hop-tests: cargo test -p hop-tests"
-echo "lane core+host: cargo test --workspace --exclude hop-tests"
-lane hop-tests cargo test -p hop-tests --no-fail-fast &
-lane core+host cargo test --workspace --exclude hop-tests --no-fail-fast &
+on_target=(cargo test --workspace --no-fail-fast --test qemu --test qemu_onboard)
+host=(cargo test --workspace --no-fail-fast -- --skip qemu_)
+echo "lane on-target: ${on_target[*]}"
+echo "lane host:      ${host[*]}"
+lane on-target "${on_target[@]}" &
+lane host "${host[@]}" &
 # The lanes' output is shown whole at the end; meanwhile, every 30 s, what each is running.
 while [ -n "$(jobs -r)" ]; do
     sleep 30
-    for name in hop-tests core+host; do
+    for name in on-target host; do
         [ -e "$logs/$name.status" ] && continue
-        now=$(grep -E '^ *(Running|Doc-tests)' "$logs/$name.log" 2>/dev/null | tail -1 | sed 's/^ *//')
-        echo "  [$SECONDS s] lane $name: ${now:-starting}"
+        now=$({ grep -E '^ *(Running|Doc-tests)' "$logs/$name.log" 2>/dev/null || true; } | tail -1)
+        echo "  [$SECONDS s] lane $name: ${now:-building}"
     done
 done
 wait
 failed=0
-for name in core+host hop-tests; do
+for name in host on-target; do
     printf '\n== lane %s: %s after %s s\n' "$name" "$(cat "$logs/$name.status")" \
         "$(cat "$logs/$name.seconds")"
     cat "$logs/$name.log"
     grep -q '^ok$' "$logs/$name.status" || failed=1
 done
-for name in core+host hop-tests; do
+echo
+for name in host on-target; do
     printf 'lane %s: %s (%s s)\n' "$name" "$(cat "$logs/$name.status")" "$(cat "$logs/$name.seconds")"
 done
 exit "$failed"

@@ -2,7 +2,7 @@
 //! effective moduli), and a generic impact recorder that drives a `World` through one
 //! collision and measures what the tests compare with theory.
 
-pub mod qemu_support;
+pub mod on_target;
 
 use hop_core::world::{TimeStep, WorldConfig};
 use hop_core::{Material, Real, StepError, Vec2, World};

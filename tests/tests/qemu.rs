@@ -16,8 +16,8 @@
 #[path = "../firmware/src/scenario.rs"]
 mod scenario;
 
-use hop_tests::qemu_support::{
-    Firmware, Run, build_firmware, check_memory_budget, elf_sizes, field, qemu_or_skip, run_qemu,
+use hop_tests::on_target::{
+    Firmware, Run, build_firmware, check_memory_budget, elf_sizes, field, have_qemu, run_qemu,
     show, ulps,
 };
 use std::sync::OnceLock;
@@ -31,8 +31,8 @@ fn firmware() -> &'static Firmware {
 }
 
 #[test]
-fn libm_and_arithmetic_bits_match_host() {
-    if !qemu_or_skip() {
+fn qemu_libm_and_arithmetic_bits_match_host() {
+    if !have_qemu() {
         return;
     }
     let run = run_qemu(firmware().elf("mathcheck"), &[]);
@@ -48,8 +48,8 @@ fn libm_and_arithmetic_bits_match_host() {
 }
 
 #[test]
-fn on_target_tests_pass() {
-    if !qemu_or_skip() {
+fn qemu_on_target_tests_pass() {
+    if !have_qemu() {
         return;
     }
     let run = run_qemu(firmware().elf("target"), &[]);
@@ -152,8 +152,8 @@ fn assert_same_state(what: &str, run: &Run, world: &scenario::PatchWorld) {
 }
 
 #[test]
-fn settle_digest_is_bit_identical_to_host_f32() {
-    if !qemu_or_skip() {
+fn qemu_settle_digest_is_bit_identical_to_host_f32() {
+    if !have_qemu() {
         return;
     }
     let run = settle_run();
@@ -189,8 +189,8 @@ fn settle_digest_is_bit_identical_to_host_f32() {
 }
 
 #[test]
-fn instruction_count_is_deterministic() {
-    if !qemu_or_skip() {
+fn qemu_instruction_count_is_deterministic() {
+    if !have_qemu() {
         return;
     }
     // Two boots of the settle prefix (lattice + PREFIX_STEPS steps), side by side.
@@ -226,11 +226,8 @@ fn instruction_count_is_deterministic() {
 /// Prints the QEMU instruction counts of the patch settle, ready for BENCHMARKS.md.
 #[test]
 #[ignore = "benchmark recorder: cargo test -p hop-tests --test qemu -- --ignored --nocapture bench"]
-fn bench_qemu_insns_per_particle_step() {
-    assert!(
-        qemu_or_skip(),
-        "qemu-system-arm is needed for the benchmark"
-    );
+fn qemu_bench_insns_per_particle_step() {
+    assert!(have_qemu(), "qemu-system-arm is needed for the benchmark");
     let run = settle_run();
     assert_eq!(run.code, 0);
     let f = run.result();
@@ -250,8 +247,8 @@ fn bench_qemu_insns_per_particle_step() {
 }
 
 #[test]
-fn firmware_fits_the_memory_budget() {
-    if !qemu_or_skip() {
+fn qemu_firmware_fits_the_memory_budget() {
+    if !have_qemu() {
         return;
     }
     // Goldens (RTIC's `.size` files): static RAM may not grow at all, flash by 10 %.

@@ -10,7 +10,7 @@
 //!
 //! The graded patch's tests (the `graded` firmware) are the module `graded`
 //! (`qemu_onboard/graded.rs`) of this binary. The QEMU helpers are shared with `qemu.rs`
-//! (`hop_tests::qemu_support`); each test binary builds only the firmware it boots.
+//! (`hop_tests::on_target`); each test binary builds only the firmware it boots.
 //!
 //! Regenerate the patch fixtures (after an engine change that moves the f32 bits):
 //! `HOP_BLESS=1 cargo test -p hop-tests --test qemu_onboard fixtures`. The host table
@@ -29,9 +29,9 @@ use hop_core::hop::HopOutcome;
 use hop_core::onboard::{self, HopCycle, PatchRover, PatchWorld};
 use hop_core::planner::{Direction, GroundEstimator, MuEstimate, Planner};
 use hop_core::table::{Axes, Cell, HopValues, Provenance, Validity};
-use hop_tests::qemu_support::{
+use hop_tests::on_target::{
     Firmware, Rec, assert_same_records, build_firmware, check_memory_budget, counts, field,
-    firmware_dir, qemu_or_skip, run_qemu, show, target_records,
+    firmware_dir, have_qemu, run_qemu, show, target_records,
 };
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -209,7 +209,7 @@ fn make_fixtures() -> (Vec<u8>, Vec<u8>) {
 }
 
 #[test]
-fn fixtures_are_reproducible() {
+fn qemu_fixtures_are_reproducible() {
     let t0 = Instant::now();
     let (bed_bytes, table_bytes) = make_fixtures();
     let dir = firmware_dir().join("fixtures");
@@ -241,8 +241,8 @@ fn fixtures_are_reproducible() {
 }
 
 #[test]
-fn onboard_planner_and_patch_hop_match_host() {
-    if !qemu_or_skip() {
+fn qemu_onboard_planner_and_patch_hop_match_host() {
+    if !have_qemu() {
         return;
     }
     let elf = firmware().elf("onboard");
@@ -279,11 +279,11 @@ fn onboard_planner_and_patch_hop_match_host() {
     );
 }
 
-// Named to sort first: libtest starts tests in name order, and this is the longest run
-// of the binary (≈ 3 min of QEMU); started first, the others run beside it.
+// Named to sort early: libtest starts tests in name order, and this is the longest run of
+// the binary (≈ 3 min of QEMU); started early, the others run beside it.
 #[test]
-fn a_rover_cycle_learns_the_hidden_mu() {
-    if !qemu_or_skip() {
+fn qemu_cycle_of_hops_learns_the_hidden_mu() {
+    if !have_qemu() {
         return;
     }
     let elf = firmware().elf("rover_cycle");
@@ -326,8 +326,8 @@ fn a_rover_cycle_learns_the_hidden_mu() {
 }
 
 #[test]
-fn onboard_firmware_fits_the_memory_budget() {
-    if !qemu_or_skip() {
+fn qemu_onboard_firmware_fits_the_memory_budget() {
+    if !have_qemu() {
         return;
     }
     check_memory_budget(firmware(), &["onboard", "rover_cycle"], "qemu_onboard");

@@ -109,7 +109,7 @@ pub static HOST_TABLE: &[u8] = include_bytes!("../fixtures/table.bin");
 /// PATCH_TRUE_SEED)`, f32, `bed::save`): the "true" ground of the rover cycle.
 pub static PATCH_BED: &[u8] = include_bytes!("../fixtures/patch_bed.bin");
 /// A table of the reduced patch itself (f32, seed 1 per μ; see `qemu_onboard.rs`,
-/// `fixtures_are_reproducible`): the rover cycle's table.
+/// `qemu_fixtures_are_reproducible`): the rover cycle's table.
 pub static PATCH_TABLE: &[u8] = include_bytes!("../fixtures/patch_table.bin");
 
 /// A settled graded patch (`hop_core::onboard::graded_patch_bed(GRADED_MU, PATCH_MU_R,

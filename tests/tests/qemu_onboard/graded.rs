@@ -16,9 +16,9 @@
 use super::scenario;
 use hop_core::bed::{self, build_bed};
 use hop_core::onboard::{self, GradedPatchWorld};
-use hop_tests::qemu_support::{
+use hop_tests::on_target::{
     Firmware, Rec, assert_same_records, build_firmware, check_memory_budget, counts, field,
-    firmware_dir, qemu_or_skip, run_qemu, show, target_records,
+    firmware_dir, have_qemu, run_qemu, show, target_records,
 };
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -69,7 +69,7 @@ fn host_segment() -> Vec<Rec> {
 }
 
 #[test]
-fn graded_fixture_is_reproducible() {
+fn qemu_graded_fixture_is_reproducible() {
     let t0 = Instant::now();
     let bytes = make_bed();
     if std::env::var_os("HOP_BLESS").is_some_and(|v| v == "1") {
@@ -89,8 +89,8 @@ fn graded_fixture_is_reproducible() {
 }
 
 #[test]
-fn graded_segment_matches_host() {
-    if !qemu_or_skip() {
+fn qemu_graded_segment_matches_host() {
+    if !have_qemu() {
         return;
     }
     let elf = graded_firmware().elf("graded");
@@ -117,8 +117,8 @@ fn graded_segment_matches_host() {
 }
 
 #[test]
-fn graded_firmware_fits_the_memory_budget() {
-    if !qemu_or_skip() {
+fn qemu_graded_firmware_fits_the_memory_budget() {
+    if !have_qemu() {
         return;
     }
     check_memory_budget(graded_firmware(), &["graded"], "qemu_onboard");

@@ -33,7 +33,7 @@ pub fn firmware_dir() -> PathBuf {
 ///
 /// # Panics
 /// If `qemu-system-arm` is missing and `HOP_REQUIRE_QEMU=1`.
-pub fn qemu_or_skip() -> bool {
+pub fn have_qemu() -> bool {
     static HAVE: OnceLock<bool> = OnceLock::new();
     let have = *HAVE.get_or_init(|| {
         Command::new("qemu-system-arm")
