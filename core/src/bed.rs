@@ -307,12 +307,15 @@ impl BedParams {
             let per_side = libm::floor(x0 / coarse.pitch_x) as u32;
             let height = fine_rows as f64 * fine.pitch_y;
             let rows = (libm::round(height / coarse.pitch_y) as u32).max(1);
-            let count = 2 * per_side * rows;
-            if per_side == 0 || substrate_count < count + coarse.columns {
+            let count = per_side.checked_mul(rows).and_then(|n| n.checked_mul(2));
+            let needed = count.and_then(|n| n.checked_add(coarse.columns));
+            match (count, needed) {
+                (Some(count), Some(needed)) if per_side > 0 && substrate_count >= needed => {
+                    Some((per_side, rows, count))
+                }
                 // No room beside the pocket, or not a full substrate row under it.
-                return Err(ParamError::CoarseGrain);
+                _ => return Err(ParamError::CoarseGrain),
             }
-            Some((per_side, rows, count))
         } else {
             None
         };
