@@ -1191,7 +1191,11 @@ mod tests {
         no_room.surface_width = 0.055;
         let mut no_floor = p;
         no_floor.count = 126 + 12 + 13;
-        for q in [wall_to_wall, no_room, no_floor] {
+        // Absurd sizes are refused, not overflowed.
+        let mut huge = p;
+        huge.width = 1e12;
+        huge.surface_width = 0.5e12;
+        for q in [wall_to_wall, no_room, no_floor, huge] {
             assert_eq!(
                 q.world_config().err(),
                 Some(ParamError::CoarseGrain),
