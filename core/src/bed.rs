@@ -73,6 +73,13 @@ pub struct BedParams {
     /// shoulder spheres come out of the `count − surface_count` substrate spheres.
     #[serde(default, skip_serializing_if = "is_false")]
     pub surface_inlaid: bool,
+    /// Graded bed: pour the fine layer onto the settled substrate to a level top instead of
+    /// lowering it as a block of equal rows. Each column of the layer's lattice is filled
+    /// from the substrate under it up to one common height, so deeper where the substrate
+    /// is low: the layer's top does not copy the substrate's waves (a coarse diameter high
+    /// in a loose coarse lattice).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub surface_level: bool,
 }
 
 fn unit() -> f64 {
@@ -116,6 +123,7 @@ impl BedParams {
             surface_count: 0,
             surface_width: 0.0,
             surface_inlaid: false,
+            surface_level: false,
         };
         p.relax_time = p.default_relax_time();
         p
@@ -271,6 +279,10 @@ impl BedParams {
         }
         if self.surface_inlaid && full_width {
             // Nothing to inlay into: a wall-to-wall layer has no shoulders.
+            return Err(ParamError::CoarseGrain);
+        }
+        if self.surface_level && !self.is_graded() {
+            // A uniform bed has no substrate to pour onto.
             return Err(ParamError::CoarseGrain);
         }
         if substrate_count == 0 {
@@ -691,6 +703,10 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
             }
         }
         let s = &l.surface;
+        if params.surface_level {
+            fill_to_level(world, s, params)?;
+            return finish_settling(world, params, progress, threshold, min_steps, max_steps);
+        }
         if params.surface_inlaid {
             // Already resting on the substrate, confined by the shoulders.
             return finish_settling(world, params, progress, threshold, min_steps, max_steps);
@@ -711,6 +727,122 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
         hold_surface(world, &lowered, params)?;
     }
     finish_settling(world, params, progress, threshold, min_steps, max_steps)
+}
+
+/// Stream of the generator that jitters a level-filled layer (independent of the lattice's).
+const LEVEL_FILL_STREAM: u64 = 0x6c65_7665_6c5f_6669;
+
+/// The lowest centre height a sphere of radius ≤ `r_max` may take in the column centred at
+/// `x` (jittered by up to ±`slack`) without overlapping a substrate sphere (index ≥ `fine`)
+/// or the floor.
+fn column_base<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &World<R, N, K, C>,
+    fine: usize,
+    x: f64,
+    slack: f64,
+    r_max: f64,
+) -> f64 {
+    let g = &world.grains;
+    let mut base = r_max;
+    for (p, r) in g.pos.iter().zip(&g.radius).take(g.len()).skip(fine) {
+        let (xs, ys, reach) = (p.x.to_f64(), p.y.to_f64(), r.to_f64() + r_max);
+        let dx = ((x - xs).abs() - slack).max(0.0);
+        if dx < reach {
+            base = base.max(ys + libm::sqrt(reach * reach - dx * dx));
+        }
+    }
+    base
+}
+
+/// Lattice sites of a column from `base` up with pitch `pitch`, at heights ≤ `level`.
+fn sites_below(base: f64, pitch: f64, level: f64) -> u64 {
+    if level < base {
+        0
+    } else {
+        libm::floor((level - base) / pitch) as u64 + 1
+    }
+}
+
+/// Pour the fine layer (`layer`, the first `layer.count` spheres, still held on its lattice
+/// above the settled substrate) to a level top: each of the layer's lattice columns is
+/// stacked at the lattice's vertical pitch from the substrate under it (its
+/// [`column_base`]), and the layer takes the `layer.count` lowest of these sites, so that
+/// every column ends at the same height to within one pitch (ties at that height go to
+/// the columns from the left). The spheres keep their radii, are placed at rest with a
+/// seeded horizontal jitter within their column, and touch neither each other nor the
+/// substrate.
+///
+/// # Errors
+/// [`ParamError::DomainHeight`] if the level would reach the domain's top.
+fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    layer: &Layer,
+    params: &BedParams,
+) -> Result<(), BedError> {
+    let fine = (layer.count as usize).min(world.grains.len());
+    let r_max = layer.mean_radius * (1.0 + params.radius_spread);
+    let slack = 0.5 * (layer.pitch_x - 2.0 * r_max);
+    let pitch = layer.pitch_y;
+    let column_x = |c: u32| layer.x0 + (c as f64 + 0.5) * layer.pitch_x;
+    let count_at = |world: &World<R, N, K, C>, level: f64| -> u64 {
+        (0..layer.columns)
+            .map(|c| {
+                sites_below(
+                    column_base(world, fine, column_x(c), slack, r_max),
+                    pitch,
+                    level,
+                )
+            })
+            .sum()
+    };
+    // Bisect for the level at which the site count reaches `fine`:
+    // count(lo) < fine ≤ count(hi).
+    let mut lo = -pitch;
+    let mut hi = world.height().to_f64();
+    if count_at(world, hi) < fine as u64 {
+        return Err(ParamError::DomainHeight.into());
+    }
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if !(mid > lo && mid < hi) {
+            break;
+        }
+        if count_at(world, mid) >= fine as u64 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    if hi + r_max >= world.height().to_f64() {
+        return Err(ParamError::DomainHeight.into());
+    }
+    let mut at_level = (fine as u64).saturating_sub(count_at(world, lo));
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed ^ LEVEL_FILL_STREAM);
+    let mut i = 0usize;
+    for c in 0..layer.columns {
+        let x = column_x(c);
+        let mut y = column_base(world, fine, x, slack, r_max);
+        while y <= hi && i < fine {
+            if y > lo {
+                if at_level == 0 {
+                    break;
+                }
+                at_level -= 1;
+            }
+            let jitter = slack * (2.0 * uniform(&mut rng) - 1.0);
+            let g = &mut world.grains;
+            if let (Some(p), Some(v), Some(w)) =
+                (g.pos.get_mut(i), g.vel.get_mut(i), g.omega.get_mut(i))
+            {
+                *p = Vec2::new(lit(x + jitter), lit(y));
+                *v = Vec2::zeros();
+                *w = R::ZERO;
+            }
+            i += 1;
+            y += pitch;
+        }
+    }
+    Ok(())
 }
 
 /// The height to which a held block of fine spheres (`block`, the first `fine` spheres)
@@ -1092,6 +1224,7 @@ pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
     }
     world.step = h.step;
     world.ejected = h.ejected;
+    world.reset_slot_peak();
     Ok(h.config)
 }
 
@@ -1202,6 +1335,66 @@ mod tests {
                 "{q:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_level_fill_tops_every_column_at_one_height() {
+        let mut p = graded();
+        p.surface_level = true;
+        let l = p.lattice().unwrap();
+        let s = &l.surface;
+        let mut w = W::new();
+        place_lattice(&mut w, &p).unwrap();
+        // A substrate with a 3 mm step: its columns left of the box's middle raised.
+        let fine = s.count as usize;
+        for i in fine..w.grains.len() {
+            if w.grains.pos[i].x < 0.03 {
+                w.grains.pos[i].y += 3.0e-3;
+            }
+        }
+        let before = w.grains.pos;
+        fill_to_level(&mut w, s, &p).unwrap();
+        let g = &w.grains;
+        assert_eq!(
+            &g.pos[fine..g.len()],
+            &before[fine..g.len()],
+            "substrate untouched"
+        );
+        // Every fine sphere in one of the layer's columns; per column its count and top.
+        let mut count = [0u32; 21];
+        let mut top = [f64::NEG_INFINITY; 21];
+        for i in 0..fine {
+            let c = libm::floor((g.pos[i].x - s.x0) / s.pitch_x);
+            assert!((0.0..21.0).contains(&c), "sphere {i} outside the layer");
+            count[c as usize] += 1;
+            top[c as usize] = top[c as usize].max(g.pos[i].y);
+            assert_eq!((g.vel[i], g.omega[i]), (Vec2::zeros(), 0.0), "at rest");
+        }
+        assert_eq!(count.iter().sum::<u32>(), 126);
+        let (lo, hi) = top
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+                (a.min(*t), b.max(*t))
+            });
+        assert!(
+            hi - lo <= s.pitch_y + 1e-12,
+            "level within one pitch: {lo}..{hi}"
+        );
+        // The raised half takes fewer spheres: 3 mm is 2.1 lattice pitches of 1.41 mm.
+        let left: u32 = count[..10].iter().sum();
+        let right: u32 = count[11..].iter().sum();
+        let per_column = (right as f64 - left as f64) / 10.0;
+        assert!((1.2..3.2).contains(&per_column), "{count:?}");
+        // Nothing overlaps.
+        w.grid
+            .rebuild(&w.grains.pos, &w.grains.active, w.grains.len());
+        let mut overlaps = 0;
+        w.for_each_overlap(|_, _, _| overlaps += 1);
+        assert_eq!(overlaps, 0);
+        // A level fill needs a substrate to pour onto.
+        let mut uniform = BedParams::new(100, 0.04, 0.5, 0.2, 0);
+        uniform.surface_level = true;
+        assert_eq!(uniform.world_config().err(), Some(ParamError::CoarseGrain));
     }
 
     #[test]

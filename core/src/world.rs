@@ -527,6 +527,19 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             .unwrap_or(0)
     }
 
+    /// The most contact slots per sphere the world has needed since the last
+    /// [`Self::reset_slot_peak`] (or since it was configured or loaded): the world would have
+    /// run identically, bit for bit, with any K ≥ this, and with a smaller K it would have
+    /// stopped with [`crate::error::Capacity::ContactsPerParticle`].
+    pub fn slot_peak(&self) -> usize {
+        self.contacts.peak()
+    }
+
+    /// Restart [`Self::slot_peak`] from the slots in use now.
+    pub fn reset_slot_peak(&mut self) {
+        self.contacts.reset_peak();
+    }
+
     /// Contact history slots of sphere `i`.
     pub fn contact_slots(&self, i: usize) -> &[crate::contact::ContactSlot<R>] {
         self.contacts.slots(i)

@@ -15,6 +15,10 @@
 //! …,pocket=0.1                          the fine layer 0.1 m wide, centred, as a plateau
 //! …,pocket=0.1,inlay=1                  … inlaid between substrate shoulders
 //!                                       (BedParams::surface_inlaid)
+//! …,level=1                             the fine layer poured onto the settled
+//!                                       substrate to a level top (BedParams::surface_level)
+//! …,slots=6                             the target world holds 6 contact slots per
+//!                                       sphere, not 8: a hop that needs more fails
 //! ```
 
 use crate::scenario::BED_GRAVITY;
@@ -45,10 +49,19 @@ pub struct BedSpec {
     /// Graded bed with a pocket: the fine layer is inlaid between substrate shoulders
     /// rather than lying on the substrate as a plateau.
     pub inlaid: bool,
+    /// Graded bed: the fine layer is poured to a level top (`BedParams::surface_level`).
+    pub level: bool,
+    /// Contact history slots per sphere of the firmware world that would hold this bed
+    /// (K of `World<f32, N, K, C>`); the host runs with [`crate::scenario::CONTACT_SLOTS`]
+    /// and fails a hop that needed more than this many (`World::slot_peak`).
+    pub contact_slots: usize,
 }
 
+/// Contact slots per sphere of a target world unless a bed says otherwise (`slots=`).
+pub const DEFAULT_TARGET_SLOTS: usize = 8;
+
 impl BedSpec {
-    fn key(&self) -> (u32, u64, u64, u64, u32, u64, bool) {
+    fn key(&self) -> (u32, u64, u64, u64, u32, u64, bool, bool, usize) {
         (
             self.spheres,
             self.width_m.to_bits(),
@@ -57,6 +70,8 @@ impl BedSpec {
             self.surface,
             self.pocket_m.to_bits(),
             self.inlaid,
+            self.level,
+            self.contact_slots,
         )
     }
 
@@ -119,6 +134,7 @@ impl BedPreset {
                     let mut p = p.with_coarse_substrate(s.substrate_grain, s.surface);
                     p.surface_width = s.pocket_m;
                     p.surface_inlaid = s.inlaid;
+                    p.surface_level = s.level;
                     p.relax_time = p.default_relax_time();
                     p
                 } else {
@@ -145,6 +161,8 @@ impl BedPreset {
                     surface: p.surface_count,
                     pocket_m: p.surface_width,
                     inlaid: p.surface_inlaid,
+                    level: p.surface_level,
+                    contact_slots: DEFAULT_TARGET_SLOTS,
                 }
             }
         }
@@ -173,6 +191,12 @@ impl fmt::Display for BedPreset {
                 if s.inlaid {
                     f.write_str(",inlay=1")?;
                 }
+                if s.level {
+                    f.write_str(",level=1")?;
+                }
+                if s.contact_slots != DEFAULT_TARGET_SLOTS {
+                    write!(f, ",slots={}", s.contact_slots)?;
+                }
                 Ok(())
             }
         }
@@ -190,7 +214,7 @@ impl FromStr for BedPreset {
             _ => {}
         }
         let usage = "known beds: patch, paper, onboard, graded, or \
-                     `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]`";
+                     `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]][,level=1]][,slots=K]`";
         let mut spheres = None;
         let mut width = None;
         let mut coarse = 1.0;
@@ -198,6 +222,8 @@ impl FromStr for BedPreset {
         let mut surface = None;
         let mut pocket = 0.0;
         let mut inlaid = false;
+        let mut level = false;
+        let mut contact_slots = DEFAULT_TARGET_SLOTS;
         for part in s.split(',') {
             let (k, v) = part
                 .split_once('=')
@@ -253,6 +279,23 @@ impl FromStr for BedPreset {
                         _ => return Err(bad("0 or 1")),
                     };
                 }
+                "level" => {
+                    level = match v.trim() {
+                        "1" => true,
+                        "0" => false,
+                        _ => return Err(bad("0 or 1")),
+                    };
+                }
+                "slots" => {
+                    let k: usize = v.trim().parse().map_err(|_| bad("a whole number"))?;
+                    if !(1..=crate::scenario::CONTACT_SLOTS).contains(&k) {
+                        return Err(bad(&format!(
+                            "1 to {} (the host world's slots)",
+                            crate::scenario::CONTACT_SLOTS
+                        )));
+                    }
+                    contact_slots = k;
+                }
                 other => return Err(format!("bed `{s}`: unknown key `{other}` ({usage})")),
             }
         }
@@ -264,6 +307,11 @@ impl FromStr for BedPreset {
         if inlaid && pocket == 0.0 {
             return Err(format!(
                 "bed `{s}`: inlay=1 needs pocket= (a fine layer narrower than the box)"
+            ));
+        }
+        if level && substrate.is_none() {
+            return Err(format!(
+                "bed `{s}`: level=1 needs a graded bed (substrate= and surface=)"
             ));
         }
         let (substrate_grain, surface) = match (substrate, surface) {
@@ -293,6 +341,8 @@ impl FromStr for BedPreset {
             surface,
             pocket_m: pocket,
             inlaid,
+            level,
+            contact_slots,
         }))
     }
 }
@@ -326,6 +376,8 @@ mod tests {
             "spheres=1400,width=0.16,coarse=1,substrate=3,surface=800",
             "spheres=1800,width=0.4,coarse=1,substrate=4,surface=770,pocket=0.1",
             "spheres=1461,width=0.26,coarse=1,substrate=4,surface=840,pocket=0.1,inlay=1",
+            "spheres=1680,width=0.4,coarse=1,substrate=4,surface=840,pocket=0.1,level=1,slots=6",
+            "spheres=1000,width=0.16,coarse=2.5,slots=7",
         ] {
             let b: BedPreset = s.parse().unwrap();
             assert_eq!(b.to_string(), s);
@@ -359,6 +411,9 @@ mod tests {
                 "spheres=10,width=0.1,substrate=3,surface=5,pocket=0.05,inlay=yes",
                 "0 or 1",
             ),
+            ("spheres=10,width=0.1,level=1", "level=1 needs a graded bed"),
+            ("spheres=10,width=0.1,slots=0", "1 to 8"),
+            ("spheres=10,width=0.1,slots=9", "1 to 8"),
         ] {
             let e = s.parse::<BedPreset>().unwrap_err();
             assert!(e.contains(why), "{s}: {e}");

@@ -50,6 +50,18 @@ impl Evaluator for DemEvaluator {
             &mut |_, _| {},
         ) {
             Err(e) => RunResult::failed(FailKind::Other, format!("{e:#}")),
+            // The host world has more slots than the bed's target world: a hop that needed
+            // more than the target holds would have stopped there with a capacity error.
+            Ok((_, _, world)) if world.slot_peak() > spec.bed.spec().contact_slots => {
+                RunResult::failed(
+                    FailKind::Capacity,
+                    format!(
+                        "a sphere needed {} contact slots; the target world holds {}",
+                        world.slot_peak(),
+                        spec.bed.spec().contact_slots
+                    ),
+                )
+            }
             Ok((report, _, _)) => match report.outcome {
                 hop::HopOutcome::Hop(h) => RunResult::Hop(HopOutcome::from_velocity(h.vx, h.vy)),
                 hop::HopOutcome::NoHop(NoHop::Stuck) => RunResult::failed(FailKind::Stuck, ""),

@@ -164,6 +164,9 @@ pub fn simulate_hop(
         Ground::Sand => {
             let (mut world, report) = cache.get(bed, bed_progress)?;
             world.set_gravity(g).map_err(|e| anyhow!("{e}"))?;
+            // Count the contact slots the hop needs from the bed as it is now, not those
+            // its settling needed (a firmware loads the settled bed).
+            world.reset_slot_peak();
             let r =
                 run_hop(&mut *world, hop, bed.mean_radius, observe).map_err(|e| anyhow!("{e}"))?;
             Ok((r, report, world))

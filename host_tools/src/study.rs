@@ -17,11 +17,19 @@ use std::mem::size_of;
 /// Sphere contact slots of the firmware's worlds (`hop_core::onboard::PatchWorld`).
 pub const TARGET_CONTACT_SLOTS: usize = 8;
 
-/// Static RAM (bytes) of a target world `World<f32, spheres, 8, cells>`, from the sizes of
-/// concrete instantiations: the world is fixed-size arrays, so its size is linear in both
-/// capacities up to alignment padding of its byte-sized arrays, which this bound covers
-/// (tested: never below the true size, at most [`PADDING_BOUND`] bytes above it).
-pub fn target_world_bytes(spheres: usize, cells: usize) -> usize {
+/// Static RAM (bytes) of a target world `World<f32, spheres, slots, cells>`, from the sizes
+/// of concrete instantiations: the world is fixed-size arrays, so its size is linear in
+/// its three capacities up to alignment padding of its byte-sized arrays, which this bound
+/// covers (tested: never below the true size, at most [`PADDING_BOUND`] bytes above it).
+pub fn target_world_bytes(spheres: usize, slots: usize, cells: usize) -> usize {
+    let slot = size_of::<hop_core::contact::ContactSlot<f32>>();
+    let with_8 = target_world_bytes_8(spheres, cells);
+    let fewer = TARGET_CONTACT_SLOTS.saturating_sub(slots) * slot * spheres;
+    let more = slots.saturating_sub(TARGET_CONTACT_SLOTS) * slot * spheres;
+    with_8 - fewer + more
+}
+
+fn target_world_bytes_8(spheres: usize, cells: usize) -> usize {
     type W1 = World<f32, 1, TARGET_CONTACT_SLOTS, 1>;
     type WN = World<f32, 1025, TARGET_CONTACT_SLOTS, 1>;
     type WC = World<f32, 1, TARGET_CONTACT_SLOTS, 1025>;
@@ -53,7 +61,9 @@ pub struct BedFootprint {
     pub lattice_depth_m: f64,
     /// Grid cells of the domain (width × (depth + headroom) in cells of one diameter).
     pub cells: usize,
-    /// `World<f32, spheres, 8, cells>` in bytes.
+    /// Contact slots per sphere of the target world (`slots=`, default 8).
+    pub contact_slots: usize,
+    /// `World<f32, spheres, contact_slots, cells>` in bytes.
     pub target_world_bytes: usize,
 }
 
@@ -74,7 +84,8 @@ pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
         mean_radius_m: p.mean_radius,
         lattice_depth_m: cfg.height - p.headroom,
         cells,
-        target_world_bytes: target_world_bytes(p.count as usize, cells),
+        contact_slots: spec.contact_slots,
+        target_world_bytes: target_world_bytes(p.count as usize, spec.contact_slots, cells),
     })
 }
 
@@ -317,16 +328,24 @@ mod tests {
         use hop_core::onboard::{PATCH_CAPACITY, PATCH_CELLS, PatchWorld};
         let within = |est: usize, actual: usize| est >= actual && est <= actual + PADDING_BOUND;
         assert!(within(
-            target_world_bytes(PATCH_CAPACITY, PATCH_CELLS),
+            target_world_bytes(PATCH_CAPACITY, 8, PATCH_CELLS),
             size_of::<PatchWorld>()
         ));
         assert!(within(
-            target_world_bytes(1000, 3000),
+            target_world_bytes(1000, 8, 3000),
             size_of::<World<f32, 1000, 8, 3000>>()
         ));
         assert!(within(
-            target_world_bytes(7, 3),
+            target_world_bytes(7, 8, 3),
             size_of::<World<f32, 7, 8, 3>>()
+        ));
+        assert!(within(
+            target_world_bytes(1680, 6, 20000),
+            size_of::<World<f32, 1680, 6, 20000>>()
+        ));
+        assert!(within(
+            target_world_bytes(300, 1, 50),
+            size_of::<World<f32, 300, 1, 50>>()
         ));
     }
 

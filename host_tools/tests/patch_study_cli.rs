@@ -107,7 +107,40 @@ fn study_compares_candidates_with_the_reference() {
         .unwrap();
     assert!((got - theta0).abs() < 1e-9, "{got} vs seed 0 {theta0}");
 
+    a_target_world_with_too_few_contact_slots_fails_its_hops(&out);
     a_finished_table_serves_as_the_reference(dir.path(), &out);
+}
+
+/// `slots=K`: the reference bed, held by a target world of one contact slot per sphere,
+/// costs 7 slots × 12 B less per sphere and cannot hold the hop (the host reruns it with
+/// its 8 slots and fails it as the target would have).
+fn a_target_world_with_too_few_contact_slots_fails_its_hops(out: &Path) {
+    let one_slot = format!("{REFERENCE},slots=1");
+    let o = study(out, &["--seeds", "1", "--candidate", &one_slot]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
+    let c = json["candidates"].as_array().unwrap();
+    let full = c.iter().find(|c| c["bed"] == REFERENCE).unwrap();
+    let lean = c.iter().find(|c| c["bed"] == one_slot.as_str()).unwrap();
+    assert_eq!(lean["footprint"]["contact_slots"], 1);
+    assert_eq!(full["footprint"]["contact_slots"], 8);
+    let bytes = |c: &serde_json::Value| c["footprint"]["target_world_bytes"].as_u64().unwrap();
+    assert_eq!(bytes(full) - bytes(lean), 200 * 7 * 12);
+    assert_eq!(lean["valid_cells"], 0, "{lean:#}");
+    let journal =
+        std::fs::read_to_string(out.join("spheres200_width0.15_coarse3_slots1/journal.jsonl"))
+            .unwrap();
+    let run: serde_json::Value = serde_json::from_str(journal.lines().nth(1).unwrap()).unwrap();
+    let failed = &run["result"]["failed"];
+    assert_eq!(failed["kind"], "capacity", "{run:#}");
+    assert!(
+        failed["detail"]
+            .as_str()
+            .unwrap()
+            .ends_with("contact slots; the target world holds 1"),
+        "{run:#}"
+    );
 }
 
 /// `--reference-table`, on the finished study in `out` (by

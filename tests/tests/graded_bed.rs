@@ -20,10 +20,14 @@
 //!   layer stays in the pocket (within a coarse radius) and settles level with the
 //!   shoulders (mean tops within a coarse diameter: both lattices settle by about the
 //!   same fraction), fine on top where the rover stands.
+//! * **Level fill.** Poured onto the settled substrate to a level top, a fine layer's
+//!   surface does not copy the substrate's waves, which a block of equal rows does: over
+//!   the middle of a wall-to-wall layer the column tops spread over at most 3 fine
+//!   diameters (the full 16 081-sphere bed: 2.4) and under 0.6 × the block's.
 //! * **Bad parameters** give `ParamError::CoarseGrain`.
 
 use hop_core::World;
-use hop_core::bed::{BedParams, GRADED_BED_FORMAT_VERSION, build_bed, load, save};
+use hop_core::bed::{BedParams, GRADED_BED_FORMAT_VERSION, build_bed, load, save, surface_relief};
 use hop_core::contact::damping::DampingModel;
 use hop_core::error::{ParamError, SetupError};
 use hop_core::material::Material;
@@ -292,6 +296,42 @@ fn an_inlaid_layer_settles_level_with_its_shoulders() {
     );
     // The rover meets fine sand over the middle third.
     assert_fine_on_top(g, 0.025, 0.035);
+}
+
+#[test]
+fn a_level_filled_layer_does_not_copy_the_substrates_waves() {
+    // 282 fine spheres (6 rows of 47) from wall to wall on the 140-sphere substrate above,
+    // either lowered onto it as a block of equal rows or poured onto it to a level top.
+    let relief_over_middle = |level: bool| {
+        let mut p = graded_bed();
+        p.surface_width = 0.0;
+        p.surface_count = 282;
+        p.count = 140 + 282;
+        p.relax_time = p.default_relax_time();
+        p.surface_level = level;
+        let mut w: Box<Bed> = bytemuck::zeroed_box();
+        let rep = build_bed(&mut *w, &p).expect("bed settles");
+        assert_eq!(rep.stats.spheres, 422, "no sphere lost");
+        assert!(rep.stats.max_overlap_ratio < 0.01);
+        assert_fine_on_top(&w.grains, 0.01, 0.05);
+        let r = surface_relief(&*w, 0.01, 0.05, 2.0 * 6.3e-4).expect("strip");
+        eprintln!(
+            "level {level}: column tops {:.5}–{:.5} m, relief {:.2} mm",
+            r.lowest,
+            r.highest,
+            1e3 * r.relief()
+        );
+        r.relief()
+    };
+    let (block, level) = (relief_over_middle(false), relief_over_middle(true));
+    // The settled substrate's top waves by several mm here (coarse spheres 3.8 mm). A block of
+    // equal rows settles into it and copies it (measured: 6.03 mm over the middle 40 mm);
+    // poured level (one lattice pitch before settling, `bed.rs` unit test), the top is as
+    // rough as a uniform bed's (measured 3.08 mm; the 16 081-sphere bed 3.0 mm = 2.4 fine
+    // diameters over 40 columns): at most 3 fine diameters, and under 0.6 × the block's.
+    let d = 2.0 * 6.3e-4;
+    assert!(level <= 3.0 * d, "relief {level} m");
+    assert!(level < 0.6 * block, "level {level} m vs block {block} m");
 }
 
 #[test]

@@ -75,6 +75,9 @@ pub struct ContactSlot<R: Real> {
 #[derive(Debug, Clone, Copy, bytemuck::Zeroable)]
 pub struct ContactStore<R: Real, const N: usize, const K: usize> {
     slots: [[ContactSlot<R>; K]; N],
+    /// Highest slot index + 1 any sphere has filled since the last [`Self::reset_peak`]:
+    /// a store with only this many slots per sphere would have held every contact.
+    peak: usize,
 }
 
 impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
@@ -92,6 +95,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         let () = Self::_K_FITS_A_MASK;
         ContactStore {
             slots: [[Self::EMPTY_SLOT; K]; N],
+            peak: 0,
         }
     }
 
@@ -133,6 +137,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         let s = match (found, free) {
             (Some(s), _) => s,
             (None, Some(s)) => {
+                self.peak = self.peak.max(s + 1);
                 if let Some(slot) = row.get_mut(s) {
                     *slot = ContactSlot {
                         partner: code,
@@ -202,6 +207,25 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             .ok_or(cap)?;
         *dst = slot;
         Ok(())
+    }
+
+    /// The most slots per sphere this store has needed since the last
+    /// [`Self::reset_peak`]: the highest slot index filled, plus one. A new contact takes
+    /// the lowest free slot, so a store of `K' ≥ peak` slots would have held the same
+    /// contacts in the same slots.
+    pub fn peak(&self) -> usize {
+        self.peak
+    }
+
+    /// Restart [`Self::peak`] from the slots in use now.
+    pub fn reset_peak(&mut self) {
+        self.peak = self
+            .slots
+            .iter()
+            .filter_map(|row| row.iter().rposition(|s| s.partner != EMPTY))
+            .map(|s| s + 1)
+            .max()
+            .unwrap_or(0);
     }
 
     /// Apply `f` to every live slot.
@@ -280,5 +304,37 @@ mod tests {
             0.0,
             "new contact"
         );
+    }
+    #[test]
+    fn the_peak_is_the_fewest_slots_that_would_have_held_every_contact() {
+        let mut s = ContactStore::<f64, 3, 4>::new();
+        assert_eq!(s.peak(), 0);
+        for p in [Partner::Wall(0), Partner::Sphere(2), Partner::Rover] {
+            s.find_or_insert(1, p).unwrap();
+        }
+        s.find_or_insert(0, Partner::Sphere(1)).unwrap();
+        assert_eq!(s.peak(), 3);
+        // Slot 0 of sphere 1 frees and is refilled first: the peak stays.
+        s.retain(1, 0b110);
+        s.find_or_insert(1, Partner::Wall(1)).unwrap();
+        assert_eq!(s.peak(), 3);
+        // A store of `peak` slots holds the same contacts in the same slots.
+        let mut t = ContactStore::<f64, 3, 3>::new();
+        for p in [Partner::Wall(0), Partner::Sphere(2), Partner::Rover] {
+            t.find_or_insert(1, p).unwrap();
+        }
+        t.retain(1, 0b110);
+        assert_eq!(t.find_or_insert(1, Partner::Wall(1)).unwrap().0, 0);
+        assert_eq!(t.slots(1), s.slots(1).get(..3).unwrap());
+        // Reset: from the slots in use now (sphere 1's highest live slot is index 2).
+        s.reset_peak();
+        assert_eq!(s.peak(), 3);
+        s.retain(1, 0b001);
+        s.reset_peak();
+        assert_eq!(s.peak(), 1);
+        s.retain(0, 0);
+        s.retain(1, 0);
+        s.reset_peak();
+        assert_eq!(s.peak(), 0);
     }
 }

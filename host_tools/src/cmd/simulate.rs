@@ -198,7 +198,6 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let mut start: Option<Snapshot> = None;
     let mut relief: Option<hop_core::bed::SurfaceRelief> = None;
     let (side, column) = (hop.rover.side, 2.0 * bed.mean_radius);
-    let mut max_slots = 0usize;
     let max_time = hop.max_time;
     let started = std::time::Instant::now();
     let mut observe = |sample: &HopSample, world: &crate::scenario::HostWorld| {
@@ -224,7 +223,6 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             rec.last_peak_step = rec.step;
             rec.peak = Some(Snapshot::capture(world, "peak sinkage", sample.time));
         }
-        max_slots = max_slots.max(world.max_slots_in_use());
         rec.step += 1;
     };
     let (report, bed_report, world) = simulate_hop(
@@ -238,6 +236,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     )?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
+    // Exact: the most slots any sphere needed from placing the rover to the end.
+    let max_slots = world.slot_peak();
     let end = Snapshot::capture(
         &world,
         if report.outcome.hop().is_some() {
@@ -347,7 +347,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         );
     }
     text += &format!(
-        "  {} steps, {:.4} s simulated in {:.1} s wall; at most {} contact slots of {} in use by one sphere during the hop\n",
+        "  {} steps, {:.4} s simulated in {:.1} s wall; at most {} contact slots of {} needed by one sphere during the hop\n",
         report.steps,
         report.simulated_time,
         wall,
