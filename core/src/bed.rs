@@ -1163,9 +1163,25 @@ pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
     world: &mut World<R, N, K, C>,
     bytes: &[u8],
 ) -> Result<WorldConfig, BedError> {
+    load_converted::<R, R, N, K, C>(world, bytes)
+}
+
+/// Load a state saved by [`save`] from a world of precision `S` into `world` of precision
+/// `R`, rounding every number to `R` (exact when `S` = `R`: this is [`load`]). A bed
+/// settled in f64 on the ground becomes the f32 bed a firmware loads; the cast moves each
+/// sphere by at most half an f32 unit (≈ 4 nm at 5 cm), far below the contacts' overlaps.
+///
+/// # Errors
+/// As [`load`]; [`BedError::Decode`] also when the bytes are not of precision `S`, or when
+/// a sphere's contacts need more slots than `world` has.
+pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    bytes: &[u8],
+) -> Result<WorldConfig, BedError> {
+    let cast = |x: S| -> R { lit(x.to_f64()) };
     let mut rest = bytes;
     let mut h: BedHeader = take(&mut rest)?;
-    if h.magic != MAGIC || h.precision as usize != core::mem::size_of::<R>() {
+    if h.magic != MAGIC || h.precision as usize != core::mem::size_of::<S>() {
         return Err(BedError::Decode);
     }
     match h.version {
@@ -1188,9 +1204,12 @@ pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
     world.configure(&h.config)?;
     world.set_gravity(lit(h.gravity))?;
     for i in 0..h.count as usize {
-        let rec: SphereRecord<R> = take(&mut rest)?;
+        let rec: SphereRecord<S> = take(&mut rest)?;
         let idx = world
-            .add_sphere(Vec2::new(rec.pos[0], rec.pos[1]), rec.radius)
+            .add_sphere(
+                Vec2::new(cast(rec.pos[0]), cast(rec.pos[1])),
+                cast(rec.radius),
+            )
             .map_err(|_| BedError::Decode)? as usize;
         let g = &mut world.grains;
         if let (Some(v), Some(a), Some(w), Some(f), Some(t), Some(act)) = (
@@ -1201,21 +1220,29 @@ pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
             g.torque.get_mut(idx),
             g.active.get_mut(idx),
         ) {
-            *v = Vec2::new(rec.vel[0], rec.vel[1]);
-            *a = rec.angle;
-            *w = rec.omega;
-            *f = Vec2::new(rec.force[0], rec.force[1]);
-            *t = rec.torque;
+            *v = Vec2::new(cast(rec.vel[0]), cast(rec.vel[1]));
+            *a = cast(rec.angle);
+            *w = cast(rec.omega);
+            *f = Vec2::new(cast(rec.force[0]), cast(rec.force[1]));
+            *t = cast(rec.torque);
             *act = rec.active;
         }
         for _ in 0..rec.contacts {
-            let s: SlotRecord<R> = take(&mut rest)?;
+            let s: SlotRecord<S> = take(&mut rest)?;
             if Partner::from_code(s.slot_data.partner).is_none() {
                 return Err(BedError::Decode);
             }
+            let history = &s.slot_data.history;
+            let slot = ContactSlot {
+                partner: s.slot_data.partner,
+                history: crate::contact::ContactHistory {
+                    tangential_spring: cast(history.tangential_spring),
+                    rolling_moment: cast(history.rolling_moment),
+                },
+            };
             world
                 .contacts
-                .set(i, s.slot as usize, s.slot_data)
+                .set(i, s.slot as usize, slot)
                 .map_err(|_| BedError::Decode)?;
         }
     }
@@ -1395,6 +1422,46 @@ mod tests {
         let mut uniform = BedParams::new(100, 0.04, 0.5, 0.2, 0);
         uniform.surface_level = true;
         assert_eq!(uniform.world_config().err(), Some(ParamError::CoarseGrain));
+    }
+
+    #[test]
+    fn a_bed_saved_in_f64_loads_into_an_f32_world_rounded() {
+        let p = graded();
+        let mut w = W::new();
+        place_lattice(&mut w, &p).unwrap();
+        for _ in 0..40_000 {
+            w.step().unwrap();
+        }
+        assert!(w.contact_count() > 100, "{} contacts", w.contact_count());
+        let cfg = p.world_config().unwrap();
+        let mut buf = [0u8; 64 * 1024];
+        let n = save(&w, &cfg, &mut buf).unwrap();
+        let mut v = World::<f32, 400, 6, 4096>::new();
+        assert_eq!(
+            load_converted::<f64, _, 400, 6, 4096>(&mut v, &buf[..n]),
+            Ok(cfg)
+        );
+        let (a, b) = (&w.grains, &v.grains);
+        assert_eq!((a.len(), v.steps()), (b.len(), w.steps()));
+        for i in 0..a.len() {
+            assert_eq!(b.pos[i].x, a.pos[i].x as f32);
+            assert_eq!(b.vel[i].y, a.vel[i].y as f32);
+            assert_eq!(b.radius[i], a.radius[i] as f32);
+            for (s, t) in w.contact_slots(i).iter().zip(v.contact_slots(i)) {
+                assert_eq!(s.partner, t.partner);
+                let h = s.history.tangential_spring as f32;
+                assert_eq!(t.history.tangential_spring, h);
+            }
+        }
+        assert_eq!(v.contact_count(), w.contact_count());
+        // The bytes of one precision are refused as the other's.
+        let mut u = World::<f32, 400, 6, 4096>::new();
+        assert_eq!(load(&mut u, &buf[..n]), Err(BedError::Decode));
+        // A world with fewer slots than a sphere's contacts use refuses the bed.
+        let mut tight = World::<f32, 400, 1, 4096>::new();
+        assert!(w.slot_peak() > 1);
+        let r = load_converted::<f64, _, 400, 1, 4096>(&mut tight, &buf[..n]);
+        assert_eq!(r, Err(BedError::Decode));
     }
 
     #[test]

@@ -32,9 +32,10 @@
 //! and 21 %. The rover's tables should come from the full bed; this patch refines only
 //! where the table has no cell, with those errors (docs/PATCH_STUDY.md).
 //!
-//! [`graded_patch_bed`] is the closest patch that fits (fine sand on a 4 × substrate,
-//! [`GradedPatchWorld`] 214.1 KiB): the right speed and a third of the scatter, θ 4.4° too
-//! small (hops too steep), at ≈ 12 × the instructions per hop.
+//! [`graded_patch_bed`] is the closest patch that fits (fine sand poured level on a 4 ×
+//! substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 223.2 KiB with 6 contact
+//! slots per sphere): θ within 3° (mean −1.4°) but 13 % too fast on average, at ≈ 15 × the
+//! instructions per hop.
 
 use crate::bed::{self, BedError, BedParams};
 use crate::error::SetupError;
@@ -83,44 +84,53 @@ pub fn patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
 }
 
 /// Spheres in the graded patch ([`graded_patch_bed`]).
-pub const GRADED_SPHERES: u32 = 1380;
+pub const GRADED_SPHERES: u32 = 1680;
 /// Fine (study-sand) spheres in its surface layer.
 pub const GRADED_SURFACE_SPHERES: u32 = 840;
 /// Radius factor of its substrate.
 pub const GRADED_SUBSTRATE_GRAIN: f64 = 4.0;
 /// Width of its box, m.
-pub const GRADED_WIDTH_M: f64 = 0.26;
+pub const GRADED_WIDTH_M: f64 = 0.40;
 /// Width of its fine surface layer, m (centred).
 pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
-/// Cell capacity of [`GradedPatchWorld`] (the domain uses 46 × 33 = 1 518).
-pub const GRADED_CELLS: usize = 1518;
-/// The world type of the graded patch, in the target's precision (214 KiB).
-pub type GradedPatchWorld = World<f32, { GRADED_SPHERES as usize }, 8, GRADED_CELLS>;
+/// Contact history slots per sphere of [`GradedPatchWorld`]: no sphere needed more than 6
+/// in the 24 hops of the patch study (the host fails a hop whose `World::slot_peak`
+/// exceeds it); a seventh would stop the hop with `Capacity::ContactsPerParticle`.
+pub const GRADED_CONTACT_SLOTS: usize = 6;
+/// Cell capacity of [`GradedPatchWorld`] (the domain uses 72 × 33 = 2 376).
+pub const GRADED_CELLS: usize = 2376;
+/// The world type of the graded patch, in the target's precision (223.2 KiB).
+pub type GradedPatchWorld =
+    World<f32, { GRADED_SPHERES as usize }, GRADED_CONTACT_SLOTS, GRADED_CELLS>;
 
 /// The graded patch, the most accurate patch of the study that fits the target
-/// (docs/PATCH_STUDY.md, "Graded beds"): **840 spheres of the study's sand (12 rows of 70)
-/// in a 0.10 m layer on 540 spheres 4 × larger of similarity-scaled sand (12 full rows of
-/// 45), 0.26 m wide**, 8.6 cm of lattice in all, headroom 0.1 m. Against the 16 081-sphere
-/// bed over the quick grid: worst cell 6.45° and 11.5 %, mean bias −4.4° and −0.5 %, seed
-/// scatter 1.35° and 6 % (the coarse [`patch_bed`]: 4.3°, 50 %, +0.0°/+17 %, 3.2°/21 %):
-/// the right speed, but θ 2–6.45° too small (hops too steep) in every cell. Its fine plateau settles with
-/// mounds and dips (column tops under the rover spread over 4.4–7.2 mm, against 3.0 mm on
-/// the full bed), but they are not the cause of that bias: the same layer inlaid level
-/// between substrate shoulders (`BedParams::surface_inlaid`) hops as steeply (mean −4.1°). It costs ≈ 2.5 × the
-/// steps (its time step is the fine sand's) and 1.52 × the instructions per particle-step
-/// of [`patch_bed`] on the Cortex-M4F (2 363, QEMU): ≈ 7.8·10¹⁰ instructions per hop. The
-/// firmware's rover cycle still runs [`patch_bed`]; `tests/tests/qemu_onboard/graded.rs` runs a
-/// segment of a graded hop on target, bit-identical with the host.
+/// (docs/PATCH_STUDY.md, "A level fine layer in the full bed's box"): **840 spheres of the
+/// study's sand in a 0.10 m layer poured level (`BedParams::surface_level`) onto 840
+/// spheres 4 × larger of similarity-scaled sand (12 full rows of 70), in the full bed's
+/// 0.40 m box**, 8.6 cm of lattice in all, headroom 0.1 m. Its surface under the rover is
+/// as level as the full bed's (relief 2.3–3.9 mm in 8 beds; the full bed 3.0 mm). Against
+/// the 16 081-sphere bed over the quick grid (2 seeds): worst cell 3.02° and 22.7 %, mean
+/// bias −1.44° and +13.0 %, seed scatter 2.44° and 5.3 % (the coarse [`patch_bed`]: 4.3°,
+/// 50 %, +0.0°/+17 %, 3.2°/21 %): θ within 2° in 8 of 12 cells, but every cell too fast
+/// (the coarse substrate 1.3 cm down). The earlier graded preset, the same layer as a
+/// plateau in a 0.26 m box (1 380 spheres), had the right speed but hopped 4.4° too
+/// steeply in every cell: a narrow box's side walls steepen the hop. It costs ≈ 2.5 × the
+/// steps of [`patch_bed`] (its time step is the fine sand's) and ≈ 1.5 × the instructions
+/// per particle-step on the Cortex-M4F (QEMU): ≈ 10¹¹ instructions per hop. The
+/// firmware's rover cycle still runs [`patch_bed`]; `tests/tests/qemu_onboard/graded.rs`
+/// runs a segment of a graded hop on target, bit-identical with the host.
 ///
 /// # Examples
 /// ```
 /// let p = hop_core::onboard::graded_patch_bed(0.5, 0.2, 1);
-/// assert_eq!((p.count, p.surface_count, p.substrate_grain), (1380, 840, 4.0));
+/// assert_eq!((p.count, p.surface_count, p.substrate_grain), (1680, 840, 4.0));
+/// assert!(p.surface_level);
 /// ```
 pub fn graded_patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
     let mut p = BedParams::new(GRADED_SPHERES, GRADED_WIDTH_M, mu, mu_r, seed)
         .with_coarse_substrate(GRADED_SUBSTRATE_GRAIN, GRADED_SURFACE_SPHERES);
     p.surface_width = GRADED_SURFACE_WIDTH_M;
+    p.surface_level = true;
     p.headroom = PATCH_HEADROOM_M;
     p.gravity = PATCH_GRAVITY_M_S2;
     p.relax_time = p.default_relax_time();
@@ -509,11 +519,12 @@ mod tests {
             fine.filter(|&&s| s == crate::world::FINE).count(),
             GRADED_SURFACE_SPHERES as usize
         );
-        // Whole rows: 12 of 70 fine spheres on 12 of 45 coarse ones.
-        assert_eq!((p.count - p.surface_count) % 45, 0);
+        // Whole rows: 12 of 70 fine spheres on 12 of 70 coarse ones.
+        assert_eq!((p.count - p.surface_count) % 70, 0);
         assert_eq!(p.surface_count % 70, 0);
-        // 214 KiB of static RAM: with a 5 KiB stack it leaves ≈ 37 KiB of 256 KiB.
+        // 223.2 KiB of static RAM: within the study's 224 KiB budget, which leaves 32 KiB
+        // of 256 KiB for the stack (5 KiB peak) and the rest of the flight software.
         let size = core::mem::size_of::<GradedPatchWorld>();
-        assert!(size < 215 * 1024, "{size} B");
+        assert!(size <= 224 * 1024, "{size} B");
     }
 }

@@ -162,7 +162,10 @@ impl BedPreset {
                     pocket_m: p.surface_width,
                     inlaid: p.surface_inlaid,
                     level: p.surface_level,
-                    contact_slots: DEFAULT_TARGET_SLOTS,
+                    contact_slots: match other {
+                        BedPreset::Graded => hop_core::onboard::GRADED_CONTACT_SLOTS,
+                        _ => DEFAULT_TARGET_SLOTS,
+                    },
                 }
             }
         }
@@ -422,9 +425,10 @@ mod tests {
 
     #[test]
     fn the_graded_preset_is_its_custom_spec() {
-        let custom: BedPreset = "spheres=1380,width=0.26,substrate=4,surface=840,pocket=0.1"
-            .parse()
-            .unwrap();
+        let custom: BedPreset =
+            "spheres=1680,width=0.4,substrate=4,surface=840,pocket=0.1,level=1,slots=6"
+                .parse()
+                .unwrap();
         for (mu, seed) in [(0.1, 0), (0.7, 3)] {
             assert_eq!(
                 BedPreset::Graded.params(mu, 0.2, seed),
@@ -434,8 +438,11 @@ mod tests {
         let s = BedPreset::Graded.spec();
         assert_eq!(
             (s.spheres, s.surface, s.substrate_grain, s.pocket_m),
-            (1380, 840, 4.0, 0.1)
+            (1680, 840, 4.0, 0.1)
         );
+        assert!(s.level && !s.inlaid);
+        assert_eq!(s.contact_slots, hop_core::onboard::GRADED_CONTACT_SLOTS);
+        assert_eq!(BedPreset::Onboard.spec().contact_slots, 8);
     }
 
     #[test]

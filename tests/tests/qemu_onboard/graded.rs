@@ -28,26 +28,47 @@ fn graded_firmware() -> &'static Firmware {
     FW.get_or_init(|| build_firmware(&["--bin", "graded"]))
 }
 
-/// The graded bed as the preset makes it, f32, saved.
+/// The graded bed as the preset makes it: settled in f64 (as the host's study beds: the
+/// same bed bit for bit), then rounded into the firmware's f32 `GradedPatchWorld` and saved.
+/// Settled in f32 it would not reach the settle threshold: its kinetic energy floors at
+/// 2.7·10⁻¹² J per sphere (seed 1), above the fine sand's 1.7·10⁻¹² J, where f64 gets to
+/// 1.2·10⁻¹².
 fn make_bed() -> Vec<u8> {
-    let mut world: Box<GradedPatchWorld> = bytemuck::zeroed_box();
-    *world = GradedPatchWorld::new();
+    type Ground =
+        hop_core::World<f64, { onboard::GRADED_SPHERES as usize }, 8, { onboard::GRADED_CELLS }>;
+    let mut settled: Box<Ground> = bytemuck::zeroed_box();
+    *settled = Ground::new();
     let p = onboard::graded_patch_bed(
         scenario::GRADED_MU,
         scenario::PATCH_MU_R,
         scenario::GRADED_SEED,
     );
-    let rep = build_bed(&mut *world, &p).expect("graded bed settles");
+    let rep = build_bed(&mut *settled, &p).expect("graded bed settles");
+    let cfg = p.world_config().unwrap();
+    let mut buf = vec![0u8; 1 << 20];
+    let n = bed::save(&*settled, &cfg, &mut buf).expect("save f64 bed");
+    let mut world: Box<GradedPatchWorld> = bytemuck::zeroed_box();
+    *world = GradedPatchWorld::new();
+    bed::load_converted::<
+        f64,
+        _,
+        { onboard::GRADED_SPHERES as usize },
+        { onboard::GRADED_CONTACT_SLOTS },
+        { onboard::GRADED_CELLS },
+    >(&mut *world, buf.get(..n).unwrap())
+    .expect("the f64 bed fits the f32 world");
     eprintln!(
-        "graded bed: {} spheres, surface {:.4} m, {} + {} steps, most contact slots in use {}",
+        "graded bed: {} spheres, surface {:.4} m, {} + {} steps (energy {:.2e} < {:.2e} J), contact slots in use {} of {}",
         rep.stats.spheres,
         rep.stats.surface,
         rep.settle_steps,
         rep.relax_steps,
-        world.max_slots_in_use()
+        rep.settle_energy,
+        rep.energy_threshold,
+        world.slot_peak(),
+        onboard::GRADED_CONTACT_SLOTS
     );
-    let mut buf = vec![0u8; 1 << 20];
-    let n = bed::save(&*world, &p.world_config().unwrap(), &mut buf).expect("save bed");
+    let n = bed::save(&*world, &cfg, &mut buf).expect("save bed");
     buf.truncate(n);
     buf
 }
