@@ -34,7 +34,7 @@
 //!
 //! [`graded_patch_bed`] is the closest patch that fits (fine sand poured level on a 4 ×
 //! substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 223.2 KiB with 6 contact
-//! slots per sphere): θ within 3° (mean −1.4°) but 13 % too fast on average, at ≈ 15 × the
+//! slots per sphere): θ within 3° (mean −1.4°) but 13 % too fast on average, at ≈ 43 × the
 //! instructions per hop.
 
 use crate::bed::{self, BedError, BedParams};
@@ -114,9 +114,12 @@ pub type GradedPatchWorld =
 /// 50 %, +0.0°/+17 %, 3.2°/21 %): θ within 2° in 8 of 12 cells, but every cell too fast
 /// (the coarse substrate 1.3 cm down). The earlier graded preset, the same layer as a
 /// plateau in a 0.26 m box (1 380 spheres), had the right speed but hopped 4.4° too
-/// steeply in every cell: a narrow box's side walls steepen the hop. It costs ≈ 2.5 × the
-/// steps of [`patch_bed`] (its time step is the fine sand's) and ≈ 1.5 × the instructions
-/// per particle-step on the Cortex-M4F (QEMU): ≈ 10¹¹ instructions per hop. The
+/// steeply in every cell: a narrow box's side walls steepen the hop. Its time step is the
+/// fine sand's (2.5 × shorter than [`patch_bed`]'s), a particle-step costs ≈ 1.4 × as many
+/// instructions on the Cortex-M4F (2 185 against 1 550, QEMU), and the rover stays in
+/// contact longer: ≈ 2.8·10¹¹ instructions per hop (75 317 steps at ω 1000, μ 0.5),
+/// ≈ 43 × [`patch_bed`]'s. Its bed is settled in f64 and rounded into the f32 world
+/// ([`bed::load_converted`]): settled in f32 it does not reach the settle threshold. The
 /// firmware's rover cycle still runs [`patch_bed`]; `tests/tests/qemu_onboard/graded.rs`
 /// runs a segment of a graded hop on target, bit-identical with the host.
 ///

@@ -55,6 +55,8 @@ pub struct BedFootprint {
     pub substrate_grain: f64,
     /// A graded bed's fine layer is inlaid between substrate shoulders (`inlay=1`).
     pub surface_inlaid: bool,
+    /// A graded bed's fine layer is poured level onto the substrate (`level=1`).
+    pub surface_level: bool,
     /// Mean sphere radius, m.
     pub mean_radius_m: f64,
     /// Depth of the initial square lattice, m (the settled bed is ≈ 0.77 × as deep).
@@ -81,6 +83,7 @@ pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
         coarse_grain: spec.coarse_grain,
         substrate_grain: spec.substrate_grain,
         surface_inlaid: spec.inlaid,
+        surface_level: spec.level,
         mean_radius_m: p.mean_radius,
         lattice_depth_m: cfg.height - p.headroom,
         cells,

@@ -497,9 +497,10 @@ fn write_report(
 }
 
 fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
-    // One series per (coarse-graining, substrate, width, inlay): along it, more spheres =
-    // a deeper bed.
-    let mut groups: BTreeMap<(u64, u64, u64, bool), Vec<&Comparison>> = BTreeMap::new();
+    // One series per (coarse-graining, substrate, width, inlay, level fill): along it, more
+    // spheres = a deeper bed.
+    type SeriesKey = (u64, u64, u64, bool, bool);
+    let mut groups: BTreeMap<SeriesKey, Vec<&Comparison>> = BTreeMap::new();
     for r in rows {
         let f = &r.footprint;
         groups
@@ -508,6 +509,7 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
                 f.substrate_grain.to_bits(),
                 f.width_m.to_bits(),
                 f.surface_inlaid,
+                f.surface_level,
             ))
             .or_default()
             .push(r);
@@ -523,7 +525,12 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
             format!(
                 "{}× sand {} {}× substrate, {} m box",
                 f.coarse_grain,
-                if f.surface_inlaid { "inlaid in" } else { "on" },
+                match (f.surface_inlaid, f.surface_level) {
+                    (true, true) => "poured level, inlaid in",
+                    (true, false) => "inlaid in",
+                    (false, true) => "poured level on",
+                    (false, false) => "on",
+                },
                 f.substrate_grain,
                 f.width_m
             )

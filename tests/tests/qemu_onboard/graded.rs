@@ -8,7 +8,7 @@
 //! the Cortex-M4F. Also checks that the bed fixture is what the preset gives, and that the
 //! firmware with its static `GradedPatchWorld` fits the memory map (size golden).
 //!
-//! A whole graded hop is ≈ 10¹¹ instructions (minutes in QEMU), so the test runs a bounded
+//! A whole graded hop is ≈ 2.8·10¹¹ instructions (an hour of QEMU), so the test runs a bounded
 //! segment (5 ms rest + 2 ms of spin-up) and reports its instructions per particle-step.
 //!
 //! Regenerate the fixture: `HOP_BLESS=1 cargo test -p hop-tests --test qemu_onboard graded_fixture`.
