@@ -116,7 +116,7 @@ pub type GradedPatchWorld =
 /// plateau in a 0.26 m box (1 380 spheres), had the right speed but hopped 4.4° too
 /// steeply in every cell: a narrow box's side walls steepen the hop. Its time step is the
 /// fine sand's (2.5 × shorter than [`patch_bed`]'s), a particle-step costs ≈ 1.4 × as many
-/// instructions on the Cortex-M4F (2 185 against 1 550, QEMU), and the rover stays in
+/// instructions on the Cortex-M4F (2 185 against 1 533, QEMU), and the rover stays in
 /// contact longer: ≈ 2.8·10¹¹ instructions per hop (75 317 steps at ω 1000, μ 0.5),
 /// ≈ 43 × [`patch_bed`]'s. Its bed is settled in f64 and rounded into the f32 world
 /// ([`bed::load_converted`]): settled in f32 it does not reach the settle threshold. The
