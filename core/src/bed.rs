@@ -674,7 +674,9 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
         // bottom row touches the highest substrate sphere under it (dropped from its
         // initial height it would splash into a bumpy surface), let go, and the whole bed
         // settles as a uniform one does. Settled, the substrate's pores are too small to
-        // let fine spheres through (checked in tests/graded_bed.rs).
+        // let fine spheres through (checked in tests/graded_bed.rs). With
+        // `surface_level`, the fine layer is poured to a level top instead of lowered as
+        // a block (`fill_to_level`).
         let l = params.lattice()?;
         let fine = params.surface_count as usize;
         let coarse = (params.count as usize).saturating_sub(fine).max(1);
