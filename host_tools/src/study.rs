@@ -326,30 +326,28 @@ pub fn csv(rows: &[Comparison]) -> String {
 mod tests {
     use super::*;
 
+    /// The formula for `World<f32, N, K, C>` is never below its true size, and at most
+    /// [`PADDING_BOUND`] above it.
+    fn formula_bounds<const N: usize, const K: usize, const C: usize>() -> bool {
+        let (est, actual) = (
+            target_world_bytes(N, K, C),
+            size_of::<World<f32, N, K, C>>(),
+        );
+        est >= actual && est <= actual + PADDING_BOUND
+    }
+
     #[test]
     fn world_bytes_formula_matches_the_firmware_world() {
-        use hop_core::onboard::{PATCH_CAPACITY, PATCH_CELLS, PatchWorld};
-        let within = |est: usize, actual: usize| est >= actual && est <= actual + PADDING_BOUND;
-        assert!(within(
-            target_world_bytes(PATCH_CAPACITY, 8, PATCH_CELLS),
-            size_of::<PatchWorld>()
-        ));
-        assert!(within(
-            target_world_bytes(1000, 8, 3000),
-            size_of::<World<f32, 1000, 8, 3000>>()
-        ));
-        assert!(within(
-            target_world_bytes(7, 8, 3),
-            size_of::<World<f32, 7, 8, 3>>()
-        ));
-        assert!(within(
-            target_world_bytes(1680, 6, 20000),
-            size_of::<World<f32, 1680, 6, 20000>>()
-        ));
-        assert!(within(
-            target_world_bytes(300, 1, 50),
-            size_of::<World<f32, 300, 1, 50>>()
-        ));
+        use hop_core::onboard::{
+            GRADED_CELLS, GRADED_CONTACT_SLOTS, GRADED_SPHERES, PATCH_CAPACITY, PATCH_CELLS,
+        };
+        assert!(formula_bounds::<PATCH_CAPACITY, 8, PATCH_CELLS>());
+        const GRADED: usize = GRADED_SPHERES as usize;
+        assert!(formula_bounds::<GRADED, GRADED_CONTACT_SLOTS, GRADED_CELLS>());
+        assert!(formula_bounds::<1000, 8, 3000>());
+        assert!(formula_bounds::<7, 8, 3>());
+        assert!(formula_bounds::<1680, 6, 20000>());
+        assert!(formula_bounds::<300, 1, 50>());
     }
 
     #[test]
