@@ -1115,8 +1115,7 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
         put(&config.coarse_grain, buf, &mut at)?;
     }
     for i in 0..g.len() {
-        let slots = world.contact_slots(i);
-        let live = slots.iter().filter(|s| s.partner != 0).count() as u8;
+        let live = world.contact_slots(i).filter(|s| s.partner != 0).count() as u8;
         if let (Some(p), Some(v), Some(a), Some(w), Some(f), Some(t), Some(r), Some(act)) = (
             g.pos.get(i),
             g.vel.get(i),
@@ -1140,12 +1139,12 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
             };
             put(&rec, buf, &mut at)?;
         }
-        for (s, slot) in slots.iter().enumerate() {
+        for (s, slot) in world.contact_slots(i).enumerate() {
             if slot.partner != 0 {
                 put(
                     &SlotRecord {
                         slot: s as u8,
-                        slot_data: *slot,
+                        slot_data: slot,
                     },
                     buf,
                     &mut at,
@@ -1449,7 +1448,7 @@ mod tests {
             assert_eq!(b.pos[i].x, a.pos[i].x as f32);
             assert_eq!(b.vel[i].y, a.vel[i].y as f32);
             assert_eq!(b.radius[i], a.radius[i] as f32);
-            for (s, t) in w.contact_slots(i).iter().zip(v.contact_slots(i)) {
+            for (s, t) in w.contact_slots(i).zip(v.contact_slots(i)) {
                 assert_eq!(s.partner, t.partner);
                 let h = s.history.tangential_spring as f32;
                 assert_eq!(t.history.tangential_spring, h);

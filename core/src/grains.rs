@@ -25,12 +25,11 @@ pub struct Grains<R: Real, const N: usize> {
     pub torque: [R; N],
     /// Radii (m).
     pub radius: [R; N],
-    /// Masses (kg).
+    /// Masses (kg). 1 / mass and the moment of inertia are computed from the mass and the
+    /// radius where they are needed ([`Self::inverse_mass`], [`Self::inverse_inertia`]):
+    /// the same operations as when they were stored, so the same bits, in 8 fewer bytes
+    /// per sphere.
     pub mass: [R; N],
-    /// 1 / mass.
-    pub inv_mass: [R; N],
-    /// 1 / moment of inertia.
-    pub inv_inertia: [R; N],
     /// False once a sphere has left the domain (ejecta) and is retired.
     pub active: [bool; N],
     /// Species (0 fine, 1 coarse; see [`crate::world::COARSE`]).
@@ -51,8 +50,6 @@ impl<R: Real, const N: usize> Grains<R, N> {
             torque: [R::ZERO; N],
             radius: [R::ZERO; N],
             mass: [R::ZERO; N],
-            inv_mass: [R::ZERO; N],
-            inv_inertia: [R::ZERO; N],
             active: [false; N],
             species: [0; N],
         }
@@ -93,7 +90,6 @@ impl<R: Real, const N: usize> Grains<R, N> {
             });
         }
         let mass = lit::<R>(4.0 / 3.0) * R::PI * radius * radius * radius * density;
-        let inertia = lit::<R>(0.4) * mass * radius * radius;
         #[allow(clippy::indexing_slicing, reason = "i < N checked above")]
         {
             self.pos[i] = pos;
@@ -104,13 +100,27 @@ impl<R: Real, const N: usize> Grains<R, N> {
             self.torque[i] = R::ZERO;
             self.radius[i] = radius;
             self.mass[i] = mass;
-            self.inv_mass[i] = R::ONE / mass;
-            self.inv_inertia[i] = R::ONE / inertia;
             self.active[i] = true;
             self.species[i] = species;
         }
         self.count += 1;
         Ok(i as u32)
+    }
+
+    /// 1 / mass of sphere `i` (0 for an index beyond the store).
+    #[inline]
+    pub fn inverse_mass(&self, i: usize) -> R {
+        self.mass.get(i).map_or(R::ZERO, |m| R::ONE / *m)
+    }
+
+    /// 1 / moment of inertia of sphere `i` about its centre (solid sphere, 2/5 m r²; 0 for
+    /// an index beyond the store).
+    #[inline]
+    pub fn inverse_inertia(&self, i: usize) -> R {
+        match (self.mass.get(i), self.radius.get(i)) {
+            (Some(m), Some(r)) => R::ONE / moment_of_inertia(*m, *r),
+            _ => R::ZERO,
+        }
     }
 
     /// Number of active (not retired) spheres.
@@ -122,17 +132,19 @@ impl<R: Real, const N: usize> Grains<R, N> {
     pub fn kinetic_energy(&self) -> R {
         let n = self.len();
         let mut e = R::ZERO;
-        for ((((v, w), m), ii), a) in self
+        for ((((v, w), m), r), a) in self
             .vel
             .iter()
             .zip(&self.omega)
             .zip(&self.mass)
-            .zip(&self.inv_inertia)
+            .zip(&self.radius)
             .zip(&self.active)
             .take(n)
         {
             if *a {
-                e += R::HALF * (*m * v.dot(v) + *w * *w / *ii);
+                // ω² / (1 / I), as when 1 / I was stored: the same bits.
+                let inv_inertia = R::ONE / moment_of_inertia(*m, *r);
+                e += R::HALF * (*m * v.dot(v) + *w * *w / inv_inertia);
             }
         }
         e
@@ -143,6 +155,12 @@ impl<R: Real, const N: usize> Default for Grains<R, N> {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// Moment of inertia of a solid sphere of `mass` and `radius` about its centre, 2/5 m r².
+#[inline]
+fn moment_of_inertia<R: Real>(mass: R, radius: R) -> R {
+    lit::<R>(0.4) * mass * radius * radius
 }
 
 /// Validate a radius.

@@ -525,7 +525,7 @@ mod tests {
         // Whole rows: 12 of 70 fine spheres on 12 of 70 coarse ones.
         assert_eq!((p.count - p.surface_count) % 70, 0);
         assert_eq!(p.surface_count % 70, 0);
-        // 223.2 KiB of static RAM: within the study's 224 KiB budget, which leaves 32 KiB
+        // 190.4 KiB of static RAM: within the study's 224 KiB budget, which leaves 32 KiB
         // of 256 KiB for the stack (5 KiB peak) and the rest of the flight software.
         let size = core::mem::size_of::<GradedPatchWorld>();
         assert!(size <= 224 * 1024, "{size} B");

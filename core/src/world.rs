@@ -516,13 +516,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// [`crate::error::Capacity::ContactsPerParticle`].
     pub fn max_slots_in_use(&self) -> usize {
         (0..self.grains.len())
-            .map(|i| {
-                self.contacts
-                    .slots(i)
-                    .iter()
-                    .filter(|s| s.partner != 0)
-                    .count()
-            })
+            .map(|i| self.contacts.slots(i).filter(|s| s.partner != 0).count())
             .max()
             .unwrap_or(0)
     }
@@ -540,8 +534,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.contacts.reset_peak();
     }
 
-    /// Contact history slots of sphere `i`.
-    pub fn contact_slots(&self, i: usize) -> &[crate::contact::ContactSlot<R>] {
+    /// Contact history slots of sphere `i`, in slot order, empty ones included.
+    pub fn contact_slots(
+        &self,
+        i: usize,
+    ) -> impl Iterator<Item = crate::contact::ContactSlot<R>> + '_ {
         self.contacts.slots(i)
     }
 
@@ -634,8 +631,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             if !g.active[i] {
                 continue;
             }
-            g.vel[i] += g.force[i] * (g.inv_mass[i] * h);
-            g.omega[i] += g.torque[i] * g.inv_inertia[i] * h;
+            g.vel[i] += g.force[i] * (g.inverse_mass(i) * h);
+            g.omega[i] += g.torque[i] * g.inverse_inertia(i) * h;
             g.pos[i] += g.vel[i] * dt;
             g.angle[i] += g.omega[i] * dt;
             if g.pos[i].y - g.radius[i] > self.p.height {
@@ -645,7 +642,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         }
         if ejected > 0 {
             for i in 0..g.len() {
-                if !g.active[i] && self.contacts.slots(i).iter().any(|s| s.partner != 0) {
+                if !g.active[i] && self.contacts.has_contacts(i) {
                     self.contacts.forget(i);
                 }
             }
@@ -671,8 +668,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let g = &mut self.grains;
         for i in 0..g.len() {
             if g.active[i] {
-                g.vel[i] += g.force[i] * (g.inv_mass[i] * h);
-                g.omega[i] += g.torque[i] * g.inv_inertia[i] * h;
+                g.vel[i] += g.force[i] * (g.inverse_mass(i) * h);
+                g.omega[i] += g.torque[i] * g.inverse_inertia(i) * h;
             }
         }
         let r = &mut self.rover;
@@ -1037,14 +1034,16 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             *t = -*t;
         }
         let (left, right) = (Partner::Wall(1).code(), Partner::Wall(2).code());
-        self.contacts.for_each_slot_mut(|slot| {
-            if slot.partner == left {
-                slot.partner = right;
-            } else if slot.partner == right {
-                slot.partner = left;
+        self.contacts.for_each_slot_mut(|partner, history| {
+            history.tangential_spring = -history.tangential_spring;
+            history.rolling_moment = -history.rolling_moment;
+            if partner == left {
+                right
+            } else if partner == right {
+                left
+            } else {
+                partner
             }
-            slot.history.tangential_spring = -slot.history.tangential_spring;
-            slot.history.rolling_moment = -slot.history.rolling_moment;
         });
         Ok(())
     }
@@ -1053,7 +1052,6 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     pub fn history(&self, owner: usize, partner: Partner) -> Option<ContactHistory<R>> {
         self.contacts
             .slots(owner)
-            .iter()
             .find(|s| s.partner == partner.code())
             .map(|s| s.history)
     }

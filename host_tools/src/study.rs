@@ -22,7 +22,7 @@ pub const TARGET_CONTACT_SLOTS: usize = 8;
 /// its three capacities up to alignment padding of its byte-sized arrays, which this bound
 /// covers (tested: never below the true size, at most [`PADDING_BOUND`] bytes above it).
 pub fn target_world_bytes(spheres: usize, slots: usize, cells: usize) -> usize {
-    let slot = size_of::<hop_core::contact::ContactSlot<f32>>();
+    let slot = hop_core::contact::slot_bytes::<f32>();
     let with_8 = target_world_bytes_8(spheres, cells);
     let fewer = TARGET_CONTACT_SLOTS.saturating_sub(slots) * slot * spheres;
     let more = slots.saturating_sub(TARGET_CONTACT_SLOTS) * slot * spheres;

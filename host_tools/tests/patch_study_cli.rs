@@ -112,7 +112,7 @@ fn study_compares_candidates_with_the_reference() {
 }
 
 /// `slots=K`: the reference bed, held by a target world of one contact slot per sphere,
-/// costs 7 slots × 12 B less per sphere and cannot hold the hop (the host reruns it with
+/// costs 7 slots × 10 B less per sphere and cannot hold the hop (the host reruns it with
 /// its 8 slots and fails it as the target would have).
 fn a_target_world_with_too_few_contact_slots_fails_its_hops(out: &Path) {
     let one_slot = format!("{REFERENCE},slots=1");
@@ -126,7 +126,7 @@ fn a_target_world_with_too_few_contact_slots_fails_its_hops(out: &Path) {
     assert_eq!(lean["footprint"]["contact_slots"], 1);
     assert_eq!(full["footprint"]["contact_slots"], 8);
     let bytes = |c: &serde_json::Value| c["footprint"]["target_world_bytes"].as_u64().unwrap();
-    assert_eq!(bytes(full) - bytes(lean), 200 * 7 * 12);
+    assert_eq!(bytes(full) - bytes(lean), 200 * 7 * 10);
     assert_eq!(lean["valid_cells"], 0, "{lean:#}");
     let journal =
         std::fs::read_to_string(out.join("spheres200_width0.15_coarse3_slots1/journal.jsonl"))

@@ -12,4 +12,4 @@ pub mod store;
 pub mod tangential;
 
 pub use law::{ContactGeometry, ContactOutput, Kinematics, resolve};
-pub use store::{ContactHistory, ContactSlot, Partner};
+pub use store::{ContactHistory, ContactSlot, MAX_SPHERES, Partner, slot_bytes};

@@ -59,55 +59,116 @@ impl Partner {
     }
 }
 
-/// One history slot.
+/// One history slot, as read from the store (the store keeps partners and histories in
+/// arrays of their own, so that a 16-bit partner code costs no padding).
 #[derive(
     Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable, serde::Serialize, serde::Deserialize,
 )]
 #[serde(bound = "")]
 pub struct ContactSlot<R: Real> {
-    /// Partner code (0 = empty slot).
+    /// Partner code ([`Partner::code`]; 0 = empty slot).
     pub partner: u32,
     /// History of the contact.
     pub history: ContactHistory<R>,
 }
 
+/// A partner code as stored: 16 bits. Sphere codes (index + 1) are below
+/// [`MAX_SPHERES`] + 1; the few wall and rover codes at the top of the 32-bit range map to
+/// the top of the 16-bit range.
+type StoredCode = u16;
+
+/// Most spheres a store can name (sphere codes must stay below the wall and rover codes).
+pub const MAX_SPHERES: usize = (StoredCode::MAX as u32 - (u32::MAX - ROVER)) as usize - 1;
+
+/// Distance between a special (wall, rover) code and its stored form.
+const SPECIAL_SHIFT: u32 = u32::MAX - StoredCode::MAX as u32;
+
+/// The stored form of a partner code (None: a sphere index beyond [`MAX_SPHERES`]).
+#[inline]
+const fn pack(code: u32) -> Option<StoredCode> {
+    if code >= ROVER {
+        Some((code - SPECIAL_SHIFT) as StoredCode)
+    } else if code <= MAX_SPHERES as u32 {
+        Some(code as StoredCode)
+    } else {
+        None
+    }
+}
+
+/// The partner code of a stored one.
+#[inline]
+const fn unpack(stored: StoredCode) -> u32 {
+    let c = stored as u32;
+    if c >= ROVER - SPECIAL_SHIFT {
+        c + SPECIAL_SHIFT
+    } else {
+        c
+    }
+}
+
+/// Bytes of one contact slot in a store of precision `R`: a 16-bit partner code and its
+/// history.
+pub const fn slot_bytes<R: Real>() -> usize {
+    core::mem::size_of::<StoredCode>() + core::mem::size_of::<ContactHistory<R>>()
+}
+
 /// K history slots for each of N spheres.
 #[derive(Debug, Clone, Copy, bytemuck::Zeroable)]
 pub struct ContactStore<R: Real, const N: usize, const K: usize> {
-    slots: [[ContactSlot<R>; K]; N],
+    /// Stored partner codes (0 = empty slot).
+    partners: [[StoredCode; K]; N],
+    /// Histories of the slots of `partners`.
+    history: [[ContactHistory<R>; K]; N],
     /// Highest slot index + 1 any sphere has filled since the last [`Self::reset_peak`]:
     /// a store with only this many slots per sphere would have held every contact.
     peak: usize,
 }
 
 impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
-    const EMPTY_SLOT: ContactSlot<R> = ContactSlot {
-        partner: EMPTY,
-        history: ContactHistory {
-            tangential_spring: R::ZERO,
-            rolling_moment: R::ZERO,
-        },
+    const EMPTY_HISTORY: ContactHistory<R> = ContactHistory {
+        tangential_spring: R::ZERO,
+        rolling_moment: R::ZERO,
     };
     const _K_FITS_A_MASK: () = assert!(K >= 1 && K <= 32, "K must be in 1..=32");
+    const _N_FITS_A_CODE: () = assert!(N <= MAX_SPHERES, "N must be at most MAX_SPHERES");
 
     /// An empty store.
     pub const fn new() -> Self {
         let () = Self::_K_FITS_A_MASK;
+        let () = Self::_N_FITS_A_CODE;
         ContactStore {
-            slots: [[Self::EMPTY_SLOT; K]; N],
+            partners: [[EMPTY as StoredCode; K]; N],
+            history: [[Self::EMPTY_HISTORY; K]; N],
             peak: 0,
         }
     }
 
-    /// Slots of sphere `owner` (empty slice if out of range).
-    pub fn slots(&self, owner: usize) -> &[ContactSlot<R>] {
-        self.slots.get(owner).map(|s| s.as_slice()).unwrap_or(&[])
+    /// Slots of sphere `owner` in slot order, empty ones included (none if out of range).
+    pub fn slots(&self, owner: usize) -> impl Iterator<Item = ContactSlot<R>> + '_ {
+        let codes = self
+            .partners
+            .get(owner)
+            .map(|r| r.as_slice())
+            .unwrap_or(&[]);
+        let hist = self.history.get(owner).map(|r| r.as_slice()).unwrap_or(&[]);
+        codes.iter().zip(hist).map(|(c, h)| ContactSlot {
+            partner: unpack(*c),
+            history: *h,
+        })
+    }
+
+    /// True when `owner` holds at least one live contact.
+    pub fn has_contacts(&self, owner: usize) -> bool {
+        self.partners
+            .get(owner)
+            .is_some_and(|r| r.iter().any(|c| *c != EMPTY as StoredCode))
     }
 
     /// Index of the slot holding `partner` for `owner`, creating it (zeroed history) if new.
     ///
     /// # Errors
-    /// [`Capacity::ContactsPerParticle`] when all K slots are taken.
+    /// [`Capacity::ContactsPerParticle`] when all K slots are taken;
+    /// [`Capacity::Particles`] for an owner or partner sphere beyond the store.
     #[inline]
     pub fn find_or_insert(
         &mut self,
@@ -118,19 +179,23 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             what: Capacity::ContactsPerParticle,
             limit: K as u32,
         };
-        let code = partner.code();
-        let row = self.slots.get_mut(owner).ok_or(CapacityError {
+        let beyond = CapacityError {
             what: Capacity::Particles,
             limit: N as u32,
-        })?;
+        };
+        let code = pack(partner.code()).ok_or(beyond)?;
+        let (Some(codes), Some(hist)) = (self.partners.get_mut(owner), self.history.get_mut(owner))
+        else {
+            return Err(beyond);
+        };
         let mut free = None;
         let mut found = None;
-        for (s, slot) in row.iter().enumerate() {
-            if slot.partner == code {
+        for (s, c) in codes.iter().enumerate() {
+            if *c == code {
                 found = Some(s);
                 break;
             }
-            if slot.partner == EMPTY && free.is_none() {
+            if *c == EMPTY as StoredCode && free.is_none() {
                 free = Some(s);
             }
         }
@@ -138,18 +203,16 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             (Some(s), _) => s,
             (None, Some(s)) => {
                 self.peak = self.peak.max(s + 1);
-                if let Some(slot) = row.get_mut(s) {
-                    *slot = ContactSlot {
-                        partner: code,
-                        history: ContactHistory::default(),
-                    };
+                if let (Some(c), Some(h)) = (codes.get_mut(s), hist.get_mut(s)) {
+                    *c = code;
+                    *h = ContactHistory::default();
                 }
                 s
             }
             (None, None) => return Err(full),
         };
-        match row.get_mut(s) {
-            Some(slot) => Ok((s, &mut slot.history)),
+        match hist.get_mut(s) {
+            Some(h) => Ok((s, h)),
             None => Err(full),
         }
     }
@@ -157,10 +220,13 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     /// Clear every slot of `owner` whose bit is not set in `touched` (contacts that ended).
     #[inline]
     pub fn retain(&mut self, owner: usize, touched: u32) {
-        if let Some(row) = self.slots.get_mut(owner) {
-            for (s, slot) in row.iter_mut().enumerate() {
+        if let (Some(codes), Some(hist)) =
+            (self.partners.get_mut(owner), self.history.get_mut(owner))
+        {
+            for (s, (c, h)) in codes.iter_mut().zip(hist.iter_mut()).enumerate() {
                 if touched & (1u32 << s) == 0 {
-                    *slot = Self::EMPTY_SLOT;
+                    *c = EMPTY as StoredCode;
+                    *h = Self::EMPTY_HISTORY;
                 }
             }
         }
@@ -169,27 +235,48 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     /// Clear all slots of `owner`, and every slot elsewhere naming it.
     pub fn forget(&mut self, owner: usize) {
         self.retain(owner, 0);
-        let code = Partner::Sphere(owner as u32).code();
-        for row in self.slots.iter_mut() {
-            for slot in row.iter_mut() {
-                if slot.partner == code {
-                    *slot = Self::EMPTY_SLOT;
-                }
-            }
+        if let Some(code) = pack(Partner::Sphere(owner as u32).code()) {
+            self.clear_where(|c| c == code);
         }
     }
 
     /// Clear `owner`'s slot naming `partner`, if any.
     pub fn drop_partner(&mut self, owner: usize, partner: Partner) {
-        let code = partner.code();
-        if let Some(row) = self.slots.get_mut(owner) {
-            for slot in row.iter_mut().filter(|s| s.partner == code) {
-                *slot = Self::EMPTY_SLOT;
+        let Some(code) = pack(partner.code()) else {
+            return;
+        };
+        if let (Some(codes), Some(hist)) =
+            (self.partners.get_mut(owner), self.history.get_mut(owner))
+        {
+            for (c, h) in codes.iter_mut().zip(hist.iter_mut()) {
+                if *c == code {
+                    *c = EMPTY as StoredCode;
+                    *h = Self::EMPTY_HISTORY;
+                }
+            }
+        }
+    }
+
+    /// Clear every slot whose stored code satisfies `clear`.
+    fn clear_where(&mut self, clear: impl Fn(StoredCode) -> bool) {
+        for (c, h) in self
+            .partners
+            .iter_mut()
+            .flatten()
+            .zip(self.history.iter_mut().flatten())
+        {
+            if clear(*c) {
+                *c = EMPTY as StoredCode;
+                *h = Self::EMPTY_HISTORY;
             }
         }
     }
 
     /// Overwrite a slot (used when loading a saved state).
+    ///
+    /// # Errors
+    /// [`Capacity::ContactsPerParticle`] for a slot or owner beyond the store;
+    /// [`Capacity::Particles`] for a partner sphere beyond it.
     pub fn set(
         &mut self,
         owner: usize,
@@ -200,12 +287,22 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             what: Capacity::ContactsPerParticle,
             limit: K as u32,
         };
-        let dst = self
-            .slots
+        let code = pack(slot.partner).ok_or(CapacityError {
+            what: Capacity::Particles,
+            limit: N as u32,
+        })?;
+        let c = self
+            .partners
             .get_mut(owner)
             .and_then(|r| r.get_mut(s))
             .ok_or(cap)?;
-        *dst = slot;
+        let h = self
+            .history
+            .get_mut(owner)
+            .and_then(|r| r.get_mut(s))
+            .ok_or(cap)?;
+        *c = code;
+        *h = slot.history;
         Ok(())
     }
 
@@ -220,32 +317,38 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     /// Restart [`Self::peak`] from the slots in use now.
     pub fn reset_peak(&mut self) {
         self.peak = self
-            .slots
+            .partners
             .iter()
-            .filter_map(|row| row.iter().rposition(|s| s.partner != EMPTY))
+            .filter_map(|row| row.iter().rposition(|c| *c != EMPTY as StoredCode))
             .map(|s| s + 1)
             .max()
             .unwrap_or(0);
     }
 
-    /// Apply `f` to every live slot.
-    pub fn for_each_slot_mut(&mut self, mut f: impl FnMut(&mut ContactSlot<R>)) {
-        for slot in self
-            .slots
+    /// Apply `f` to the partner code and history of every live slot; `f` returns the
+    /// slot's new partner code (which must name a wall or the rover if the old one did, or
+    /// a sphere of the store; a code that cannot be stored leaves the old one).
+    pub fn for_each_slot_mut(&mut self, mut f: impl FnMut(u32, &mut ContactHistory<R>) -> u32) {
+        for (c, h) in self
+            .partners
             .iter_mut()
             .flatten()
-            .filter(|s| s.partner != EMPTY)
+            .zip(self.history.iter_mut().flatten())
+            .filter(|(c, _)| **c != EMPTY as StoredCode)
         {
-            f(slot);
+            let new = f(unpack(*c), h);
+            if let Some(p) = pack(new) {
+                *c = p;
+            }
         }
     }
 
     /// Number of live contacts.
     pub fn live(&self) -> usize {
-        self.slots
+        self.partners
             .iter()
             .flatten()
-            .filter(|s| s.partner != EMPTY)
+            .filter(|c| **c != EMPTY as StoredCode)
             .count()
     }
 }
@@ -271,6 +374,37 @@ mod tests {
             assert_eq!(Partner::from_code(p.code()), Some(p));
         }
         assert_eq!(Partner::from_code(0), None);
+    }
+    #[test]
+    fn stored_codes_round_trip_and_refuse_spheres_beyond_the_store() {
+        for p in [
+            Partner::Sphere(0),
+            Partner::Sphere(MAX_SPHERES as u32 - 1),
+            Partner::Wall(0),
+            Partner::Wall(1),
+            Partner::Wall(2),
+            Partner::Rover,
+        ] {
+            let stored = pack(p.code()).unwrap();
+            assert_eq!(Partner::from_code(unpack(stored)), Some(p));
+        }
+        assert_eq!(pack(0), Some(0));
+        assert_eq!(pack(Partner::Sphere(MAX_SPHERES as u32).code()), None);
+        assert_eq!(pack(Partner::Sphere(70000).code()), None);
+        let mut s = ContactStore::<f32, 2, 2>::new();
+        assert_eq!(
+            s.find_or_insert(0, Partner::Sphere(70000))
+                .unwrap_err()
+                .what,
+            Capacity::Particles
+        );
+        assert_eq!(s.live(), 0);
+        // A 16-bit code and two f32 per slot: 10 bytes, no padding in the store.
+        assert_eq!(slot_bytes::<f32>(), 10);
+        assert_eq!(
+            core::mem::size_of::<ContactStore<f32, 100, 6>>(),
+            100 * 6 * 10 + core::mem::size_of::<usize>()
+        );
     }
     #[test]
     fn overflow_is_a_typed_error_and_history_persists() {
@@ -325,7 +459,7 @@ mod tests {
         }
         t.retain(1, 0b110);
         assert_eq!(t.find_or_insert(1, Partner::Wall(1)).unwrap().0, 0);
-        assert_eq!(t.slots(1), s.slots(1).get(..3).unwrap());
+        assert!(t.slots(1).eq(s.slots(1).take(3)));
         // Reset: from the slots in use now (sphere 1's highest live slot is index 2).
         s.reset_peak();
         assert_eq!(s.peak(), 3);
