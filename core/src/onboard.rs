@@ -8,8 +8,8 @@
 //! mean radius 2.5 × the study's 0.63 mm (1.575 mm, same material and ±10 % spread) in a
 //! 0.16 m wide box** (3.2 rover widths), 23 lattice rows (8.5 cm of lattice, ≈ 6.4 cm
 //! settled: the depth of the study's 16 081-sphere bed), 0.1 m of headroom as on the host.
-//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 165.1 KiB of static
-//! RAM on the target (154 B per sphere, 4 B per cell); the firmware adds ≈ 2.4 KiB of
+//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 140.9 KiB of static
+//! RAM on the target (130 B per sphere, 4 B per cell); the firmware adds ≈ 2.4 KiB of
 //! statics (table, planner) and its stack (5 KiB peak).
 //!
 //! It was chosen by the patch study (`host-tools patch-study`, docs/PATCH_STUDY.md): the
@@ -33,7 +33,7 @@
 //! where the table has no cell, with those errors (docs/PATCH_STUDY.md).
 //!
 //! [`graded_patch_bed`] is the closest patch that fits (fine sand poured level on a 4 ×
-//! substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 223.2 KiB with 6 contact
+//! substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 190.4 KiB with 6 contact
 //! slots per sphere): θ within 3° (mean −1.4°) but 13 % too fast on average, at ≈ 43 × the
 //! instructions per hop.
 
@@ -99,7 +99,7 @@ pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
 pub const GRADED_CONTACT_SLOTS: usize = 6;
 /// Cell capacity of [`GradedPatchWorld`] (the domain uses 72 × 33 = 2 376).
 pub const GRADED_CELLS: usize = 2376;
-/// The world type of the graded patch, in the target's precision (223.2 KiB).
+/// The world type of the graded patch, in the target's precision (190.4 KiB).
 pub type GradedPatchWorld =
     World<f32, { GRADED_SPHERES as usize }, GRADED_CONTACT_SLOTS, GRADED_CELLS>;
 
