@@ -338,7 +338,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             calibrated: cfg.damping == DampingModel::Calibrated,
         };
         self.grains.clear();
-        self.contacts = ContactStore::new();
+        self.contacts.clear();
         self.configured = true;
         self.step = 0;
         self.ejected = 0;

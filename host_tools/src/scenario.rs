@@ -183,3 +183,30 @@ pub fn simulate_hop(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A host world is megabytes; configuring it must work in place, with no temporary
+    /// copy of a part of it on the stack: sweep workers run on threads whose stack is
+    /// smaller than the world. (On 2026-12-13 `configure` built a fresh contact store and
+    /// moved it in; the release binary overflowed its rayon workers' stacks, though this
+    /// test's build elided the copy and passed. `ContactStore::clear` now empties it in
+    /// place; this test guards builds that do not elide.)
+    #[test]
+    fn a_host_world_is_configured_and_built_on_a_small_stack() {
+        let worker = std::thread::Builder::new()
+            .stack_size(256 * 1024)
+            .spawn(|| {
+                let p = bed_params(BedPreset::Onboard, 0.5, 0.2, 0);
+                let mut w = new_world();
+                w.configure(&p.world_config().unwrap()).unwrap();
+                bed::place_lattice(&mut *w, &p).unwrap();
+                w.configure(&p.world_config().unwrap()).unwrap();
+                (w.grains.len(), w.contact_count())
+            })
+            .unwrap();
+        assert_eq!(worker.join().unwrap(), (0, 0));
+    }
+}

@@ -143,6 +143,18 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         }
     }
 
+    /// Empty every slot, in place (no temporary store on the stack: a host world's store
+    /// is megabytes, more than a worker thread's stack).
+    pub fn clear(&mut self) {
+        for c in self.partners.iter_mut().flatten() {
+            *c = EMPTY as StoredCode;
+        }
+        for h in self.history.iter_mut().flatten() {
+            *h = Self::EMPTY_HISTORY;
+        }
+        self.peak = 0;
+    }
+
     /// Slots of sphere `owner` in slot order, empty ones included (none if out of range).
     pub fn slots(&self, owner: usize) -> impl Iterator<Item = ContactSlot<R>> + '_ {
         let codes = self
