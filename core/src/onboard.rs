@@ -32,10 +32,10 @@
 //! and 21 %. The rover's tables should come from the full bed; this patch refines only
 //! where the table has no cell, with those errors (docs/PATCH_STUDY.md).
 //!
-//! [`graded_patch_bed`] is the closest patch that fits (fine sand poured level on a 4 ×
-//! substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 190.4 KiB with 6 contact
-//! slots per sphere): θ within 3° (mean −1.4°) but 13 % too fast on average, at ≈ 43 × the
-//! instructions per hop.
+//! [`graded_patch_bed`] is the closest patch that fits (17 rows of fine sand poured level
+//! on a 4 × substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 224.0 KiB with 6
+//! contact slots per sphere): unbiased, 8 of 12 cells within 2° and 10 %, worst cell
+//! 2.28° and 15.6 %, at ≈ 64 × the instructions per hop.
 
 use crate::bed::{self, BedError, BedParams};
 use crate::error::SetupError;
@@ -84,9 +84,9 @@ pub fn patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
 }
 
 /// Spheres in the graded patch ([`graded_patch_bed`]).
-pub const GRADED_SPHERES: u32 = 1680;
+pub const GRADED_SPHERES: u32 = 1990;
 /// Fine (study-sand) spheres in its surface layer.
-pub const GRADED_SURFACE_SPHERES: u32 = 840;
+pub const GRADED_SURFACE_SPHERES: u32 = 1220;
 /// Radius factor of its substrate.
 pub const GRADED_SUBSTRATE_GRAIN: f64 = 4.0;
 /// Width of its box, m.
@@ -95,38 +95,41 @@ pub const GRADED_WIDTH_M: f64 = 0.40;
 pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
 /// Contact history slots per sphere of [`GradedPatchWorld`]: no sphere needed more than 6
 /// in the 24 hops of the patch study (the host fails a hop whose `World::slot_peak`
-/// exceeds it); a seventh would stop the hop with `Capacity::ContactsPerParticle`.
+/// exceeds it); a seventh would stop the hop with `Capacity::ContactsPerParticle`. Five
+/// are too few: the three hops of one bed (μ 0.5, seed 0) needed a sixth.
 pub const GRADED_CONTACT_SLOTS: usize = 6;
-/// Cell capacity of [`GradedPatchWorld`] (the domain uses 72 × 33 = 2 376).
-pub const GRADED_CELLS: usize = 2376;
-/// The world type of the graded patch, in the target's precision (190.4 KiB).
+/// Cell capacity of [`GradedPatchWorld`] (the domain uses 72 × 34 = 2 448).
+pub const GRADED_CELLS: usize = 2448;
+/// The world type of the graded patch, in the target's precision (229 360 B, 224.0 KiB).
 pub type GradedPatchWorld =
     World<f32, { GRADED_SPHERES as usize }, GRADED_CONTACT_SLOTS, GRADED_CELLS>;
 
 /// The graded patch, the most accurate patch of the study that fits the target
-/// (docs/PATCH_STUDY.md, "A level fine layer in the full bed's box"): **840 spheres of the
-/// study's sand in a 0.10 m layer poured level (`BedParams::surface_level`) onto 840
-/// spheres 4 × larger of similarity-scaled sand (12 full rows of 70), in the full bed's
-/// 0.40 m box**, 8.6 cm of lattice in all, headroom 0.1 m. Its surface under the rover is
-/// as level as the full bed's (relief 2.3–3.9 mm in 8 beds; the full bed 3.0 mm). Against
-/// the 16 081-sphere bed over the quick grid (2 seeds): worst cell 3.02° and 22.7 %, mean
-/// bias −1.44° and +13.0 %, seed scatter 2.44° and 5.3 % (the coarse [`patch_bed`]: 4.3°,
-/// 50 %, +0.0°/+17 %, 3.2°/21 %): θ within 2° in 8 of 12 cells, but every cell too fast
-/// (the coarse substrate 1.3 cm down). The earlier graded preset, the same layer as a
-/// plateau in a 0.26 m box (1 380 spheres), had the right speed but hopped 4.4° too
-/// steeply in every cell: a narrow box's side walls steepen the hop. Its time step is the
-/// fine sand's (2.5 × shorter than [`patch_bed`]'s), a particle-step costs ≈ 1.4 × as many
-/// instructions on the Cortex-M4F (2 185 against 1 533, QEMU), and the rover stays in
-/// contact longer: ≈ 2.8·10¹¹ instructions per hop (75 317 steps at ω 1000, μ 0.5),
-/// ≈ 43 × [`patch_bed`]'s. Its bed is settled in f64 and rounded into the f32 world
-/// ([`bed::load_converted`]): settled in f32 it does not reach the settle threshold. The
-/// firmware's rover cycle still runs [`patch_bed`]; `tests/tests/qemu_onboard/graded.rs`
-/// runs a segment of a graded hop on target, bit-identical with the host.
+/// (docs/PATCH_STUDY.md, "More fine sand at the full depth"): **1 220 spheres of the
+/// study's sand in a 0.10 m layer poured level (`BedParams::surface_level`), 17.4 rows
+/// deep, onto 770 spheres 4 × larger of similarity-scaled sand (11 full rows of 70), in
+/// the full bed's 0.40 m box**, 8.9 cm of lattice in all, headroom 0.1 m. Against the
+/// 16 081-sphere bed over the quick grid (2 seeds): unbiased (mean −0.32° and +0.4 %),
+/// seed scatter 1.61° and 3.9 % (the reference's own 0.58° and 4.2 %), worst cell 2.28°
+/// and 15.6 % (ω 500, μ 0.1), 8 of 12 cells within 2° and 10 % (the coarse
+/// [`patch_bed`]: worst 4.3° and 50 %, mean +0.0° and +17 %, scatter 3.2° and 21 %). Its
+/// predecessor, 840 fine spheres on 12 substrate rows (1 680 spheres), hopped 13 % too
+/// fast: 1.3 cm of fine sand over the coarse substrate is too little. It fits since a
+/// sphere of a 6-slot world costs 110 B (16-bit partner codes; 1/m and 1/I computed):
+/// [`GradedPatchWorld`] is 229 360 B, 16 B inside the study's 224 KiB budget. Its time
+/// step is the fine sand's (2.5 × shorter than [`patch_bed`]'s), a particle-step costs
+/// ≈ 1.6 × as many instructions on the Cortex-M4F (2 518 against 1 551, QEMU), and the
+/// rover stays in contact longer: ≈ 4.1·10¹¹ instructions per hop (81 557 steps at
+/// ω 1000, μ 0.5), ≈ 64 × [`patch_bed`]'s. Its bed is settled in f64 and rounded into
+/// the f32 world ([`bed::load_converted`]): settled in f32 it does not reach the settle
+/// threshold. The firmware's rover cycle still runs [`patch_bed`];
+/// `tests/tests/qemu_onboard/graded.rs` runs a segment of a graded hop on target,
+/// bit-identical with the host.
 ///
 /// # Examples
 /// ```
 /// let p = hop_core::onboard::graded_patch_bed(0.5, 0.2, 1);
-/// assert_eq!((p.count, p.surface_count, p.substrate_grain), (1680, 840, 4.0));
+/// assert_eq!((p.count, p.surface_count, p.substrate_grain), (1990, 1220, 4.0));
 /// assert!(p.surface_level);
 /// ```
 pub fn graded_patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
@@ -522,10 +525,11 @@ mod tests {
             fine.filter(|&&s| s == crate::world::FINE).count(),
             GRADED_SURFACE_SPHERES as usize
         );
-        // Whole rows: 12 of 70 fine spheres on 12 of 70 coarse ones.
-        assert_eq!((p.count - p.surface_count) % 70, 0);
-        assert_eq!(p.surface_count % 70, 0);
-        // 190.4 KiB of static RAM: within the study's 224 KiB budget, which leaves 32 KiB
+        // 11 whole rows of 70 coarse spheres under 17 rows of 70 fine ones and 30 more (the
+        // level fill takes the lowest sites).
+        assert_eq!(p.count - p.surface_count, 11 * 70);
+        assert_eq!(p.surface_count, 17 * 70 + 30);
+        // 229 360 B of static RAM: within the study's 224 KiB budget (229 376 B), which leaves 32 KiB
         // of 256 KiB for the stack (5 KiB peak) and the rest of the flight software.
         let size = core::mem::size_of::<GradedPatchWorld>();
         assert!(size <= 224 * 1024, "{size} B");

@@ -172,25 +172,37 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
     } else {
         y0 - ypad
     };
+    // Room above the data for the legend, so that it hides no point: its rows (one per
+    // series, ≈ 24 px each at its 16 px font, plus the border) as a part of the plot's
+    // height (the area less caption, margins and x labels).
+    let plot_px = (f64::from(area.dim_in_pixel().1) - 24.0 - 28.0 - 52.0).max(100.0);
+    let legend_part = ((p.series.len() as f64 * 24.0 + 16.0) / plot_px).min(0.6);
+    let y_top = y_lo + (y1 + ypad - y_lo) / (1.0 - legend_part);
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, ("sans-serif", 24))
         .margin(14)
         .x_label_area_size(52)
         .y_label_area_size(78)
-        .build_cartesian_2d((x0 - xpad)..(x1 + xpad), y_lo..(y1 + ypad))
+        .build_cartesian_2d((x0 - xpad)..(x1 + xpad), y_lo..y_top)
         .map_err(err)?;
     let log = p.x_scale == XScale::Log10;
-    // Log axes: one tick per decade.
-    let x_ticks = if log {
-        ((x1.floor() - x0.ceil()) as usize + 1).clamp(2, 12)
-    } else {
+    // Log axes: one tick per decade, labelled `1e-4`; within one decade, five ticks
+    // labelled with three significant digits (`141`, `178`, `224`).
+    let decades = x1.floor() - x0.ceil();
+    let x_ticks = if !log {
         8
+    } else if decades >= 1.0 {
+        (decades as usize + 1).clamp(2, 12)
+    } else {
+        5
     };
     let fmt_x = move |x: &f64| {
-        if log {
+        if !log {
+            format!("{}", (x * 1e6).round() / 1e6)
+        } else if decades >= 1.0 {
             format!("{:.0e}", 10f64.powf(*x))
         } else {
-            format!("{}", (x * 1e6).round() / 1e6)
+            three_significant(10f64.powf(*x))
         }
     };
     chart
@@ -268,6 +280,17 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         .draw()
         .map_err(err)?;
     Ok(())
+}
+
+/// `v` rounded to three significant digits, without exponent (`141`, `0.0125`).
+fn three_significant(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = 2 - v.abs().log10().floor() as i32;
+    let scale = 10f64.powi(digits);
+    let r = (v * scale).round() / scale;
+    format!("{:.*}", digits.max(0) as usize, r)
 }
 
 /// The upper corner whose quarter of the chart holds fewer data points (the legend goes
@@ -509,4 +532,18 @@ pub fn figures(t: &LoadedTable) -> (Vec<Figure>, Vec<String>) {
         skipped.push("θ against g: the table has one g value".into());
     }
     (figs, skipped)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::three_significant;
+
+    #[test]
+    fn log_ticks_within_a_decade_read_as_plain_numbers() {
+        assert_eq!(three_significant(140.9), "141");
+        assert_eq!(three_significant(224.0), "224");
+        assert_eq!(three_significant(1000.0), "1000");
+        assert_eq!(three_significant(0.012_53), "0.0125");
+        assert_eq!(three_significant(2.5), "2.50");
+    }
 }
