@@ -109,6 +109,7 @@ fn study_compares_candidates_with_the_reference() {
 
     a_target_world_with_too_few_contact_slots_fails_its_hops(&out);
     a_finished_table_serves_as_the_reference(dir.path(), &out);
+    tables_of_joining_seeds_pool_into_one_reference(dir.path(), &out);
 }
 
 /// `slots=K`: the reference bed, held by a target world of one contact slot per sphere,
@@ -191,6 +192,86 @@ fn a_finished_table_serves_as_the_reference(dir: &Path, out: &Path) {
         assert!(!o.status.success() && e.contains(why), "{reference}: {e}");
         assert!(!out3.exists(), "{reference}: computed something");
     }
+}
+
+/// Two one-seed tables of the reference bed (`build-table --seed-base 0` and `1`), given
+/// as two `--reference-table`s, pool into the two-seed reference of the runs in `out`:
+/// the same means and seed spread up to f32 rounding. Overlapping seeds are refused.
+fn tables_of_joining_seeds_pool_into_one_reference(dir: &Path, out: &Path) {
+    let o = study(out, &["--report-only"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let from_runs: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
+    let one_seed_table = |base: &str| {
+        let folder = dir.join(format!("seed{base}"));
+        // The study's settled beds, so that only the hop is computed again.
+        std::fs::create_dir_all(folder.join("beds")).unwrap();
+        for f in std::fs::read_dir(out.join("beds")).unwrap() {
+            let f = f.unwrap().path();
+            std::fs::copy(&f, folder.join("beds").join(f.file_name().unwrap())).unwrap();
+        }
+        let o = host_tools()
+            .args(["build-table", "-q", "--threads", "1", "--bed", REFERENCE])
+            .args(["--omega", "1000", "--mu", "0.5", "--seeds", "1"])
+            .args(["--seed-base", base, "--out"])
+            .arg(&folder)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        folder.join("table.bin")
+    };
+    let (t0, t1) = (one_seed_table("0"), one_seed_table("1"));
+    let out2 = dir.join("pooled");
+    // Given in either order.
+    let o = study(
+        &out2,
+        &[
+            "--reference-table",
+            t1.to_str().unwrap(),
+            "--reference-table",
+            t0.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let pooled: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("study.json")).unwrap()).unwrap();
+    for (a, tol) in [("theta_ref_deg", 1e-4), ("speed_ref_m_s", 1e-6)] {
+        for k in 0..2 {
+            let x = from_runs["candidates"][k]["cells"][0][a].as_f64().unwrap();
+            let y = pooled["candidates"][k]["cells"][0][a].as_f64().unwrap();
+            assert!((x - y).abs() <= tol * x.abs().max(1.0), "{a}: {x} vs {y}");
+        }
+    }
+    let spread = |j: &serde_json::Value| {
+        j["reference"]["theta_seed_spread_deg_mean"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(spread(&from_runs) > 0.0);
+    assert!((spread(&from_runs) - spread(&pooled)).abs() < 1e-4 * spread(&from_runs).max(1.0));
+    assert_eq!(pooled["reference"]["tables"].as_array().unwrap().len(), 2);
+    assert!(
+        pooled["grid"]
+            .as_str()
+            .unwrap()
+            .contains("seeds=2 seed_base=0")
+    );
+
+    // The same seed twice is refused.
+    let o = study(
+        &dir.join("overlap"),
+        &[
+            "--reference-table",
+            t0.to_str().unwrap(),
+            "--reference-table",
+            t0.to_str().unwrap(),
+        ],
+    );
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("joining seed ranges"),
+        "{e}"
+    );
 }
 
 #[test]

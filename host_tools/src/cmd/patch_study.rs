@@ -44,9 +44,11 @@ pub struct Args {
     /// The reference as a finished table instead of runs: the `table.bin` of a
     /// `build-table` run on the reference bed over the study's grid, with its
     /// `provenance.json` beside it (checked against this engine's scenario). Nothing of
-    /// the reference is computed; its values are the table's f32 values.
+    /// the reference is computed; its values are the table's f32 values. Repeat for
+    /// tables of other seeds of the same grid (`build-table --seed-base`): their cells
+    /// are pooled over all the seeds (the seed ranges must not overlap and must join).
     #[arg(long = "reference-table", value_name = "TABLE.bin")]
-    pub reference_table: Option<PathBuf>,
+    pub reference_table: Vec<PathBuf>,
     /// Seeds per cell [default: 2].
     #[arg(long)]
     pub seeds: Option<u32>,
@@ -81,8 +83,9 @@ pub struct StudyFile {
     pub candidates: Option<Vec<String>>,
     /// Folders with reference runs.
     pub reference_from: Option<Vec<PathBuf>>,
-    /// The reference's finished table (see `--reference-table`).
-    pub reference_table: Option<PathBuf>,
+    /// The reference's finished table, or a list of tables of disjoint seeds (see
+    /// `--reference-table`).
+    pub reference_table: Option<OneOrMany>,
     /// Seeds per cell.
     pub seeds: Option<u32>,
     /// Seeds per cell on the reference bed (default: `seeds`).
@@ -101,6 +104,26 @@ pub struct StudyFile {
     pub speed_tol: Option<f64>,
     /// RAM the patch world may take on target, KiB.
     pub world_budget_kib: Option<f64>,
+}
+
+/// A study-file value that is one path or a list of paths.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum OneOrMany {
+    /// One path.
+    One(PathBuf),
+    /// A list of paths.
+    Many(Vec<PathBuf>),
+}
+
+impl OneOrMany {
+    /// The paths.
+    pub fn paths(&self) -> Vec<PathBuf> {
+        match self {
+            OneOrMany::One(p) => vec![p.clone()],
+            OneOrMany::Many(v) => v.clone(),
+        }
+    }
 }
 
 /// The candidates when neither the file nor the flags name any.
@@ -141,7 +164,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .map(|s| s.parse().map_err(anyhow::Error::msg))
         .collect::<anyhow::Result<_>>()?;
     let mut reference_from = file.reference_from.clone().unwrap_or_default();
-    let reference_table = a.reference_table.clone().or(file.reference_table.clone());
+    let reference_tables: Vec<PathBuf> = if a.reference_table.is_empty() {
+        file.reference_table
+            .as_ref()
+            .map(OneOrMany::paths)
+            .unwrap_or_default()
+    } else {
+        a.reference_table.clone()
+    };
     reference_from.extend(a.reference_from.iter().cloned());
     let criteria = Criteria {
         theta_tol_deg: file.theta_tol_deg.unwrap_or(2.0),
@@ -171,14 +201,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         study::footprint(bed)?;
     }
 
-    // A finished reference table is checked before anything is computed.
-    let reference_from_table = match &reference_table {
-        Some(path) => Some(table_as_reference(
-            path,
-            &sweep_for(reference, reference_seeds)?,
-            reference,
-        )?),
-        None => None,
+    // Finished reference tables are checked before anything is computed.
+    let reference_from_table = if reference_tables.is_empty() {
+        None
+    } else {
+        let grid = sweep_for(reference, reference_seeds)?;
+        let parts = reference_tables
+            .iter()
+            .map(|path| table_as_reference(path, &grid, reference))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        Some(pool_tables(parts)?)
     };
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -243,7 +275,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             rows.push(study::compare(*bed, t, ref_table, &criteria)?);
         }
     }
-    write_report(&a.out, reference, ref_table, &rows, &criteria, &missing)?;
+    let source = Source {
+        reference,
+        tables: &reference_tables,
+    };
+    write_report(&a.out, &source, ref_table, &rows, &criteria, &missing)?;
     eprint!(
         "{}",
         study::markdown(&reference.to_string(), &rows, &criteria)
@@ -399,6 +435,11 @@ fn table_as_reference(
         );
     }
     let seeds = u32::from(t.provenance.seeds_per_cell);
+    // The first seed (tables from before `--seed-base` existed start at 0).
+    let seed_base = json
+        .pointer("/params/seed_base")
+        .and_then(serde_json::Value::as_u64)
+        .unwrap_or(0);
     let cells = t
         .cells
         .iter()
@@ -410,6 +451,7 @@ fn table_as_reference(
         .collect::<anyhow::Result<Vec<_>>>()?;
     let mut params = params.clone();
     params.seeds = seeds;
+    params.seed_base = seed_base;
     Ok(SweepTable {
         params_hash: format!("fnv1a64:{:016x}", t.provenance.scenario_hash),
         params,
@@ -419,14 +461,65 @@ fn table_as_reference(
     })
 }
 
+/// One reference from the tables of disjoint seed ranges of the same grid: each cell
+/// pooled over all their seeds ([`crate::sweep::aggregate::pool`]). The ranges must join
+/// without overlap (e.g. seeds 0–1 and 2–3), so that the result is the table of seeds
+/// `first .. first + total`.
+fn pool_tables(mut parts: Vec<SweepTable>) -> anyhow::Result<SweepTable> {
+    parts.sort_by_key(|t| t.params.seed_base);
+    let mut pooled = parts
+        .first()
+        .cloned()
+        .ok_or_else(|| anyhow::anyhow!("no reference table"))?;
+    for t in parts.iter().skip(1) {
+        let next = pooled.params.seed_base + u64::from(pooled.params.seeds);
+        if t.params.seed_base != next {
+            anyhow::bail!(
+                "reference tables must hold joining seed ranges: one ends before seed {next}, \
+                 the next starts at seed {}",
+                t.params.seed_base
+            );
+        }
+        if t.cells.len() != pooled.cells.len() {
+            anyhow::bail!("reference tables of different grids");
+        }
+        pooled.cells = pooled
+            .cells
+            .iter()
+            .zip(&t.cells)
+            .map(|(a, b)| {
+                crate::sweep::aggregate::pool(&[a.clone(), b.clone()])
+                    .ok_or_else(|| anyhow::anyhow!("empty pool"))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        pooled.params.seeds += t.params.seeds;
+        pooled.params_hash = format!("{}+{}", pooled.params_hash, t.params_hash);
+    }
+    pooled.provenance.seeds_per_cell = u8::try_from(pooled.params.seeds).unwrap_or(u8::MAX);
+    Ok(pooled)
+}
+
+/// Where the reference came from: its bed, and the finished tables it was read from
+/// (none when it was computed from runs).
+struct Source<'a> {
+    reference: BedPreset,
+    tables: &'a [PathBuf],
+}
+
 fn write_report(
     out: &Path,
-    reference: BedPreset,
+    source: &Source,
     ref_table: &SweepTable,
     rows: &[Comparison],
     criteria: &Criteria,
     missing: &[BedPreset],
 ) -> anyhow::Result<()> {
+    let reference = source.reference;
+    let tables: Vec<String> = source
+        .tables
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
     std::fs::create_dir_all(out)?;
     let chosen = study::choose(rows).map(|c| c.bed.clone());
     let ref_fp = study::footprint(reference)?;
@@ -452,6 +545,21 @@ fn write_report(
         ref_table.params.summary(),
         100.0 * speed_spread
     );
+    if !tables.is_empty() {
+        md.push_str(&format!(
+            "Reference values read from {} (f32 values{}).\n\n",
+            tables
+                .iter()
+                .map(|t| format!("`{t}`"))
+                .collect::<Vec<_>>()
+                .join(" and "),
+            if tables.len() > 1 {
+                ", each cell pooled over the tables' seeds"
+            } else {
+                ""
+            }
+        ));
+    }
     md.push_str(&study::markdown(&reference.to_string(), rows, criteria));
     let closest = study::closest(rows, criteria).map(|c| c.bed.clone());
     let name = |b: &Option<String>| {
@@ -481,7 +589,7 @@ fn write_report(
         "git": crate::GIT_DESCRIBE,
         "date_utc": crate::util::utc_now_rfc3339(),
         "grid": ref_table.params.summary(),
-        "reference": { "bed": reference.to_string(), "footprint": ref_fp, "theta_seed_spread_deg_mean": mean_spread, "speed_seed_spread_rel_mean": speed_spread },
+        "reference": { "bed": reference.to_string(), "footprint": ref_fp, "theta_seed_spread_deg_mean": mean_spread, "speed_seed_spread_rel_mean": speed_spread, "tables": tables },
         "criteria": criteria,
         "candidates": rows,
         "chosen": chosen,

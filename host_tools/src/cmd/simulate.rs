@@ -347,12 +347,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         );
     }
     text += &format!(
-        "  {} steps, {:.4} s simulated in {:.1} s wall; at most {} contact slots of {} needed by one sphere during the hop\n",
+        "  {} steps, {:.4} s simulated in {:.1} s wall; at most {} contact slots needed by one sphere during the hop (this host world has {}; the target world of bed `{}` has {})\n",
         report.steps,
         report.simulated_time,
         wall,
         max_slots,
-        crate::scenario::CONTACT_SLOTS
+        crate::scenario::CONTACT_SLOTS,
+        s.bed,
+        s.bed.spec().contact_slots
     );
     std::fs::write(
         a.out.join("summary.json"),

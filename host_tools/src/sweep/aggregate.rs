@@ -128,6 +128,67 @@ pub fn aggregate(results: &[&RunResult]) -> CellStats {
     }
 }
 
+/// Pools the aggregates of disjoint groups of seeds of one cell (e.g. two tables of the
+/// same grid, seeds 0–1 and 2–3) into the aggregate of all their seeds: the means
+/// weighted by the seeds that hopped, and the pooled sample standard deviation
+/// `s² = (Σ (n_i − 1) s_i² + Σ n_i (m_i − m)²) / (N − 1)`, which equals the s.d. over
+/// all the seeds' values. Validity follows the rule above over all seeds; a failed
+/// result keeps the reason of the first failed part. `None` for no parts.
+pub fn pool(parts: &[CellStats]) -> Option<CellStats> {
+    let first = parts.first()?;
+    let seeds: u32 = parts.iter().map(|p| p.seeds).sum();
+    let hops: u32 = parts.iter().map(|p| p.hops).sum();
+    let with_values = || parts.iter().filter(|p| p.hops > 0);
+    let pooled = |mean: fn(&CellStats) -> f64, sd: fn(&CellStats) -> f64| -> (f64, f64) {
+        if hops == 0 {
+            return (f64::NAN, f64::NAN);
+        }
+        let n = f64::from(hops);
+        let m = with_values()
+            .map(|p| f64::from(p.hops) * mean(p))
+            .sum::<f64>()
+            / n;
+        if hops == 1 {
+            return (m, 0.0);
+        }
+        let within: f64 = with_values()
+            .map(|p| f64::from(p.hops - 1) * sd(p) * sd(p))
+            .sum();
+        let between: f64 = with_values()
+            .map(|p| f64::from(p.hops) * (mean(p) - m) * (mean(p) - m))
+            .sum();
+        (m, ((within + between) / (n - 1.0)).sqrt())
+    };
+    let (theta, theta_s) = pooled(|p| p.theta_rad, |p| p.theta_spread_rad);
+    let (speed, speed_s) = pooled(|p| p.speed_m_s, |p| p.speed_spread_m_s);
+    let (vx, vx_s) = pooled(|p| p.vx_m_s, |p| p.vx_spread_m_s);
+    let (vy, vy_s) = pooled(|p| p.vy_m_s, |p| p.vy_spread_m_s);
+    let validity = if hops == seeds && seeds > 0 {
+        CellValidity::Hop
+    } else if hops > 0 {
+        CellValidity::Mixed
+    } else {
+        parts
+            .iter()
+            .map(|p| p.validity)
+            .find(|v| matches!(v, CellValidity::Failed(_)))
+            .unwrap_or(first.validity)
+    };
+    Some(CellStats {
+        theta_rad: theta,
+        speed_m_s: speed,
+        vx_m_s: vx,
+        vy_m_s: vy,
+        theta_spread_rad: theta_s,
+        speed_spread_m_s: speed_s,
+        vx_spread_m_s: vx_s,
+        vy_spread_m_s: vy_s,
+        hops,
+        seeds,
+        validity,
+    })
+}
+
 /// Mean and sample standard deviation, summed in the given order. `(NaN, NaN)` for no
 /// values, `(x, 0)` for one.
 fn mean_sd(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
@@ -178,5 +239,56 @@ mod tests {
         let s = aggregate(&[&to, &st]);
         assert_eq!(s.validity, CellValidity::Failed(FailKind::Stuck));
         assert!(s.theta_rad.is_nan());
+    }
+
+    #[test]
+    fn pooling_halves_gives_the_aggregate_of_all_seeds() {
+        let runs = [
+            hop(0.03, 0.07),
+            hop(0.04, 0.06),
+            hop(0.05, 0.09),
+            hop(0.02, 0.08),
+            hop(0.06, 0.05),
+        ];
+        let all: Vec<&RunResult> = runs.iter().collect();
+        let whole = aggregate(&all);
+        for split in 1..runs.len() {
+            let (a, b) = all.split_at(split);
+            let p = pool(&[aggregate(a), aggregate(b)]).unwrap();
+            assert_eq!((p.seeds, p.hops, p.validity), (5, 5, CellValidity::Hop));
+            for (x, y) in [
+                (p.theta_rad, whole.theta_rad),
+                (p.speed_m_s, whole.speed_m_s),
+                (p.vx_m_s, whole.vx_m_s),
+                (p.theta_spread_rad, whole.theta_spread_rad),
+                (p.speed_spread_m_s, whole.speed_spread_m_s),
+                (p.vy_spread_m_s, whole.vy_spread_m_s),
+            ] {
+                assert!((x - y).abs() <= 1e-15 * y.abs().max(1.0), "{x} vs {y}");
+            }
+        }
+    }
+
+    #[test]
+    fn pooling_keeps_the_validity_rule() {
+        let a = hop(1.0, 1.0);
+        let b = hop(3.0, 1.0);
+        let st = RunResult::failed(FailKind::Stuck, "");
+        let to = RunResult::failed(FailKind::Timeout, "");
+        // A failed half makes the pool mixed, with the values of the hopping half.
+        let p = pool(&[aggregate(&[&a, &b]), aggregate(&[&st])]).unwrap();
+        assert_eq!((p.validity, p.hops, p.seeds), (CellValidity::Mixed, 2, 3));
+        assert_eq!(p.vx_m_s, 2.0);
+        // One hop among failures: its value, spread 0.
+        let p = pool(&[aggregate(&[&st]), aggregate(&[&a, &to])]).unwrap();
+        assert_eq!(
+            (p.validity, p.vx_m_s, p.vx_spread_m_s),
+            (CellValidity::Mixed, 1.0, 0.0)
+        );
+        // Nothing hopped: failed, NaN values.
+        let p = pool(&[aggregate(&[&to]), aggregate(&[&st])]).unwrap();
+        assert_eq!(p.validity, CellValidity::Failed(FailKind::Timeout));
+        assert!(p.theta_rad.is_nan());
+        assert!(pool(&[]).is_none());
     }
 }
