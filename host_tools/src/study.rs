@@ -117,6 +117,11 @@ pub struct CellComparison {
     pub theta_spread_deg: f64,
     /// Seed scatter of the candidate speed over its speed.
     pub speed_spread_rel: f64,
+    /// Standard error of Δθ from both beds' seed scatter, degrees:
+    /// √(s_c²/n_c + s_r²/n_r) over the seeds that hopped (0 with one seed each).
+    pub dtheta_se_deg: f64,
+    /// Standard error of Δv / v_ref, the same way.
+    pub dspeed_se_rel: f64,
     /// Both cells valid.
     pub valid: bool,
 }
@@ -179,6 +184,10 @@ pub fn compare(
     for (i, (c, r)) in cand.cells.iter().zip(&reference.cells).enumerate() {
         let [io, im, _, _] = grid.cell_index(i);
         let valid = c.is_valid() && r.is_valid();
+        let se = |sc: f64, sr: f64| {
+            let var = |s: f64, n: u32| if n > 1 { s * s / f64::from(n) } else { 0.0 };
+            (var(sc, c.hops) + var(sr, r.hops)).sqrt()
+        };
         cells.push(CellComparison {
             omega_rad_s: cand.params.omega.values[io],
             mu: cand.params.mu.values[im],
@@ -191,6 +200,8 @@ pub fn compare(
             theta_ref_spread_deg: r.theta_spread_rad.to_degrees(),
             theta_spread_deg: c.theta_spread_rad.to_degrees(),
             speed_spread_rel: c.speed_spread_m_s / c.speed_m_s,
+            dtheta_se_deg: se(c.theta_spread_rad, r.theta_spread_rad).to_degrees(),
+            dspeed_se_rel: se(c.speed_spread_m_s, r.speed_spread_m_s) / r.speed_m_s,
             valid,
         });
     }
@@ -290,15 +301,48 @@ pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> St
     s
 }
 
+/// The cells of one candidate in Markdown: each difference with its standard error
+/// (from both beds' seed scatter), and whether it is within the tolerance.
+pub fn cells_markdown(c: &Comparison, criteria: &Criteria) -> String {
+    let mut s = format!(
+        "Cells of `{}` (± one standard error of the difference of the seed means):\n\n         | ω rad/s | μ | θ ref ° | θ ° | Δθ ° | Δv/v | within |\n|---|---|---|---|---|---|---|\n",
+        c.bed
+    );
+    for e in &c.cells {
+        let within = e.valid
+            && e.dtheta_deg.abs() <= criteria.theta_tol_deg
+            && e.dspeed_rel.abs() <= criteria.speed_tol;
+        s.push_str(&format!(
+            "| {} | {} | {:.2} | {:.2} | {:+.2} ± {:.2} | {:+.1} ± {:.1} % | {} |\n",
+            e.omega_rad_s,
+            e.mu,
+            e.theta_ref_deg,
+            e.theta_deg,
+            e.dtheta_deg,
+            e.dtheta_se_deg,
+            100.0 * e.dspeed_rel,
+            100.0 * e.dspeed_se_rel,
+            if !e.valid {
+                "invalid"
+            } else if within {
+                "yes"
+            } else {
+                "no"
+            }
+        ));
+    }
+    s
+}
+
 /// Every compared cell as CSV.
 pub fn csv(rows: &[Comparison]) -> String {
     let mut s = String::from(
-        "bed,spheres,width_m,coarse_grain,target_world_bytes,omega_rad_s,mu,theta_ref_deg,theta_deg,dtheta_deg,theta_ref_spread_deg,theta_spread_deg,speed_ref_m_s,speed_m_s,dspeed_rel,speed_spread_rel,valid\n",
+        "bed,spheres,width_m,coarse_grain,target_world_bytes,omega_rad_s,mu,theta_ref_deg,theta_deg,dtheta_deg,theta_ref_spread_deg,theta_spread_deg,speed_ref_m_s,speed_m_s,dspeed_rel,speed_spread_rel,dtheta_se_deg,dspeed_se_rel,valid\n",
     );
     for c in rows {
         for e in &c.cells {
             s.push_str(&format!(
-                "\"{}\",{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.5},{:.5},{}\n",
+                "\"{}\",{},{},{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.6},{:.6},{:.5},{:.5},{:.4},{:.5},{}\n",
                 c.bed,
                 c.footprint.spheres,
                 c.footprint.width_m,
@@ -315,6 +359,8 @@ pub fn csv(rows: &[Comparison]) -> String {
                 e.speed_m_s,
                 e.dspeed_rel,
                 e.speed_spread_rel,
+                e.dtheta_se_deg,
+                e.dspeed_se_rel,
                 e.valid
             ));
         }

@@ -60,6 +60,13 @@ fn study_compares_candidates_with_the_reference() {
     assert!(dtheta != 0.0 || dv != 0.0, "{cell:#}");
     let t = cell["theta_deg"].as_f64().unwrap() - cell["theta_ref_deg"].as_f64().unwrap();
     assert!((t - dtheta).abs() < 1e-9);
+    // The standard error of Δθ from both beds' scatter over their 2 seeds.
+    let f = |k: &str| cell[k].as_f64().unwrap();
+    let se = ((f("theta_spread_deg").powi(2) + f("theta_ref_spread_deg").powi(2)) / 2.0).sqrt();
+    assert!(
+        se > 0.0 && (f("dtheta_se_deg") - se).abs() < 1e-9,
+        "{cell:#}"
+    );
     // The smaller world of the two that agree is chosen.
     let expect_chosen = if c[1]["agrees"] == true {
         OTHER
@@ -69,6 +76,10 @@ fn study_compares_candidates_with_the_reference() {
     assert_eq!(json["chosen"], expect_chosen);
     let md = std::fs::read_to_string(out.join("study.md")).unwrap();
     assert!(md.contains(&format!("`{OTHER}`")), "{md}");
+    assert!(
+        md.contains("| 1000 | 0.5 |"),
+        "the chosen candidate's cells: {md}"
+    );
     let csv = std::fs::read_to_string(out.join("study.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3, "{csv}");
     let png = std::fs::metadata(out.join("patch_study.png")).unwrap();

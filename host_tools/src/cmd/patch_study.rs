@@ -572,6 +572,11 @@ fn write_report(
         name(&chosen),
         name(&closest)
     ));
+    let shown = chosen.as_ref().or(closest.as_ref());
+    if let Some(c) = rows.iter().find(|r| Some(&r.bed) == shown) {
+        md.push('\n');
+        md.push_str(&study::cells_markdown(c, criteria));
+    }
     if !missing.is_empty() {
         md.push_str(&format!(
             "\nNot complete yet: {}\n",
