@@ -305,7 +305,7 @@ pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> St
 /// (from both beds' seed scatter), and whether it is within the tolerance.
 pub fn cells_markdown(c: &Comparison, criteria: &Criteria) -> String {
     let mut s = format!(
-        "Cells of `{}` (± one standard error of the difference of the seed means):\n\n         | ω rad/s | μ | θ ref ° | θ ° | Δθ ° | Δv/v | within |\n|---|---|---|---|---|---|---|\n",
+        "Cells of `{}` (± one standard error of the difference of the seed means):\n\n| ω rad/s | μ | θ ref ° | θ ° | Δθ ° | Δv/v | within |\n|---|---|---|---|---|---|---|\n",
         c.bed
     );
     for e in &c.cells {

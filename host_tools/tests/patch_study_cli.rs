@@ -76,10 +76,9 @@ fn study_compares_candidates_with_the_reference() {
     assert_eq!(json["chosen"], expect_chosen);
     let md = std::fs::read_to_string(out.join("study.md")).unwrap();
     assert!(md.contains(&format!("`{OTHER}`")), "{md}");
-    assert!(
-        md.contains("| 1000 | 0.5 |"),
-        "the chosen candidate's cells: {md}"
-    );
+    // The chosen candidate's cells, a Markdown table from the line's start.
+    assert!(md.contains("\n| ω rad/s | μ |"), "{md}");
+    assert!(md.contains("\n| 1000 | 0.5 |"), "{md}");
     let csv = std::fs::read_to_string(out.join("study.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3, "{csv}");
     let png = std::fs::metadata(out.join("patch_study.png")).unwrap();
