@@ -93,11 +93,7 @@ pub fn aggregate(results: &[&RunResult]) -> CellStats {
     let (vx, vx_s) = mean_sd(hops.iter().map(|h| h.vx_m_s));
     let (vy, vy_s) = mean_sd(hops.iter().map(|h| h.vy_m_s));
 
-    let validity = if n_hops == seeds && seeds > 0 {
-        CellValidity::Hop
-    } else if n_hops > 0 {
-        CellValidity::Mixed
-    } else {
+    let validity = validity(n_hops, seeds, || {
         let mut counts = [0u32; FailKind::ALL.len()];
         for r in results {
             if let RunResult::Failed { kind, .. } = r {
@@ -110,8 +106,8 @@ pub fn aggregate(results: &[&RunResult]) -> CellStats {
             .rev()
             .max_by_key(|&i| counts[i])
             .unwrap_or(0);
-        CellValidity::Failed(FailKind::ALL[best])
-    };
+        FailKind::ALL[best]
+    });
 
     CellStats {
         theta_rad: theta,
@@ -128,6 +124,18 @@ pub fn aggregate(results: &[&RunResult]) -> CellStats {
     }
 }
 
+/// The validity rule: hop when every seed hopped, mixed when some did, otherwise failed
+/// with the reason `failed` gives.
+fn validity(hops: u32, seeds: u32, failed: impl FnOnce() -> FailKind) -> CellValidity {
+    if hops == seeds && seeds > 0 {
+        CellValidity::Hop
+    } else if hops > 0 {
+        CellValidity::Mixed
+    } else {
+        CellValidity::Failed(failed())
+    }
+}
+
 /// Pools the aggregates of disjoint groups of seeds of one cell (e.g. two tables of the
 /// same grid, seeds 0–1 and 2–3) into the aggregate of all their seeds: the means
 /// weighted by the seeds that hopped, and the pooled sample standard deviation
@@ -135,7 +143,7 @@ pub fn aggregate(results: &[&RunResult]) -> CellStats {
 /// all the seeds' values. Validity follows the rule above over all seeds; a failed
 /// result keeps the reason of the first failed part. `None` for no parts.
 pub fn pool(parts: &[CellStats]) -> Option<CellStats> {
-    let first = parts.first()?;
+    parts.first()?;
     let seeds: u32 = parts.iter().map(|p| p.seeds).sum();
     let hops: u32 = parts.iter().map(|p| p.hops).sum();
     let with_values = || parts.iter().filter(|p| p.hops > 0);
@@ -163,17 +171,15 @@ pub fn pool(parts: &[CellStats]) -> Option<CellStats> {
     let (speed, speed_s) = pooled(|p| p.speed_m_s, |p| p.speed_spread_m_s);
     let (vx, vx_s) = pooled(|p| p.vx_m_s, |p| p.vx_spread_m_s);
     let (vy, vy_s) = pooled(|p| p.vy_m_s, |p| p.vy_spread_m_s);
-    let validity = if hops == seeds && seeds > 0 {
-        CellValidity::Hop
-    } else if hops > 0 {
-        CellValidity::Mixed
-    } else {
+    let validity = validity(hops, seeds, || {
         parts
             .iter()
-            .map(|p| p.validity)
-            .find(|v| matches!(v, CellValidity::Failed(_)))
-            .unwrap_or(first.validity)
-    };
+            .find_map(|p| match p.validity {
+                CellValidity::Failed(k) => Some(k),
+                _ => None,
+            })
+            .unwrap_or(FailKind::Other)
+    });
     Some(CellStats {
         theta_rad: theta,
         speed_m_s: speed,
