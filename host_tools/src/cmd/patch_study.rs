@@ -471,32 +471,42 @@ fn pool_tables(mut parts: Vec<SweepTable>) -> anyhow::Result<SweepTable> {
         .first()
         .cloned()
         .ok_or_else(|| anyhow::anyhow!("no reference table"))?;
-    for t in parts.iter().skip(1) {
-        let next = pooled.params.seed_base + u64::from(pooled.params.seeds);
-        if t.params.seed_base != next {
+    for pair in parts.windows(2) {
+        let next = pair[0].params.seed_base + u64::from(pair[0].params.seeds);
+        if pair[1].params.seed_base != next {
             anyhow::bail!(
                 "reference tables must hold joining seed ranges: one ends before seed {next}, \
                  the next starts at seed {}",
-                t.params.seed_base
+                pair[1].params.seed_base
             );
         }
-        if t.cells.len() != pooled.cells.len() {
+        if pair[1].cells.len() != pair[0].cells.len() {
             anyhow::bail!("reference tables of different grids");
         }
-        pooled.cells = pooled
-            .cells
-            .iter()
-            .zip(&t.cells)
-            .map(|(a, b)| {
-                crate::sweep::aggregate::pool(&[a.clone(), b.clone()])
-                    .ok_or_else(|| anyhow::anyhow!("empty pool"))
-            })
-            .collect::<anyhow::Result<_>>()?;
-        pooled.params.seeds += t.params.seeds;
-        pooled.params_hash = format!("{}+{}", pooled.params_hash, t.params_hash);
     }
+    pooled.cells = (0..pooled.cells.len())
+        .map(|i| {
+            let cell: Vec<_> = parts.iter().map(|t| t.cells[i].clone()).collect();
+            crate::sweep::aggregate::pool(&cell).ok_or_else(|| anyhow::anyhow!("empty pool"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    pooled.params.seeds = parts.iter().map(|t| t.params.seeds).sum();
+    pooled.params_hash = parts
+        .iter()
+        .map(|t| t.params_hash.as_str())
+        .collect::<Vec<_>>()
+        .join("+");
     pooled.provenance.seeds_per_cell = u8::try_from(pooled.params.seeds).unwrap_or(u8::MAX);
     Ok(pooled)
+}
+
+/// `items` in Markdown code spans, joined by `sep`.
+fn backticked<T: std::fmt::Display>(items: &[T], sep: &str) -> String {
+    items
+        .iter()
+        .map(|t| format!("`{t}`"))
+        .collect::<Vec<_>>()
+        .join(sep)
 }
 
 /// Where the reference came from: its bed, and the finished tables it was read from
@@ -548,11 +558,7 @@ fn write_report(
     if !tables.is_empty() {
         md.push_str(&format!(
             "Reference values read from {} (f32 values{}).\n\n",
-            tables
-                .iter()
-                .map(|t| format!("`{t}`"))
-                .collect::<Vec<_>>()
-                .join(" and "),
+            backticked(&tables, " and "),
             if tables.len() > 1 {
                 ", each cell pooled over the tables' seeds"
             } else {
@@ -580,11 +586,7 @@ fn write_report(
     if !missing.is_empty() {
         md.push_str(&format!(
             "\nNot complete yet: {}\n",
-            missing
-                .iter()
-                .map(|b| format!("`{b}`"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            backticked(missing, ", ")
         ));
     }
     std::fs::write(out.join("study.md"), md)?;
