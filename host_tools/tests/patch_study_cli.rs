@@ -1,7 +1,8 @@
 //! `host-tools patch-study` end to end on two tiny coarse beds and a one-cell grid: a
 //! candidate equal to the reference compares to exactly zero error, a different one does
 //! not, the files are written, a rerun takes everything from the journals, bad beds are
-//! refused before any computing; a finished table can stand in for the reference.
+//! refused before any computing; a finished table can stand in for the reference, and
+//! candidate runs can come from other sweep folders.
 
 use std::path::Path;
 use std::process::Command;
@@ -101,7 +102,7 @@ fn study_compares_candidates_with_the_reference() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
     let journal =
-        std::fs::read_to_string(out.join("spheres200_width0.15_coarse3/journal.jsonl")).unwrap();
+        std::fs::read_to_string(out.join(folder(REFERENCE)).join("journal.jsonl")).unwrap();
     let seed0: serde_json::Value = journal
         .lines()
         .skip(1)
@@ -140,8 +141,7 @@ fn a_target_world_with_too_few_contact_slots_fails_its_hops(out: &Path) {
     assert_eq!(bytes(full) - bytes(lean), 200 * 7 * 10);
     assert_eq!(lean["valid_cells"], 0, "{lean:#}");
     let journal =
-        std::fs::read_to_string(out.join("spheres200_width0.15_coarse3_slots1/journal.jsonl"))
-            .unwrap();
+        std::fs::read_to_string(out.join(folder(&one_slot)).join("journal.jsonl")).unwrap();
     let run: serde_json::Value = serde_json::from_str(journal.lines().nth(1).unwrap()).unwrap();
     let failed = &run["result"]["failed"];
     assert_eq!(failed["kind"], "capacity", "{run:#}");
@@ -161,13 +161,23 @@ fn a_finished_table_serves_as_the_reference(dir: &Path, out: &Path) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let from_runs: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
-    let table = out.join("spheres200_width0.15_coarse3/table.bin");
+    let table = out.join(folder(REFERENCE)).join("table.bin");
     assert!(table.exists());
 
     // The reference's own table, read instead of its runs, in a fresh folder: the same
-    // comparison up to the table's f32 rounding.
+    // comparison up to the table's f32 rounding. (The candidate of the reference's bed
+    // takes its runs from `out`; `OTHER` is computed again.)
     let out2 = dir.join("from_table");
-    let o = study(&out2, &["--reference-table", table.to_str().unwrap()]);
+    let runs = out.join(folder(REFERENCE));
+    let o = study(
+        &out2,
+        &[
+            "--reference-table",
+            table.to_str().unwrap(),
+            "--candidate-from",
+            runs.to_str().unwrap(),
+        ],
+    );
     let log = String::from_utf8_lossy(&o.stderr).to_string();
     assert!(o.status.success(), "{log}");
     let from_table: serde_json::Value =
@@ -231,6 +241,7 @@ fn tables_of_joining_seeds_pool_into_one_reference(dir: &Path, out: &Path) {
         folder.join("table.bin")
     };
     let (t0, t1) = (one_seed_table("0"), one_seed_table("1"));
+    candidate_runs_come_from_other_folders(dir, out, &from_runs, [&t0, &t1]);
     let out2 = dir.join("pooled");
     // Given in either order.
     let o = study(
@@ -282,6 +293,69 @@ fn tables_of_joining_seeds_pool_into_one_reference(dir: &Path, out: &Path) {
         !o.status.success() && e.contains("joining seed ranges"),
         "{e}"
     );
+}
+
+/// `--candidate-from`: the two one-seed `build-table` folders of the reference bed serve
+/// it as a two-seed candidate in a fresh study folder, computing nothing: the same f64
+/// runs, so exactly the values of the study in `out`. A folder of a bed that is not a
+/// candidate, or one without a journal, is refused.
+fn candidate_runs_come_from_other_folders(
+    dir: &Path,
+    out: &Path,
+    from_runs: &serde_json::Value,
+    tables: [&Path; 2],
+) {
+    let folders = tables.map(|t| t.parent().unwrap().to_str().unwrap().to_string());
+    let out2 = dir.join("candidate_from");
+    let mut args = vec!["--report-only"];
+    for (t, f) in tables.iter().zip(&folders) {
+        args.extend(["--reference-table", t.to_str().unwrap()]);
+        args.extend(["--candidate-from", f.as_str()]);
+    }
+    let o = study(&out2, &args);
+    let log = String::from_utf8_lossy(&o.stderr);
+    // `OTHER` has no runs there: reported as incomplete (exit 3), the rest compared.
+    assert_eq!(o.status.code(), Some(3), "{log}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("study.json")).unwrap()).unwrap();
+    assert_eq!(json["incomplete"][0], OTHER, "{json:#}");
+    assert_eq!(json["candidate_seeds"], 2);
+    assert_eq!(json["candidate_from"].as_array().unwrap().len(), 2);
+    let c = &json["candidates"][0];
+    assert_eq!(c["bed"], REFERENCE);
+    for k in ["theta_deg", "speed_m_s", "theta_spread_deg"] {
+        assert_eq!(
+            c["cells"][0][k], from_runs["candidates"][0]["cells"][0][k],
+            "{k}: {c:#}"
+        );
+    }
+    let md = std::fs::read_to_string(out2.join("study.md")).unwrap();
+    assert!(
+        md.contains("Candidates: 2 seeds per cell (seeds 0–1). Candidate runs also read from"),
+        "{md}"
+    );
+    assert!(!out2.join(folder(REFERENCE)).exists(), "computed something");
+
+    for (from, why) in [
+        (
+            out.join(folder(&format!("{REFERENCE},slots=1"))),
+            "which is not a candidate",
+        ),
+        (dir.join("no_such_folder"), "no sweep journal"),
+    ] {
+        let o = study(
+            &dir.join("refused_from"),
+            &["--candidate-from", from.to_str().unwrap()],
+        );
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && e.contains(why), "{e}");
+        assert!(!dir.join("refused_from").exists(), "computed something");
+    }
+}
+
+/// The study's folder of a bed (`host_tools::cmd::patch_study::folder_name`).
+fn folder(bed: &str) -> String {
+    bed.replace('=', "").replace(',', "_")
 }
 
 #[test]

@@ -26,7 +26,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Study file (TOML): reference, candidates, seeds, axes (as in sweep files),
-    /// theta_tol_deg, speed_tol, world_budget_kib, reference_from. Flags override it.
+    /// theta_tol_deg, speed_tol, world_budget_kib, reference_from, candidate_from. Flags
+    /// override it.
     #[arg(long, value_name = "FILE.toml")]
     pub study: Option<PathBuf>,
     /// Candidate beds (repeat): `patch`, `onboard`, `graded` or
@@ -49,6 +50,12 @@ pub struct Args {
     /// are pooled over all the seeds (the seed ranges must not overlap and must join).
     #[arg(long = "reference-table", value_name = "TABLE.bin")]
     pub reference_table: Vec<PathBuf>,
+    /// More sweep folders holding candidate runs (repeat): another study's bed folder, or
+    /// a `build-table --bed <candidate> --seed-base K` folder with more seeds. Each serves
+    /// the candidate of its journal's bed, runs matched by (cell, seed), so that e.g.
+    /// `--seeds 8` pools seeds 0–3 of one folder with seeds 4–7 of another.
+    #[arg(long = "candidate-from", value_name = "DIR")]
+    pub candidate_from: Vec<PathBuf>,
     /// Seeds per cell [default: 2].
     #[arg(long)]
     pub seeds: Option<u32>,
@@ -83,6 +90,8 @@ pub struct StudyFile {
     pub candidates: Option<Vec<String>>,
     /// Folders with reference runs.
     pub reference_from: Option<Vec<PathBuf>>,
+    /// Folders with candidate runs (see `--candidate-from`).
+    pub candidate_from: Option<Vec<PathBuf>>,
     /// The reference's finished table, or a list of tables of disjoint seeds (see
     /// `--reference-table`).
     pub reference_table: Option<OneOrMany>,
@@ -173,6 +182,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         a.reference_table.clone()
     };
     reference_from.extend(a.reference_from.iter().cloned());
+    let mut candidate_from = file.candidate_from.clone().unwrap_or_default();
+    candidate_from.extend(a.candidate_from.iter().cloned());
+    let candidate_from = beds_of_folders(&candidate_from, &candidates)?;
     let criteria = Criteria {
         theta_tol_deg: file.theta_tol_deg.unwrap_or(2.0),
         speed_tol: file.speed_tol.unwrap_or(0.10),
@@ -216,7 +228,10 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let stop = Arc::new(AtomicBool::new(false));
     super::build_table::install_ctrl_c(stop.clone());
     let beds_dir = a.out.join("beds");
+    // The candidates' tables, and the reference's apart: a candidate of the reference's
+    // bed keeps its own runs when the reference comes from tables or other folders.
     let mut tables: BTreeMap<BedPreset, SweepTable> = BTreeMap::new();
+    let mut reference_table = None;
     let mut missing = Vec::new();
     // Candidates first (cheap), the reference (the full bed) last.
     let n = candidates.len();
@@ -229,10 +244,18 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         let is_reference = i == n;
         let params = sweep_for(bed, if is_reference { reference_seeds } else { seeds })?;
         let dir = a.out.join(folder_name(bed));
-        let extra: &[PathBuf] = if is_reference { &reference_from } else { &[] };
+        let extra: Vec<PathBuf> = if is_reference {
+            reference_from.clone()
+        } else {
+            candidate_from
+                .iter()
+                .filter(|(_, b)| *b == bed)
+                .map(|(d, _)| d.clone())
+                .collect()
+        };
         let mut table = match (&reference_from_table, is_reference) {
             (Some(t), true) => Some(t.clone()),
-            _ => collect(&params, &dir, extra)?,
+            _ => collect(&params, &dir, &extra)?,
         };
         let skip_reference = is_reference && a.no_reference_runs;
         let compute = !(a.report_only || skip_reference);
@@ -256,6 +279,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             }
         }
         match table {
+            Some(t) if is_reference => reference_table = Some(t),
             Some(t) => {
                 tables.insert(bed, t);
             }
@@ -263,7 +287,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         }
     }
 
-    let Some(ref_table) = tables.get(&reference) else {
+    let Some(ref_table) = &reference_table else {
         eprintln!(
             "the reference `{reference}` is not complete; nothing to compare (rerun to resume)"
         );
@@ -278,6 +302,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let source = Source {
         reference,
         tables: &reference_tables,
+        candidate_seeds: seeds,
+        candidate_from: &candidate_from,
     };
     write_report(&a.out, &source, ref_table, &rows, &criteria, &missing)?;
     eprint!(
@@ -314,6 +340,30 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
 /// `spheres1000_width0.16_coarse2.5`).
 pub fn folder_name(bed: BedPreset) -> String {
     bed.to_string().replace('=', "").replace(',', "_")
+}
+
+/// Each folder of `dirs` with the bed its journal's sweep ran on, which must be one of the
+/// `candidates` (a folder of some other bed is a mistake worth stopping for).
+fn beds_of_folders(
+    dirs: &[PathBuf],
+    candidates: &[BedPreset],
+) -> anyhow::Result<Vec<(PathBuf, BedPreset)>> {
+    dirs.iter()
+        .map(|d| {
+            let header = read_journal(&d.join(JOURNAL_FILE))?.and_then(|j| j.header);
+            let Some(h) = header else {
+                anyhow::bail!("{}: no sweep journal with a header", d.display());
+            };
+            let bed = h.params.bed;
+            if !candidates.contains(&bed) {
+                anyhow::bail!(
+                    "{} holds runs of the bed `{bed}`, which is not a candidate",
+                    d.display()
+                );
+            }
+            Ok((d.clone(), bed))
+        })
+        .collect()
 }
 
 /// The table of `params` from the journals in `dir` and `extra`, if they hold every run.
@@ -514,6 +564,10 @@ fn backticked<T: std::fmt::Display>(items: &[T], sep: &str) -> String {
 struct Source<'a> {
     reference: BedPreset,
     tables: &'a [PathBuf],
+    /// Seeds per cell of every candidate (seeds 0 .. candidate_seeds).
+    candidate_seeds: u32,
+    /// The further folders candidate runs were read from, with their beds.
+    candidate_from: &'a [(PathBuf, BedPreset)],
 }
 
 fn write_report(
@@ -566,6 +620,23 @@ fn write_report(
             }
         ));
     }
+    md.push_str(&format!(
+        "Candidates: {} seeds per cell (seeds 0–{}).",
+        source.candidate_seeds,
+        source.candidate_seeds.saturating_sub(1)
+    ));
+    let from: Vec<String> = source
+        .candidate_from
+        .iter()
+        .map(|(d, b)| format!("`{}` (`{b}`)", d.display()))
+        .collect();
+    if !from.is_empty() {
+        md.push_str(&format!(
+            " Candidate runs also read from {}.",
+            from.join(", ")
+        ));
+    }
+    md.push_str("\n\n");
     md.push_str(&study::markdown(&reference.to_string(), rows, criteria));
     let closest = study::closest(rows, criteria).map(|c| c.bed.clone());
     let name = |b: &Option<String>| {
@@ -598,6 +669,8 @@ fn write_report(
         "grid": ref_table.params.summary(),
         "reference": { "bed": reference.to_string(), "footprint": ref_fp, "theta_seed_spread_deg_mean": mean_spread, "speed_seed_spread_rel_mean": speed_spread, "tables": tables },
         "criteria": criteria,
+        "candidate_seeds": source.candidate_seeds,
+        "candidate_from": source.candidate_from.iter().map(|(d, b)| serde_json::json!({ "folder": d.display().to_string(), "bed": b.to_string() })).collect::<Vec<_>>(),
         "candidates": rows,
         "chosen": chosen,
         "closest_fitting": closest,
