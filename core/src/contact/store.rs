@@ -146,12 +146,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     /// Empty every slot, in place (no temporary store on the stack: a host world's store
     /// is megabytes, more than a worker thread's stack).
     pub fn clear(&mut self) {
-        for c in self.partners.iter_mut().flatten() {
-            *c = EMPTY as StoredCode;
-        }
-        for h in self.history.iter_mut().flatten() {
-            *h = Self::EMPTY_HISTORY;
-        }
+        self.clear_where(|_| true);
         self.peak = 0;
     }
 
