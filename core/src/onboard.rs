@@ -34,9 +34,9 @@
 //!
 //! [`graded_patch_bed`] is the closest patch that fits (17 rows of fine sand poured level
 //! on a 4 × substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 224.0 KiB with 6
-//! contact slots per sphere): unbiased; against the full bed's four seeds per cell, all
-//! 12 cells within 2° and 10 % with two seeds of its own, 11 of 12 with four (worst cell
-//! 3.29° ± 1.95°), at ≈ 64 × the instructions per hop.
+//! contact slots per sphere): against the full bed's four seeds per cell, with eight of
+//! its own, 11 of 12 cells within 2° and 10 % (the twelfth, ω 500, μ 0.7, −3.28° ± 1.13°
+//! and +11.9 %), ≈ 1.1° steeper on average, at ≈ 64 × the instructions per hop.
 
 use crate::bed::{self, BedError, BedParams};
 use crate::error::SetupError;
@@ -110,10 +110,11 @@ pub type GradedPatchWorld =
 /// study's sand in a 0.10 m layer poured level (`BedParams::surface_level`), 17.4 rows
 /// deep, onto 770 spheres 4 × larger of similarity-scaled sand (11 full rows of 70), in
 /// the full bed's 0.40 m box**, 8.9 cm of lattice in all, headroom 0.1 m. Against the
-/// 16 081-sphere bed over the quick grid (4 seeds on both beds): unbiased (mean −0.74° and
-/// +1.6 %), seed scatter 1.60° and 7.2 % (the reference's own 1.06° and 6.0 %), 11 of 12
-/// cells within 2° and 10 %, worst cell 3.29° ± 1.95° (ω 500, μ 0.7); with two seeds of
-/// its own all 12 (worst 1.76° and 9.6 %). The coarse [`patch_bed`]: worst 4.1° and 42 %,
+/// 16 081-sphere bed over the quick grid (8 seeds of this bed, 4 of the full bed): mean
+/// −1.13° (steeper in every cell) and +1.9 %, seed scatter 1.52° and 8.6 % (the
+/// reference's own 1.06° and 6.0 %), 11 of 12 cells within 2° and 10 %, the twelfth
+/// −3.28° ± 1.13° and +11.9 % (ω 500, μ 0.7); with its first two seeds all 12 (worst
+/// 1.76° and 9.6 %), with four 11 (−3.29° ± 1.95°). The coarse [`patch_bed`]: worst 4.1° and 42 %,
 /// mean −0.1° and +18 %, scatter 3.2° and 21 %. Its
 /// predecessor, 840 fine spheres on 12 substrate rows (1 680 spheres), hopped 13 % too
 /// fast: 1.3 cm of fine sand over the coarse substrate is too little. It fits since a
