@@ -10,6 +10,7 @@ pub mod evaluator;
 pub mod output;
 pub mod plot;
 pub mod scenario;
+pub mod seed_pool;
 pub mod snapshot;
 pub mod study;
 pub mod sweep;

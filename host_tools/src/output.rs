@@ -28,7 +28,7 @@ pub const AGGREGATION_RULE: &str = "theta, speed, vx, vy are means over the seed
 /// Facts about how a table was made that do not change its content.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunFacts {
-    /// `host-tools` subcommand (`build-table` or `merge`).
+    /// `host-tools` subcommand (`build-table`, `merge` or `pool-tables`).
     pub produced_by: String,
     /// The command line.
     pub command: Vec<String>,
@@ -42,7 +42,7 @@ pub struct RunFacts {
     pub runs_from_journal: usize,
     /// Journal lines ignored (and their runs recomputed).
     pub journal_warnings: Vec<String>,
-    /// Shard folders merged, for `merge`.
+    /// Shard folders merged (`merge`), or the tables pooled (`pool-tables`).
     pub merged_from: Vec<PathBuf>,
 }
 

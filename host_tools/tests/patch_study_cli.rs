@@ -278,6 +278,8 @@ fn tables_of_joining_seeds_pool_into_one_reference(dir: &Path, out: &Path) {
             .contains("seeds=2 seed_base=0")
     );
 
+    pool_tables_writes_the_table_of_all_seeds(dir, out, &pooled, [&t0, &t1]);
+
     // The same seed twice is refused.
     let o = study(
         &dir.join("overlap"),
@@ -356,6 +358,102 @@ fn candidate_runs_come_from_other_folders(
 /// The study's folder of a bed (`host_tools::cmd::patch_study::folder_name`).
 fn folder(bed: &str) -> String {
     bed.replace('=', "").replace(',', "_")
+}
+
+/// `host-tools pool-tables` of the two one-seed tables writes the table of both seeds: the
+/// values of the two-seed sweep in `out` up to f32 rounding, `provenance.json` naming seeds
+/// 0–1 and its sources; as the one `--reference-table` it gives the comparison of the two
+/// tables pooled by patch-study (`pooled`). Overlapping seeds are refused.
+fn pool_tables_writes_the_table_of_all_seeds(
+    dir: &Path,
+    out: &Path,
+    pooled: &serde_json::Value,
+    tables: [&Path; 2],
+) {
+    let pooled_dir = dir.join("pool_tables");
+    let o = host_tools()
+        .args(["pool-tables", tables[1].to_str().unwrap()])
+        .arg(tables[0])
+        .arg("--out")
+        .arg(&pooled_dir)
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{log}");
+    assert!(log.contains("seeds 0–1 (2 per cell)"), "{log}");
+    let rows = |p: &Path| -> Vec<Vec<f64>> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .skip(1)
+            .map(|l| {
+                l.split(',')
+                    .take(10)
+                    .map(|v| v.parse().unwrap_or(f64::NAN))
+                    .collect()
+            })
+            .collect()
+    };
+    let (got, want) = (
+        rows(&pooled_dir.join("table.csv")),
+        rows(&out.join(folder(REFERENCE)).join("table.csv")),
+    );
+    assert_eq!(got.len(), 1);
+    // θ, v, v_x, v_y and the θ and v spreads (columns 4–9) within f32 rounding.
+    for k in 4..10 {
+        let (x, y) = (got[0][k], want[0][k]);
+        assert!(
+            (x - y).abs() <= 1e-5 * y.abs().max(1e-3),
+            "column {k}: {x} vs {y}"
+        );
+    }
+    let prov: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(pooled_dir.join("provenance.json")).unwrap())
+            .unwrap();
+    assert_eq!(prov["params"]["seeds"], 2, "{prov:#}");
+    assert_eq!(prov["params"]["seed_base"], 0);
+    assert_eq!(prov["run"]["produced_by"], "pool-tables", "{prov:#}");
+    assert_eq!(prov["run"]["merged_from"].as_array().unwrap().len(), 2);
+
+    let table = pooled_dir.join("table.bin");
+    let runs = [REFERENCE, OTHER].map(|b| out.join(folder(b)).to_str().unwrap().to_string());
+    let o = study(
+        &dir.join("from_pooled_table"),
+        &[
+            "--report-only",
+            "--reference-table",
+            table.to_str().unwrap(),
+            "--candidate-from",
+            &runs[0],
+            "--candidate-from",
+            &runs[1],
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let one: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("from_pooled_table/study.json")).unwrap(),
+    )
+    .unwrap();
+    for a in ["theta_ref_deg", "speed_ref_m_s", "theta_ref_spread_deg"] {
+        let x = pooled["candidates"][0]["cells"][0][a].as_f64().unwrap();
+        let y = one["candidates"][0]["cells"][0][a].as_f64().unwrap();
+        assert!((x - y).abs() <= 1e-5 * x.abs().max(1e-3), "{a}: {x} vs {y}");
+    }
+
+    let o = host_tools()
+        .args(["pool-tables", tables[0].to_str().unwrap()])
+        .arg(tables[0])
+        .arg("--out")
+        .arg(dir.join("pool_overlap"))
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("joining seed ranges"),
+        "{e}"
+    );
+    assert!(!dir.join("pool_overlap").exists());
 }
 
 #[test]

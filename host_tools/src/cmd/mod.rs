@@ -10,6 +10,7 @@ pub mod merge;
 pub mod patch_study;
 pub mod plan;
 pub mod plot;
+pub mod pool_tables;
 pub mod simulate;
 
 /// hopdem ground tools: build lookup tables of hop angle and speed by DEM sweeps,
@@ -30,6 +31,8 @@ pub enum Command {
     BuildTable(build_table::Args),
     /// Join the folders of a sharded sweep into the table a single run gives.
     Merge(merge::Args),
+    /// Pool tables of one sweep's joining seed ranges into the table of all their seeds.
+    PoolTables(pool_tables::Args),
     /// Show a table's header, axes, provenance, CRC status and values.
     Inspect(inspect::Args),
     /// Draw the study's figures (PNG and SVG) from a table.
@@ -50,6 +53,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::BuildTable(a) => build_table::run(a),
         Command::Merge(a) => merge::run(a),
+        Command::PoolTables(a) => pool_tables::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Plan(a) => plan::run(a),

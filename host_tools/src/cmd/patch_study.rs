@@ -222,7 +222,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|path| table_as_reference(path, &grid, reference))
             .collect::<anyhow::Result<Vec<_>>>()?;
-        Some(pool_tables(parts)?)
+        Some(crate::seed_pool::pool_tables(parts)?)
     };
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -425,10 +425,8 @@ fn table_as_reference(
     bed: BedPreset,
 ) -> anyhow::Result<SweepTable> {
     use crate::sweep::Evaluator;
-    let (t, _) = crate::table_file::read_table(path)?;
-    let axes = crate::table_file::core_axes(params)
-        .map_err(|e| anyhow::anyhow!("the study's grid: {e}"))?;
-    if t.axes != axes {
+    let t = crate::seed_pool::read_sweep_table(path)?;
+    if !study::same_grid(&t.params, params) {
         anyhow::bail!(
             "{}: its grid is not the study's ({})",
             path.display(),
@@ -447,23 +445,13 @@ fn table_as_reference(
             t.provenance
         );
     }
-    let side = path.with_file_name("provenance.json");
-    let text = std::fs::read_to_string(&side).with_context(|| {
-        format!(
-            "reading {} (the evaluator that made the table)",
-            side.display()
-        )
-    })?;
-    let json: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", side.display()))?;
     let evaluator = eval.describe();
     // The description has grown keys since the first tables (the bed's name, coarse-grain,
     // headroom, relax time): compare what both name.
-    let made = json.get("evaluator").unwrap_or(&serde_json::Value::Null);
     let same = |path: &[&str]| {
         let pick =
             |v: &serde_json::Value| path.iter().try_fold(v.clone(), |v, k| v.get(k).cloned());
-        pick(made).is_some() && pick(made) == pick(&evaluator)
+        pick(&t.evaluator).is_some() && pick(&t.evaluator) == pick(&evaluator)
     };
     let shared: [&[&str]; 9] = [
         &["engine"],
@@ -480,74 +468,21 @@ fn table_as_reference(
         anyhow::bail!(
             "{}: the table was made with another evaluator than this engine's for `{bed}` \
              (`{}` differs)",
-            side.display(),
+            path.with_file_name(crate::output::PROVENANCE_JSON)
+                .display(),
             diff.join(".")
         );
     }
-    let seeds = u32::from(t.provenance.seeds_per_cell);
-    // The first seed (tables from before `--seed-base` existed start at 0).
-    let seed_base = json
-        .pointer("/params/seed_base")
-        .and_then(serde_json::Value::as_u64)
-        .unwrap_or(0);
-    let cells = t
-        .cells
-        .iter()
-        .enumerate()
-        .map(|(i, c)| {
-            crate::table_file::cell_stats(c, seeds)
-                .with_context(|| format!("{}: cell {i} was not computed", path.display()))
-        })
-        .collect::<anyhow::Result<Vec<_>>>()?;
     let mut params = params.clone();
-    params.seeds = seeds;
-    params.seed_base = seed_base;
+    params.seeds = t.params.seeds;
+    params.seed_base = t.params.seed_base;
     Ok(SweepTable {
         params_hash: format!("fnv1a64:{:016x}", t.provenance.scenario_hash),
         params,
         provenance: t.provenance,
         evaluator,
-        cells,
+        cells: t.cells,
     })
-}
-
-/// One reference from the tables of disjoint seed ranges of the same grid: each cell
-/// pooled over all their seeds ([`crate::sweep::aggregate::pool`]). The ranges must join
-/// without overlap (e.g. seeds 0–1 and 2–3), so that the result is the table of seeds
-/// `first .. first + total`.
-fn pool_tables(mut parts: Vec<SweepTable>) -> anyhow::Result<SweepTable> {
-    parts.sort_by_key(|t| t.params.seed_base);
-    let mut pooled = parts
-        .first()
-        .cloned()
-        .ok_or_else(|| anyhow::anyhow!("no reference table"))?;
-    for pair in parts.windows(2) {
-        let next = pair[0].params.seed_base + u64::from(pair[0].params.seeds);
-        if pair[1].params.seed_base != next {
-            anyhow::bail!(
-                "reference tables must hold joining seed ranges: one ends before seed {next}, \
-                 the next starts at seed {}",
-                pair[1].params.seed_base
-            );
-        }
-        if pair[1].cells.len() != pair[0].cells.len() {
-            anyhow::bail!("reference tables of different grids");
-        }
-    }
-    pooled.cells = (0..pooled.cells.len())
-        .map(|i| {
-            let cell: Vec<_> = parts.iter().map(|t| t.cells[i].clone()).collect();
-            crate::sweep::aggregate::pool(&cell).ok_or_else(|| anyhow::anyhow!("empty pool"))
-        })
-        .collect::<anyhow::Result<_>>()?;
-    pooled.params.seeds = parts.iter().map(|t| t.params.seeds).sum();
-    pooled.params_hash = parts
-        .iter()
-        .map(|t| t.params_hash.as_str())
-        .collect::<Vec<_>>()
-        .join("+");
-    pooled.provenance.seeds_per_cell = u8::try_from(pooled.params.seeds).unwrap_or(u8::MAX);
-    Ok(pooled)
 }
 
 /// `items` in Markdown code spans, joined by `sep`.

@@ -1,0 +1,58 @@
+//! `host-tools pool-tables`.
+
+use crate::output::{self, RunFacts};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Pool finished tables of one sweep's joining seed ranges (`build-table --seed-base`)
+/// into DIR/table.bin, table.csv and provenance.json: the table of all their seeds, each
+/// cell's means weighted by its seeds and its spreads the pooled sample s.d., up to the
+/// f32 rounding of the parts' values. The tables must be of the same grid, bed and
+/// scenario, each with its provenance.json beside it, and their seed ranges must join
+/// without overlap (0–1 and 2–3); the order given does not matter.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The tables (`table.bin`, each with its `provenance.json`).
+    #[arg(required = true, value_name = "TABLE.bin")]
+    pub tables: Vec<PathBuf>,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `pool-tables`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
+    let parts = args
+        .tables
+        .iter()
+        .map(|p| crate::seed_pool::read_sweep_table(p))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let table = crate::seed_pool::pool_tables(parts)?;
+    let facts = RunFacts {
+        produced_by: "pool-tables".into(),
+        command: std::env::args().collect(),
+        threads: None,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        runs_computed: 0,
+        runs_from_journal: 0,
+        journal_warnings: Vec::new(),
+        merged_from: args.tables.clone(),
+    };
+    output::write_outputs(&args.out, &table, &facts)?;
+    eprintln!(
+        "pooled {} tables into seeds {}–{} ({} per cell): {} of {} cells valid; wrote {}, {}, {} in {}",
+        args.tables.len(),
+        table.params.seed_base,
+        table.params.seed_base + u64::from(table.params.seeds) - 1,
+        table.params.seeds,
+        table.valid_cells(),
+        table.cells.len(),
+        output::TABLE_BIN,
+        output::TABLE_CSV,
+        output::PROVENANCE_JSON,
+        args.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}

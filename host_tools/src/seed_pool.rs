@@ -1,0 +1,142 @@
+//! Tables of disjoint seed ranges of one sweep, pooled into the table of all their seeds.
+//!
+//! A sweep's seeds can be computed in pieces (`build-table --seed-base K --seeds N`, e.g.
+//! two more seeds of the full bed a day later). [`pool_tables`] joins such pieces cell by
+//! cell with [`crate::sweep::aggregate::pool`] (weighted means, the pooled sample s.d.),
+//! which is what one sweep of all the seeds would give, up to the f32 rounding of the
+//! pieces' values. Used by `host-tools pool-tables` and by `patch-study --reference-table`.
+
+use crate::sweep::SweepParams;
+use crate::table_file::{SweepTable, cell_stats, read_table};
+use anyhow::Context;
+use std::path::Path;
+
+/// A finished table back as a [`SweepTable`]: `table.bin` (cells, scenario) and the
+/// `provenance.json` beside it (parameters, evaluator). Values are the file's f32 means and
+/// spreads ([`cell_stats`]); a table whose provenance names no first seed (made before
+/// `--seed-base` existed) starts at seed 0.
+pub fn read_sweep_table(path: &Path) -> anyhow::Result<SweepTable> {
+    let (t, _) = read_table(path)?;
+    let side = path.with_file_name(crate::output::PROVENANCE_JSON);
+    let text = std::fs::read_to_string(&side).with_context(|| {
+        format!(
+            "reading {} (the parameters and evaluator of the table)",
+            side.display()
+        )
+    })?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", side.display()))?;
+    let mut params = json
+        .get("params")
+        .cloned()
+        .with_context(|| format!("{}: no `params`", side.display()))?;
+    if let Some(p) = params.as_object_mut() {
+        p.entry("seed_base").or_insert(serde_json::json!(0));
+    }
+    let params: SweepParams = serde_json::from_value(params)
+        .with_context(|| format!("{}: reading `params`", side.display()))?;
+    let seeds = u32::from(t.provenance.seeds_per_cell);
+    if params.seeds != seeds {
+        anyhow::bail!(
+            "{}: {} seeds per cell, but the table holds {seeds}",
+            side.display(),
+            params.seeds
+        );
+    }
+    let axes = crate::table_file::core_axes(&params)
+        .map_err(|e| anyhow::anyhow!("{}: its axes: {e}", side.display()))?;
+    if t.axes != axes {
+        anyhow::bail!(
+            "{}: its axes are not those of {}",
+            side.display(),
+            path.display()
+        );
+    }
+    let cells = t
+        .cells
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            cell_stats(c, seeds)
+                .with_context(|| format!("{}: cell {i} was not computed", path.display()))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    Ok(SweepTable {
+        params_hash: json
+            .get("params_hash")
+            .and_then(serde_json::Value::as_str)
+            .unwrap_or_default()
+            .to_string(),
+        params,
+        provenance: t.provenance,
+        evaluator: json
+            .get("evaluator")
+            .cloned()
+            .unwrap_or(serde_json::Value::Null),
+        cells,
+    })
+}
+
+/// One table from tables of the same grid, bed and scenario whose seed ranges join
+/// without overlap (e.g. seeds 0–1 and 2–3): each cell pooled over all their seeds, so
+/// that the result is the table of seeds `first .. first + total`. The parts' order does
+/// not matter. Refused: no parts, ranges that overlap or leave a gap, another grid, bed or
+/// scenario.
+pub fn pool_tables(mut parts: Vec<SweepTable>) -> anyhow::Result<SweepTable> {
+    parts.sort_by_key(|t| t.params.seed_base);
+    let mut pooled = parts
+        .first()
+        .cloned()
+        .ok_or_else(|| anyhow::anyhow!("no table to pool"))?;
+    for pair in parts.windows(2) {
+        let [a, b] = pair else { continue };
+        let next = a.params.seed_base + u64::from(a.params.seeds);
+        if b.params.seed_base != next {
+            anyhow::bail!(
+                "tables to pool must hold joining seed ranges: one ends before seed {next}, \
+                 the next starts at seed {}",
+                b.params.seed_base
+            );
+        }
+        let same_sweep = crate::study::same_grid(&a.params, &b.params)
+            && a.params.bed == b.params.bed
+            && a.cells.len() == b.cells.len();
+        if !same_sweep {
+            anyhow::bail!(
+                "tables of different sweeps: {} and {}",
+                a.params.summary(),
+                b.params.summary()
+            );
+        }
+        // The scenario hash is the parameter hash, which includes the seeds.
+        let mut scenario = b.provenance.clone();
+        scenario.seeds_per_cell = a.provenance.seeds_per_cell;
+        scenario.scenario_hash = a.provenance.scenario_hash;
+        if scenario != a.provenance {
+            anyhow::bail!("tables of different scenarios or engines");
+        }
+    }
+    pooled.cells = (0..pooled.cells.len())
+        .map(|i| {
+            let cell: Vec<_> = parts
+                .iter()
+                .filter_map(|t| t.cells.get(i).cloned())
+                .collect();
+            crate::sweep::aggregate::pool(&cell).ok_or_else(|| anyhow::anyhow!("empty pool"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    pooled.params.seeds = parts.iter().map(|t| t.params.seeds).sum();
+    pooled.provenance.seeds_per_cell = u8::try_from(pooled.params.seeds).map_err(|_| {
+        anyhow::anyhow!(
+            "{} seeds per cell: the table format holds at most 255",
+            pooled.params.seeds
+        )
+    })?;
+    // The hash one sweep of all the seeds would have (`JournalHeader::new`).
+    pooled.provenance.scenario_hash = 0;
+    pooled.params_hash =
+        crate::sweep::journal::params_hash(&pooled.params, &pooled.provenance, &pooled.evaluator)?;
+    pooled.provenance.scenario_hash =
+        u64::from_str_radix(pooled.params_hash.trim_start_matches("fnv1a64:"), 16).unwrap_or(0);
+    Ok(pooled)
+}
