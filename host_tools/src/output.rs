@@ -59,6 +59,17 @@ pub fn write_outputs(dir: &Path, table: &SweepTable, facts: &RunFacts) -> anyhow
     Ok(())
 }
 
+/// "N of M cells valid; wrote table.bin, table.csv, provenance.json in DIR": the end of
+/// the line a command prints after [`write_outputs`].
+pub fn written(table: &SweepTable, dir: &Path) -> String {
+    format!(
+        "{} of {} cells valid; wrote {TABLE_BIN}, {TABLE_CSV}, {PROVENANCE_JSON} in {}",
+        table.valid_cells(),
+        table.cells.len(),
+        dir.display()
+    )
+}
+
 fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let tmp = path.with_extension("tmp");
     let mut f =

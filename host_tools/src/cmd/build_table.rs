@@ -136,16 +136,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     );
     match report.status {
         SweepStatus::Complete => {
-            let t = report.table.as_ref();
-            eprintln!(
-                "table complete: {} of {} cells valid; wrote {}, {}, {} in {}",
-                t.map_or(0, |t| t.valid_cells()),
-                t.map_or(0, |t| t.cells.len()),
-                output::TABLE_BIN,
-                output::TABLE_CSV,
-                output::PROVENANCE_JSON,
-                args.out.display()
-            );
+            if let Some(t) = &report.table {
+                eprintln!("table complete: {}", output::written(t, &args.out));
+            }
             Ok(ExitCode::SUCCESS)
         }
         SweepStatus::ShardComplete => {

@@ -20,14 +20,9 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let table = crate::sweep::merge(&args.shards, &args.out, std::env::args().collect())?;
     eprintln!(
-        "merged {} folders: {} of {} cells valid; wrote {}, {}, {} in {}",
+        "merged {} folders: {}",
         args.shards.len(),
-        table.valid_cells(),
-        table.cells.len(),
-        output::TABLE_BIN,
-        output::TABLE_CSV,
-        output::PROVENANCE_JSON,
-        args.out.display()
+        output::written(&table, &args.out)
     );
     Ok(ExitCode::SUCCESS)
 }

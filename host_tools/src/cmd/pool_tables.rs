@@ -42,17 +42,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     output::write_outputs(&args.out, &table, &facts)?;
     eprintln!(
-        "pooled {} tables into seeds {}–{} ({} per cell): {} of {} cells valid; wrote {}, {}, {} in {}",
+        "pooled {} tables into seeds {}–{} ({} per cell): {}",
         args.tables.len(),
         table.params.seed_base,
         table.params.seed_base + u64::from(table.params.seeds) - 1,
         table.params.seeds,
-        table.valid_cells(),
-        table.cells.len(),
-        output::TABLE_BIN,
-        output::TABLE_CSV,
-        output::PROVENANCE_JSON,
-        args.out.display()
+        output::written(&table, &args.out)
     );
     Ok(ExitCode::SUCCESS)
 }
