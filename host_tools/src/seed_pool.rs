@@ -133,10 +133,10 @@ pub fn pool_tables(mut parts: Vec<SweepTable>) -> anyhow::Result<SweepTable> {
         )
     })?;
     // The hash one sweep of all the seeds would have (`JournalHeader::new`).
-    pooled.provenance.scenario_hash = 0;
-    pooled.params_hash =
-        crate::sweep::journal::params_hash(&pooled.params, &pooled.provenance, &pooled.evaluator)?;
-    pooled.provenance.scenario_hash =
-        u64::from_str_radix(pooled.params_hash.trim_start_matches("fnv1a64:"), 16).unwrap_or(0);
+    pooled.params_hash = crate::sweep::journal::stamp_scenario_hash(
+        &pooled.params,
+        &mut pooled.provenance,
+        &pooled.evaluator,
+    )?;
     Ok(pooled)
 }

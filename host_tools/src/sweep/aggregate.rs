@@ -143,7 +143,9 @@ fn validity(hops: u32, seeds: u32, failed: impl FnOnce() -> FailKind) -> CellVal
 /// all the seeds' values. Validity follows the rule above over all seeds; a failed
 /// result keeps the reason of the first failed part. `None` for no parts.
 pub fn pool(parts: &[CellStats]) -> Option<CellStats> {
-    parts.first()?;
+    if parts.is_empty() {
+        return None;
+    }
     let seeds: u32 = parts.iter().map(|p| p.seeds).sum();
     let hops: u32 = parts.iter().map(|p| p.hops).sum();
     let with_values = || parts.iter().filter(|p| p.hops > 0);

@@ -56,10 +56,7 @@ impl JournalHeader {
         shard: Shard,
     ) -> Result<Self, serde_json::Error> {
         provenance.seeds_per_cell = u8::try_from(params.seeds).unwrap_or(u8::MAX);
-        provenance.scenario_hash = 0;
-        let hash = params_hash(params, &provenance, &evaluator)?;
-        provenance.scenario_hash =
-            u64::from_str_radix(hash.trim_start_matches("fnv1a64:"), 16).unwrap_or(0);
+        let hash = stamp_scenario_hash(params, &mut provenance, &evaluator)?;
         let header = JournalHeader {
             format: JOURNAL_FORMAT.to_string(),
             params_hash: hash,
@@ -78,6 +75,20 @@ struct RunLine {
     run: usize,
     spec: RunSpec,
     result: RunResult,
+}
+
+/// Sets `provenance.scenario_hash` to the parameter hash of `params`, `provenance` (with
+/// the scenario hash 0) and `evaluator`, and returns that hash as text (`fnv1a64:…`).
+pub fn stamp_scenario_hash(
+    params: &SweepParams,
+    provenance: &mut Provenance,
+    evaluator: &serde_json::Value,
+) -> Result<String, serde_json::Error> {
+    provenance.scenario_hash = 0;
+    let hash = params_hash(params, provenance, evaluator)?;
+    provenance.scenario_hash =
+        u64::from_str_radix(hash.trim_start_matches("fnv1a64:"), 16).unwrap_or(0);
+    Ok(hash)
 }
 
 /// Hash of everything that determines a sweep's table: the axes, seeds, seed base, bed,
