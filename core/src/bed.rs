@@ -1052,6 +1052,9 @@ struct BedHeader {
 struct SphereRecord<R: Real> {
     pos: [R; 2],
     vel: [R; 2],
+    /// A sphere's rotation angle, which no force depends on and the world no longer
+    /// stores (since 2026-12-13): written as 0, ignored on load. Kept so that beds saved
+    /// before load unchanged.
     angle: R,
     omega: R,
     force: [R; 2],
@@ -1116,10 +1119,9 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
     }
     for i in 0..g.len() {
         let live = world.contact_slots(i).filter(|s| s.partner != 0).count() as u8;
-        if let (Some(p), Some(v), Some(a), Some(w), Some(f), Some(t), Some(r), Some(act)) = (
+        if let (Some(p), Some(v), Some(w), Some(f), Some(t), Some(r), Some(act)) = (
             g.pos.get(i),
             g.vel.get(i),
-            g.angle.get(i),
             g.omega.get(i),
             g.force.get(i),
             g.torque.get(i),
@@ -1129,7 +1131,7 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
             let rec = SphereRecord {
                 pos: [p.x, p.y],
                 vel: [v.x, v.y],
-                angle: *a,
+                angle: R::ZERO,
                 omega: *w,
                 force: [f.x, f.y],
                 torque: *t,
@@ -1213,16 +1215,14 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
             )
             .map_err(|_| BedError::Decode)? as usize;
         let g = &mut world.grains;
-        if let (Some(v), Some(a), Some(w), Some(f), Some(t), Some(act)) = (
+        if let (Some(v), Some(w), Some(f), Some(t), Some(act)) = (
             g.vel.get_mut(idx),
-            g.angle.get_mut(idx),
             g.omega.get_mut(idx),
             g.force.get_mut(idx),
             g.torque.get_mut(idx),
             g.active.get_mut(idx),
         ) {
             *v = Vec2::new(cast(rec.vel[0]), cast(rec.vel[1]));
-            *a = cast(rec.angle);
             *w = cast(rec.omega);
             *f = Vec2::new(cast(rec.force[0]), cast(rec.force[1]));
             *t = cast(rec.torque);

@@ -4,7 +4,7 @@
 //! spheres (m = 4/3 π r³ ρ, I = 2/5 m r²).
 
 use crate::error::{Capacity, CapacityError, ParamError};
-use crate::math::{Real, Vec2, lit};
+use crate::math::{Real, Vec2};
 
 /// The spheres of a bed.
 #[derive(Debug, Clone, Copy, bytemuck::Zeroable)]
@@ -15,8 +15,6 @@ pub struct Grains<R: Real, const N: usize> {
     pub pos: [Vec2<R>; N],
     /// Velocities (m/s).
     pub vel: [Vec2<R>; N],
-    /// Rotation angles about z (rad).
-    pub angle: [R; N],
     /// Angular velocities about z (rad/s).
     pub omega: [R; N],
     /// Forces of the last evaluation (N).
@@ -25,11 +23,12 @@ pub struct Grains<R: Real, const N: usize> {
     pub torque: [R; N],
     /// Radii (m).
     pub radius: [R; N],
-    /// Masses (kg). 1 / mass and the moment of inertia are computed from the mass and the
-    /// radius where they are needed ([`Self::inverse_mass`], [`Self::inverse_inertia`]):
-    /// the same operations as when they were stored, so the same bits, in 8 fewer bytes
-    /// per sphere.
-    pub mass: [R; N],
+    /// Density of each species (kg/m³; index [`Self::species`]), set by the world when it
+    /// is configured. A sphere's mass, 1 / mass and moment of inertia are computed from its
+    /// radius and this ([`Self::mass`], [`Self::inverse_mass`], [`Self::inverse_inertia`])
+    /// with the same operations as when the mass was stored at [`Self::push`], so the same
+    /// bits, in 4 fewer bytes per sphere (since 2026-12-13).
+    pub density: [R; 2],
     /// False once a sphere has left the domain (ejecta) and is retired.
     pub active: [bool; N],
     /// Species (0 fine, 1 coarse; see [`crate::world::COARSE`]).
@@ -44,12 +43,11 @@ impl<R: Real, const N: usize> Grains<R, N> {
             count: 0,
             pos: [z; N],
             vel: [z; N],
-            angle: [R::ZERO; N],
             omega: [R::ZERO; N],
             force: [z; N],
             torque: [R::ZERO; N],
             radius: [R::ZERO; N],
-            mass: [R::ZERO; N],
+            density: [R::ZERO; 2],
             active: [false; N],
             species: [0; N],
         }
@@ -71,17 +69,12 @@ impl<R: Real, const N: usize> Grains<R, N> {
         self.count = 0;
     }
 
-    /// Add a sphere of `radius` and `density` at rest at `pos`; returns its index.
+    /// Add a sphere of `radius` and `species` at rest at `pos`; returns its index. Its
+    /// density is the species' in [`Self::density`].
     ///
     /// # Errors
     /// [`Capacity::Particles`] when N spheres are stored already.
-    pub fn push(
-        &mut self,
-        pos: Vec2<R>,
-        radius: R,
-        density: R,
-        species: u8,
-    ) -> Result<u32, CapacityError> {
+    pub fn push(&mut self, pos: Vec2<R>, radius: R, species: u8) -> Result<u32, CapacityError> {
         let i = self.len();
         if i >= N || i >= u32::MAX as usize - 16 {
             return Err(CapacityError {
@@ -89,17 +82,14 @@ impl<R: Real, const N: usize> Grains<R, N> {
                 limit: N as u32,
             });
         }
-        let mass = lit::<R>(4.0 / 3.0) * R::PI * radius * radius * radius * density;
         #[allow(clippy::indexing_slicing, reason = "i < N checked above")]
         {
             self.pos[i] = pos;
             self.vel[i] = Vec2::zeros();
-            self.angle[i] = R::ZERO;
             self.omega[i] = R::ZERO;
             self.force[i] = Vec2::zeros();
             self.torque[i] = R::ZERO;
             self.radius[i] = radius;
-            self.mass[i] = mass;
             self.active[i] = true;
             self.species[i] = species;
         }
@@ -107,19 +97,46 @@ impl<R: Real, const N: usize> Grains<R, N> {
         Ok(i as u32)
     }
 
+    /// Mass of sphere `i`, 4/3 π r³ ρ of its radius and species (0 for an index beyond the
+    /// store).
+    #[inline]
+    pub fn mass(&self, i: usize) -> R {
+        match (self.radius.get(i), self.species.get(i)) {
+            (Some(r), Some(s)) => sphere_mass(*r, self.species_density(*s)),
+            _ => R::ZERO,
+        }
+    }
+
+    /// Density of `species` (the fine one's for an unknown species).
+    #[inline]
+    fn species_density(&self, species: u8) -> R {
+        let [fine, coarse] = self.density;
+        if species & 1 == 1 { coarse } else { fine }
+    }
+
     /// 1 / mass of sphere `i` (0 for an index beyond the store).
     #[inline]
     pub fn inverse_mass(&self, i: usize) -> R {
-        self.mass.get(i).map_or(R::ZERO, |m| R::ONE / *m)
+        self.inverse_mass_and_inertia(i).0
     }
 
     /// 1 / moment of inertia of sphere `i` about its centre (solid sphere, 2/5 m r²; 0 for
     /// an index beyond the store).
     #[inline]
     pub fn inverse_inertia(&self, i: usize) -> R {
-        match (self.mass.get(i), self.radius.get(i)) {
-            (Some(m), Some(r)) => R::ONE / moment_of_inertia(*m, *r),
-            _ => R::ZERO,
+        self.inverse_mass_and_inertia(i).1
+    }
+
+    /// (1 / mass, 1 / moment of inertia) of sphere `i`, from one computation of its mass
+    /// (the integrator's kicks need both); (0, 0) for an index beyond the store.
+    #[inline]
+    pub fn inverse_mass_and_inertia(&self, i: usize) -> (R, R) {
+        match self.radius.get(i) {
+            Some(r) if i < self.len() => {
+                let m = self.mass(i);
+                (R::ONE / m, R::ONE / moment_of_inertia(m, *r))
+            }
+            _ => (R::ZERO, R::ZERO),
         }
     }
 
@@ -132,19 +149,20 @@ impl<R: Real, const N: usize> Grains<R, N> {
     pub fn kinetic_energy(&self) -> R {
         let n = self.len();
         let mut e = R::ZERO;
-        for ((((v, w), m), r), a) in self
+        for (i, (((v, w), r), a)) in self
             .vel
             .iter()
             .zip(&self.omega)
-            .zip(&self.mass)
             .zip(&self.radius)
             .zip(&self.active)
             .take(n)
+            .enumerate()
         {
             if *a {
+                let m = self.mass(i);
                 // ω² / (1 / I), as when 1 / I was stored: the same bits.
-                let inv_inertia = R::ONE / moment_of_inertia(*m, *r);
-                e += R::HALF * (*m * v.dot(v) + *w * *w / inv_inertia);
+                let inv_inertia = R::ONE / moment_of_inertia(m, *r);
+                e += R::HALF * (m * v.dot(v) + *w * *w / inv_inertia);
             }
         }
         e
@@ -157,10 +175,17 @@ impl<R: Real, const N: usize> Default for Grains<R, N> {
     }
 }
 
+/// Mass of a sphere of `radius` and `density`, 4/3 π r³ ρ (the one expression, so every
+/// use gives the same bits).
+#[inline]
+fn sphere_mass<R: Real>(radius: R, density: R) -> R {
+    R::FOUR_THIRDS * R::PI * radius * radius * radius * density
+}
+
 /// Moment of inertia of a solid sphere of `mass` and `radius` about its centre, 2/5 m r².
 #[inline]
 fn moment_of_inertia<R: Real>(mass: R, radius: R) -> R {
-    lit::<R>(0.4) * mass * radius * radius
+    R::TWO_FIFTHS * mass * radius * radius
 }
 
 /// Validate a radius.

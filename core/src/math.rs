@@ -57,6 +57,12 @@ pub trait Real:
     const HALF: Self;
     /// π
     const PI: Self;
+    /// 4/3 rounded from f64, the value of `lit(4.0 / 3.0)` (a sphere's volume factor), as a
+    /// constant: on a target without a double-precision FPU, `lit` in a hot loop is a
+    /// software f64 → f32 conversion.
+    const FOUR_THIRDS: Self;
+    /// 2/5 rounded from f64, the value of `lit(0.4)` (a solid sphere's inertia factor).
+    const TWO_FIFTHS: Self;
     /// Largest finite value.
     const MAX: Self;
     /// Machine epsilon.
@@ -138,6 +144,8 @@ macro_rules! impl_real {
             const TWO: Self = 2.0;
             const HALF: Self = 0.5;
             const PI: Self = core::f64::consts::PI as $t;
+            const FOUR_THIRDS: Self = (4.0f64 / 3.0) as $t;
+            const TWO_FIFTHS: Self = 0.4f64 as $t;
             const MAX: Self = <$t>::MAX;
             const EPSILON: Self = <$t>::EPSILON;
             const NAME: &'static str = $name;
@@ -302,5 +310,15 @@ mod tests {
         assert_eq!(cross(&Vec2::new(1.0f64, 0.0), &Vec2::new(0.0, 1.0)), 1.0);
         let v = spin_velocity(2.0f64, &Vec2::new(1.0, 0.0));
         assert_eq!((v.x, v.y), (0.0, 2.0));
+    }
+
+    #[test]
+    fn constants_are_the_literals_they_replace() {
+        fn check<R: Real>() {
+            assert_eq!(R::FOUR_THIRDS.to_f64(), lit::<R>(4.0 / 3.0).to_f64());
+            assert_eq!(R::TWO_FIFTHS.to_f64(), lit::<R>(0.4).to_f64());
+        }
+        check::<f32>();
+        check::<f64>();
     }
 }

@@ -8,8 +8,8 @@
 //! mean radius 2.5 × the study's 0.63 mm (1.575 mm, same material and ±10 % spread) in a
 //! 0.16 m wide box** (3.2 rover widths), 23 lattice rows (8.5 cm of lattice, ≈ 6.4 cm
 //! settled: the depth of the study's 16 081-sphere bed), 0.1 m of headroom as on the host.
-//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 140.9 KiB of static
-//! RAM on the target (130 B per sphere, 4 B per cell); the firmware adds ≈ 2.4 KiB of
+//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 132.9 KiB of static
+//! RAM on the target (122 B per sphere, 4 B per cell); the firmware adds ≈ 2.4 KiB of
 //! statics (table, planner) and its stack (5 KiB peak).
 //!
 //! It was chosen by the patch study (`host-tools patch-study`, docs/PATCH_STUDY.md): the
@@ -33,7 +33,7 @@
 //! where the table has no cell, with those errors (docs/PATCH_STUDY.md).
 //!
 //! [`graded_patch_bed`] is the closest patch that fits (17 rows of fine sand poured level
-//! on a 4 × substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 224.0 KiB with 6
+//! on a 4 × substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 208.4 KiB with 6
 //! contact slots per sphere): against the full bed's four seeds per cell, with eight of
 //! its own, 11 of 12 cells within 2° and 10 % (the twelfth, ω 500, μ 0.7, −3.28° ± 1.13°
 //! and +11.9 %), ≈ 1.1° steeper on average, at ≈ 64 × the instructions per hop.
@@ -101,7 +101,7 @@ pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
 pub const GRADED_CONTACT_SLOTS: usize = 6;
 /// Cell capacity of [`GradedPatchWorld`] (the domain uses 72 × 34 = 2 448).
 pub const GRADED_CELLS: usize = 2448;
-/// The world type of the graded patch, in the target's precision (229 360 B, 224.0 KiB).
+/// The world type of the graded patch, in the target's precision (213 440 B, 208.4 KiB).
 pub type GradedPatchWorld =
     World<f32, { GRADED_SPHERES as usize }, GRADED_CONTACT_SLOTS, GRADED_CELLS>;
 
@@ -118,11 +118,13 @@ pub type GradedPatchWorld =
 /// mean −0.1° and +18 %, scatter 3.2° and 21 %. Its
 /// predecessor, 840 fine spheres on 12 substrate rows (1 680 spheres), hopped 13 % too
 /// fast: 1.3 cm of fine sand over the coarse substrate is too little. It fits since a
-/// sphere of a 6-slot world costs 110 B (16-bit partner codes; 1/m and 1/I computed):
-/// [`GradedPatchWorld`] is 229 360 B, 16 B inside the study's 224 KiB budget. Its time
+/// sphere of a 6-slot world costs 110 B (16-bit partner codes; 1/m and 1/I computed), and
+/// since the leaner layout of docs/NOTES.md "Memory" (no angle, mass computed) 102 B:
+/// [`GradedPatchWorld`] is 213 440 B (208.4 KiB; 229 360 B before), 15.6 KiB inside the
+/// study's 224 KiB budget. Its time
 /// step is the fine sand's (2.5 × shorter than [`patch_bed`]'s), a particle-step costs
-/// ≈ 1.6 × as many instructions on the Cortex-M4F (2 518 against 1 551, QEMU), and the
-/// rover stays in contact longer: ≈ 4.1·10¹¹ instructions per hop (81 557 steps at
+/// ≈ 1.6 × as many instructions on the Cortex-M4F (2 572 against 1 600, QEMU), and the
+/// rover stays in contact longer: ≈ 4.2·10¹¹ instructions per hop (81 557 steps at
 /// ω 1000, μ 0.5), ≈ 64 × [`patch_bed`]'s. Its bed is settled in f64 and rounded into
 /// the f32 world ([`bed::load_converted`]): settled in f32 it does not reach the settle
 /// threshold. The firmware's rover cycle still runs [`patch_bed`];
@@ -532,8 +534,9 @@ mod tests {
         // level fill takes the lowest sites).
         assert_eq!(p.count - p.surface_count, 11 * 70);
         assert_eq!(p.surface_count, 17 * 70 + 30);
-        // 229 360 B of static RAM: within the study's 224 KiB budget (229 376 B), which leaves 32 KiB
-        // of 256 KiB for the stack (5 KiB peak) and the rest of the flight software.
+        // 213 440 B of static RAM (102 B per sphere, 4 B per cell, 668 B of the rest): within
+        // the study's 224 KiB budget (229 376 B), which leaves 32 KiB of 256 KiB for the
+        // stack (5 KiB peak) and the rest of the flight software.
         let size = core::mem::size_of::<GradedPatchWorld>();
         assert!(size <= 224 * 1024, "{size} B");
     }

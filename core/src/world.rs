@@ -195,8 +195,6 @@ pub(crate) struct Derived<R: Real> {
     pub min_radius: R,
     pub max_radius: R,
     pub coarse_grain: R,
-    /// Density by species.
-    pub density: [R; 2],
     pub sand: Material,
     pub coarse_sand: Material,
     pub wall: Material,
@@ -268,7 +266,6 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 min_radius: R::ZERO,
                 max_radius: R::ZERO,
                 coarse_grain: R::ZERO,
-                density: [R::ZERO; 2],
                 sand: Material::ZERO,
                 coarse_sand: Material::ZERO,
                 wall: Material::ZERO,
@@ -331,13 +328,13 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             min_radius: lit(cfg.min_radius),
             max_radius: lit(cfg.max_radius),
             coarse_grain: lit(cfg.coarse_grain),
-            density: [lit(fine.density), lit(coarse.density)],
             sand: cfg.sand,
             coarse_sand: coarse,
             wall: cfg.wall,
             calibrated: cfg.damping == DampingModel::Calibrated,
         };
         self.grains.clear();
+        self.grains.density = [lit(fine.density), lit(coarse.density)];
         self.contacts.clear();
         self.configured = true;
         self.step = 0;
@@ -450,12 +447,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         if pos.x < R::ZERO || pos.x > self.p.width || pos.y < R::ZERO || pos.y > self.p.height {
             return Err(ParamError::BoxWidth.into());
         }
-        let density = if species == COARSE {
-            self.p.density[1]
-        } else {
-            self.p.density[0]
-        };
-        let i = self.grains.push(pos, radius, density, species)?;
+        let i = self.grains.push(pos, radius, species)?;
         self.contacts.retain(i as usize, 0);
         Ok(i)
     }
@@ -546,16 +538,16 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     pub fn energy(&self) -> Energy<R> {
         let n = self.grains.len();
         let mut potential = R::ZERO;
-        for ((p, m), a) in self
+        for (i, (p, a)) in self
             .grains
             .pos
             .iter()
-            .zip(&self.grains.mass)
             .zip(&self.grains.active)
             .take(n)
+            .enumerate()
         {
             if *a {
-                potential += *m * self.p.gravity * p.y;
+                potential += self.grains.mass(i) * self.p.gravity * p.y;
             }
         }
         Energy {
@@ -579,14 +571,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             }
         }
         for i in 0..n {
-            if let (Some(p), Some(v), Some(a), Some(w)) =
-                (g.pos.get(i), g.vel.get(i), g.angle.get(i), g.omega.get(i))
-            {
+            if let (Some(p), Some(v), Some(w)) = (g.pos.get(i), g.vel.get(i), g.omega.get(i)) {
                 d.push_real(p.x);
                 d.push_real(p.y);
                 d.push_real(v.x);
                 d.push_real(v.y);
-                d.push_real(*a);
                 d.push_real(*w);
             }
             for s in self.contacts.slots(i) {
@@ -631,10 +620,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             if !g.active[i] {
                 continue;
             }
-            g.vel[i] += g.force[i] * (g.inverse_mass(i) * h);
-            g.omega[i] += g.torque[i] * g.inverse_inertia(i) * h;
+            let (inv_mass, inv_inertia) = g.inverse_mass_and_inertia(i);
+            g.vel[i] += g.force[i] * (inv_mass * h);
+            g.omega[i] += g.torque[i] * inv_inertia * h;
             g.pos[i] += g.vel[i] * dt;
-            g.angle[i] += g.omega[i] * dt;
             if g.pos[i].y - g.radius[i] > self.p.height {
                 g.active[i] = false;
                 ejected += 1;
@@ -668,8 +657,9 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let g = &mut self.grains;
         for i in 0..g.len() {
             if g.active[i] {
-                g.vel[i] += g.force[i] * (g.inverse_mass(i) * h);
-                g.omega[i] += g.torque[i] * g.inverse_inertia(i) * h;
+                let (inv_mass, inv_inertia) = g.inverse_mass_and_inertia(i);
+                g.vel[i] += g.force[i] * (inv_mass * h);
+                g.omega[i] += g.torque[i] * inv_inertia * h;
             }
         }
         let r = &mut self.rover;
@@ -736,7 +726,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         {
             let g = &mut self.grains;
             for i in 0..n {
-                g.force[i] = gvec * g.mass[i];
+                g.force[i] = gvec * g.mass(i);
                 g.torque[i] = R::ZERO;
             }
         }
@@ -751,8 +741,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 continue;
             }
             let mut touched = 0u32;
-            let (cx, cy) = self.grid.cell_of(i);
             let pi = self.grains.pos[i];
+            let (cx, cy) = self.grid.cell_of(i);
             let ri = self.grains.radius[i];
             for dy in -1..=1 {
                 for dx in -1..=1 {
@@ -780,7 +770,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                         if overlap > penetration_ratio * r_star {
                             return Err(StepError::Penetration { body: i as u32 });
                         }
-                        let (mi, mj) = (self.grains.mass[i], self.grains.mass[j]);
+                        let (mi, mj) = (self.grains.mass(i), self.grains.mass(j));
                         let geom = ContactGeometry {
                             normal,
                             overlap,
@@ -828,7 +818,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     normal: *normal,
                     overlap,
                     r_star: ri,
-                    m_star: self.grains.mass[i],
+                    m_star: self.grains.mass(i),
                     lever_i: normal * -(ri - overlap),
                     lever_j: Vec2::zeros(),
                 };
@@ -852,7 +842,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 if d.dot(&d) < reach * reach {
                     let geom = self
                         .rover
-                        .sphere_contact(&pi, ri, self.grains.mass[i])
+                        .sphere_contact(&pi, ri, self.grains.mass(i))
                         .map_err(|()| StepError::Penetration { body: i as u32 })?;
                     if let Some(geom) = geom {
                         if geom.overlap > penetration_ratio * ri {
@@ -1002,7 +992,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         }
     }
 
-    /// Mirror the sphere state about the box's centre line, x → W − x: v_x, the angle, the
+    /// Mirror the sphere state about the box's centre line, x → W − x: v_x, the
     /// spin, F_x and the torque change sign, and so do each contact's tangential spring
     /// (t = ẑ × n maps to −t) and rolling moment; left and right wall contacts swap.
     /// Used to test mirror symmetry.
@@ -1016,11 +1006,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let w = self.p.width;
         let g = &mut self.grains;
         let n = g.len();
-        for (((((p, v), a), om), f), t) in g
+        for ((((p, v), om), f), t) in g
             .pos
             .iter_mut()
             .zip(g.vel.iter_mut())
-            .zip(g.angle.iter_mut())
             .zip(g.omega.iter_mut())
             .zip(g.force.iter_mut())
             .zip(g.torque.iter_mut())
@@ -1028,7 +1017,6 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         {
             p.x = w - p.x;
             v.x = -v.x;
-            *a = -*a;
             *om = -*om;
             f.x = -f.x;
             *t = -*t;

@@ -61,7 +61,7 @@ fn collide(coarse_grain: f64, r: f64, v: f64) -> (hop_tests::Impact, f64) {
         .expect("add") as usize;
     w.grains.vel[a] = Vec2::new(v, 0.0);
     w.grains.vel[b] = Vec2::new(-v, 0.0);
-    let m = w.grains.mass[a];
+    let m = w.grains.mass(a);
     let imp = record_impact(&mut *w, a, Target::Sphere(b), 200_000).expect("impact");
     (imp, m)
 }
@@ -110,8 +110,8 @@ fn species_follow_the_radius() {
     assert_eq!(w.grains.species[coarse], COARSE);
     let rho = 2650.0;
     let m = |r: f64, rho: f64| 4.0 / 3.0 * std::f64::consts::PI * r * r * r * rho;
-    assert!(rel_err(w.grains.mass[fine], m(5.0e-4, rho)) < 1e-12);
-    assert!(rel_err(w.grains.mass[coarse], m(1.0e-3, rho / 2.0)) < 1e-12);
+    assert!(rel_err(w.grains.mass(fine), m(5.0e-4, rho)) < 1e-12);
+    assert!(rel_err(w.grains.mass(coarse), m(1.0e-3, rho / 2.0)) < 1e-12);
     for r in [7.0e-4, 1.2e-3, 4.0e-4] {
         assert_eq!(
             w.add_sphere(Vec2::new(0.02, 0.02), r),
@@ -217,7 +217,7 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
         .expect("a coarse sphere");
     let r = g.radius[i];
     let m = 4.0 / 3.0 * std::f64::consts::PI * r * r * r * 2650.0 / 3.0;
-    assert!(rel_err(g.mass[i], m) < 1e-12);
+    assert!(rel_err(g.mass(i), m) < 1e-12);
 
     let cfg = p.world_config().expect("config");
     let mut buf = vec![0u8; 400 * 1024];

@@ -2,7 +2,7 @@
 //! result — v_x → −v_x, v_y equal — within 2° in θ and 3 % in v.
 //!
 //! The mirror x → W − x must carry the whole state, not only positions: v_x → −v_x,
-//! ω → −ω, angle → −angle, the last forces f_x → −f_x and torques → −torque (velocity
+//! ω → −ω, the last forces f_x → −f_x and torques → −torque (velocity
 //! Verlet's first half-kick uses them), the left and right walls swap, and every contact
 //! history changes sign: the tangential spring ξ is a scalar along t = ẑ × n, and under
 //! the mirror M, t' = ẑ × (M n) = −M t, so ξ' = −ξ; the rolling moment is a z-moment, so

@@ -110,7 +110,7 @@ fn assert_same_state(what: &str, run: &Run, world: &scenario::PatchWorld) {
     let host_digest = world.digest();
     eprintln!("{what}: digest target {target_digest:#018x}, host {host_digest:#018x}");
     let target_state = state_lines(run);
-    let names = ["x", "y", "vx", "vy", "angle", "omega"];
+    let names = ["x", "y", "vx", "vy", "omega"];
     let (mut differing, mut worst) = (0usize, [0u64; scenario::STATE_WORDS]);
     for (i, t) in target_state.iter().enumerate() {
         let h = scenario::sphere_bits(world, i).expect("host sphere");

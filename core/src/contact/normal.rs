@@ -2,7 +2,7 @@
 //! k_n = 4/3 E* √(R* δ), S_n = 2 E* √(R* δ), γ_n = −2 √(5/6) β √(S_n m*),
 //! F_n = k_n δ − γ_n v_n, clamped at F_n ≥ 0 (no cohesion).
 
-use crate::math::{Real, lit};
+use crate::math::Real;
 
 /// Stiffnesses of a Hertz contact at overlap δ.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,7 +21,7 @@ pub fn hertz_stiffness<R: Real>(e_star: R, r_star: R, overlap: R) -> HertzStiffn
     let a = (r_star * overlap).sqrt();
     HertzStiffness {
         contact_radius: a,
-        k_n: lit::<R>(4.0 / 3.0) * e_star * a,
+        k_n: R::FOUR_THIRDS * e_star * a,
         s_n: R::TWO * e_star * a,
     }
 }
@@ -35,7 +35,7 @@ pub fn normal_force<R: Real>(k_n: R, overlap: R, gamma_n: R, v_n: R) -> R {
 /// Elastic energy stored in a Hertz contact: U = 2/5 k_n δ² = 8/15 E* √R* δ^{5/2}.
 #[inline]
 pub fn hertz_energy<R: Real>(k_n: R, overlap: R) -> R {
-    lit::<R>(0.4) * k_n * overlap * overlap
+    R::TWO_FIFTHS * k_n * overlap * overlap
 }
 
 #[cfg(test)]

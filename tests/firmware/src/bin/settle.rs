@@ -77,14 +77,13 @@ fn main() -> ! {
     for i in 0..world.grains.len() {
         if let Some(b) = scenario::sphere_bits(world, i) {
             defmt::println!(
-                "STATE {=usize} {=u32} {=u32} {=u32} {=u32} {=u32} {=u32}",
+                "STATE {=usize} {=u32} {=u32} {=u32} {=u32} {=u32}",
                 i,
                 b[0],
                 b[1],
                 b[2],
                 b[3],
-                b[4],
-                b[5]
+                b[4]
             );
         }
     }
