@@ -25,6 +25,10 @@ pub struct Series {
     pub points: Vec<(f64, f64, f64)>,
     /// Indices of points drawn hollow (mixed cells: not every seed hopped).
     pub hollow: Vec<usize>,
+    /// Points joined by a line (false: markers only, for points that are not a curve).
+    pub joined: bool,
+    /// Short texts drawn beside points: (point index, text).
+    pub notes: Vec<(usize, String)>,
 }
 
 /// How x tick labels read.
@@ -62,7 +66,7 @@ pub struct Figure {
     pub caption: String,
 }
 
-const COLORS: [RGBColor; 8] = [
+const COLORS: [RGBColor; 11] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -71,9 +75,14 @@ const COLORS: [RGBColor; 8] = [
     RGBColor(86, 180, 233),
     RGBColor(120, 120, 120),
     RGBColor(0, 0, 0),
+    RGBColor(117, 60, 170),
+    RGBColor(140, 90, 40),
+    RGBColor(190, 30, 70),
 ];
 /// Colour index of reference (rigid-ground) curves: black.
 pub const REF_COLOR: usize = 7;
+/// Colour indices for data series, distinct from grey (6) and the reference's black.
+pub const DATA_COLORS: [usize; 9] = [0, 1, 2, 3, 4, 5, 8, 9, 10];
 
 const WIDTH: u32 = 1100;
 const HEIGHT: u32 = 720;
@@ -165,7 +174,10 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
             [y - sp, y + sp]
         })
     }));
+    // Room on the right for the notes beside the last points.
+    let has_notes = p.series.iter().any(|s| !s.notes.is_empty());
     let xpad = (x1 - x0) * 0.04;
+    let xpad_right = if has_notes { (x1 - x0) * 0.12 } else { xpad };
     let ypad = (y1 - y0) * 0.08;
     let y_lo = if y0 >= 0.0 && y0 - ypad < 0.0 {
         0.0
@@ -183,7 +195,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         .margin(14)
         .x_label_area_size(52)
         .y_label_area_size(78)
-        .build_cartesian_2d((x0 - xpad)..(x1 + xpad), y_lo..y_top)
+        .build_cartesian_2d((x0 - xpad)..(x1 + xpad_right), y_lo..y_top)
         .map_err(err)?;
     let log = p.x_scale == XScale::Log10;
     // Log axes: one tick per decade, labelled `1e-4`; within one decade, five ticks
@@ -217,6 +229,8 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(err)?;
+    // Pixel boxes of the point notes drawn so far, so that the next avoids them.
+    let mut placed: Vec<[i32; 4]> = Vec::new();
     for s in &p.series {
         let color = COLORS[s.color % COLORS.len()];
         let style = ShapeStyle::from(&color).stroke_width(2);
@@ -232,14 +246,17 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
             }
         }
         let mut labelled = false;
+        let joined = s.joined || s.dashed;
         for run in runs.iter().filter(|r| !r.is_empty()) {
+            // A markers-only series draws an empty line, which carries its legend entry.
+            let line = if joined { run.clone() } else { Vec::new() };
             let anno = if s.dashed {
                 chart
-                    .draw_series(DashedLineSeries::new(run.clone(), 10, 6, style))
+                    .draw_series(DashedLineSeries::new(line, 10, 6, style))
                     .map_err(err)?
             } else {
                 chart
-                    .draw_series(LineSeries::new(run.clone(), style))
+                    .draw_series(LineSeries::new(line, style))
                     .map_err(err)?
             };
             if !labelled {
@@ -253,15 +270,34 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
                 });
                 labelled = true;
             }
-            if !s.dashed || s.color != REF_COLOR {
-                chart
-                    .draw_series(
-                        run.iter()
-                            .map(|&(x, y)| Circle::new((x, y), 4, color.filled())),
-                    )
-                    .map_err(err)?;
-            }
         }
+        if !s.dashed {
+            // Markers: filled, or hollow (white with a coloured ring) for `hollow` points.
+            let finite = s.points.iter().enumerate().filter(|(_, q)| q.1.is_finite());
+            chart
+                .draw_series(finite.flat_map(|(i, &(x, y, _))| {
+                    if s.hollow.contains(&i) {
+                        vec![
+                            Circle::new((x, y), 5, WHITE.filled()),
+                            Circle::new((x, y), 5, color.stroke_width(2)),
+                        ]
+                    } else {
+                        vec![Circle::new((x, y), 4, color.filled())]
+                    }
+                }))
+                .map_err(err)?;
+        }
+        let font = ("sans-serif", 13).into_font().color(&color);
+        let mut texts = Vec::new();
+        for (i, text) in &s.notes {
+            let Some(&(x, y, _)) = s.points.get(*i).filter(|q| q.1.is_finite()) else {
+                continue;
+            };
+            let at = chart.backend_coord(&(x, y));
+            let offset = note_offset(at, text, &mut placed);
+            texts.push(EmptyElement::at((x, y)) + Text::new(text.clone(), offset, font.clone()));
+        }
+        chart.draw_series(texts).map_err(err)?;
         chart
             .draw_series(
                 s.points
@@ -280,6 +316,30 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> a
         .draw()
         .map_err(err)?;
     Ok(())
+}
+
+/// Where a point's note goes, relative to the point at pixel `at`: the first of a few
+/// places (above right, below right, higher, lower) whose box (≈ 7 px per character,
+/// 14 px high at the notes' 13 px font) overlaps no note in `placed`; the box is added.
+fn note_offset(at: (i32, i32), text: &str, placed: &mut Vec<[i32; 4]>) -> (i32, i32) {
+    let w = 7 * text.chars().count() as i32;
+    let boxed = |(dx, dy): (i32, i32)| [at.0 + dx, at.1 + dy, at.0 + dx + w, at.1 + dy + 14];
+    let overlaps =
+        |a: &[i32; 4], b: &[i32; 4]| a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+    let tries = [
+        (7, -16),
+        (7, 4),
+        (7, -32),
+        (7, 20),
+        (-w - 7, -16),
+        (-w - 7, 4),
+    ];
+    let offset = tries
+        .into_iter()
+        .find(|&o| !placed.iter().any(|p| overlaps(p, &boxed(o))))
+        .unwrap_or(tries[0]);
+    placed.push(boxed(offset));
+    offset
 }
 
 /// `v` rounded to three significant digits, without exponent (`141`, `0.0125`).
@@ -382,6 +442,8 @@ pub fn figures(t: &LoadedTable) -> (Vec<Figure>, Vec<String>) {
                         .filter(|(_, c)| c.validity == Validity::Mixed)
                         .map(|(n, _)| n)
                         .collect(),
+                    joined: true,
+                    notes: Vec::new(),
                 }
             })
             .collect()
@@ -398,6 +460,8 @@ pub fn figures(t: &LoadedTable) -> (Vec<Figure>, Vec<String>) {
         dashed: true,
         points: pts,
         hollow: Vec::new(),
+        joined: true,
+        notes: Vec::new(),
     };
     let mut figs = Vec::new();
     let mut skipped = Vec::new();
@@ -536,7 +600,60 @@ pub fn figures(t: &LoadedTable) -> (Vec<Figure>, Vec<String>) {
 
 #[cfg(test)]
 mod tests {
-    use super::three_significant;
+    use super::*;
+
+    /// A series' `hollow` points are drawn as rings (white inside), the others filled; a
+    /// markers-only series draws no line; notes are written beside their points.
+    #[test]
+    fn hollow_points_rings_and_notes_reach_the_svg() {
+        let series = |joined: bool, color: usize| Series {
+            label: format!("joined {joined}"),
+            color,
+            dashed: false,
+            points: vec![
+                (1.0, 1.0, f64::NAN),
+                (2.0, 2.0, f64::NAN),
+                (3.0, 1.5, f64::NAN),
+            ],
+            hollow: vec![1],
+            joined,
+            notes: vec![(0, "first-note".into()), (2, "third-note".into())],
+        };
+        let fig = Figure {
+            stem: "t".into(),
+            panels: vec![Panel {
+                title: "t".into(),
+                x_label: "x".into(),
+                y_label: "y".into(),
+                x_scale: XScale::Linear,
+                series: vec![series(false, 0), series(true, 1)],
+            }],
+            caption: "c".into(),
+        };
+        let dir = tempfile::tempdir().unwrap();
+        render(&fig, dir.path()).unwrap();
+        let svg = std::fs::read_to_string(dir.path().join("t.svg")).unwrap();
+        let circles: Vec<&str> = svg.lines().filter(|l| l.contains("<circle")).collect();
+        let of = |hex: &str| circles.iter().filter(|l| l.contains(hex)).count();
+        // Series 0 (#0072B2): 2 filled dots and one ring; the ring's white disc is extra.
+        assert_eq!(of("#0072B2"), 3, "{circles:#?}");
+        assert_eq!(of("#D55E00"), 3, "{circles:#?}");
+        assert_eq!(of("#FFFFFF"), 2, "{circles:#?}");
+        assert_eq!(svg.matches("first-note").count(), 2);
+        assert_eq!(svg.matches("third-note").count(), 2);
+        // The joined series draws its polyline through 3 points; the other none.
+        let lines: Vec<&str> = svg.lines().filter(|l| l.contains("<polyline")).collect();
+        assert_eq!(
+            lines.iter().filter(|l| l.contains("#D55E00")).count(),
+            2,
+            "{lines:#?}"
+        );
+        assert_eq!(
+            lines.iter().filter(|l| l.contains("#0072B2")).count(),
+            1,
+            "{lines:#?}"
+        );
+    }
 
     #[test]
     fn log_ticks_within_a_decade_read_as_plain_numbers() {

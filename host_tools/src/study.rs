@@ -53,6 +53,8 @@ pub struct BedFootprint {
     pub coarse_grain: f64,
     /// Radius factor of a graded bed's substrate (1 in a uniform bed).
     pub substrate_grain: f64,
+    /// Spheres of a graded bed's fine surface layer (0 in a uniform bed).
+    pub surface_spheres: u32,
     /// A graded bed's fine layer is inlaid between substrate shoulders (`inlay=1`).
     pub surface_inlaid: bool,
     /// A graded bed's fine layer is poured level onto the substrate (`level=1`).
@@ -82,6 +84,7 @@ pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
         width_m: p.width,
         coarse_grain: spec.coarse_grain,
         substrate_grain: spec.substrate_grain,
+        surface_spheres: spec.surface,
         surface_inlaid: spec.inlaid,
         surface_level: spec.level,
         mean_radius_m: p.mean_radius,
@@ -133,6 +136,8 @@ pub struct Comparison {
     pub bed: String,
     /// Its footprint.
     pub footprint: BedFootprint,
+    /// Seeds per cell of the candidate's runs.
+    pub seeds: u32,
     /// Cells.
     pub cells: Vec<CellComparison>,
     /// max |Δθ| over the valid cells, degrees.
@@ -216,6 +221,7 @@ pub fn compare(
     let valid_cells = ok.len();
     Ok(Comparison {
         bed: bed.to_string(),
+        seeds: cand.params.seeds,
         fits: footprint.target_world_bytes <= criteria.world_budget_bytes,
         footprint,
         mean_dtheta_deg: ok.iter().map(|c| c.dtheta_deg).sum::<f64>() / n,
@@ -273,18 +279,19 @@ pub fn markdown(reference: &str, rows: &[Comparison], criteria: &Criteria) -> St
         100.0 * criteria.speed_tol,
         criteria.world_budget_bytes as f64 / 1024.0
     );
-    s.push_str("| bed | spheres | width m | coarse | lattice depth cm | world KiB | valid cells | max abs dθ ° | mean dθ ° | max abs dv/v | mean dv/v | seed scatter θ ° | seed scatter v | worst / tolerance | agrees | fits |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| bed | spheres | width m | coarse | lattice depth cm | world KiB | seeds | valid cells | max abs dθ ° | mean dθ ° | max abs dv/v | mean dv/v | seed scatter θ ° | seed scatter v | worst / tolerance | agrees | fits |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for c in rows {
         let f = &c.footprint;
         s.push_str(&format!(
-            "| `{}` | {} | {} | {} | {:.1} | {:.1} | {}/{} | {:.2} | {:+.2} | {:.1} % | {:+.1} % | {:.2} | {:.1} % | {:.2} | {} | {} |\n",
+            "| `{}` | {} | {} | {} | {:.1} | {:.1} | {} | {}/{} | {:.2} | {:+.2} | {:.1} % | {:+.1} % | {:.2} | {:.1} % | {:.2} | {} | {} |\n",
             c.bed,
             f.spheres,
             f.width_m,
             f.coarse_grain,
             100.0 * f.lattice_depth_m,
             f.target_world_bytes as f64 / 1024.0,
+            c.seeds,
             c.valid_cells,
             c.cells.len(),
             c.max_abs_dtheta_deg,

@@ -118,9 +118,71 @@ fn study_compares_candidates_with_the_reference() {
         .unwrap();
     assert!((got - theta0).abs() < 1e-9, "{got} vs seed 0 {theta0}");
 
+    candidates_of_the_study_file_can_have_their_own_seeds(&out, theta0);
     a_target_world_with_too_few_contact_slots_fails_its_hops(&out);
     a_finished_table_serves_as_the_reference(dir.path(), &out);
     tables_of_joining_seeds_pool_into_one_reference(dir.path(), &out);
+}
+
+/// A study file's candidate `{ bed = "…", seeds = N }` is compared over its own N seeds
+/// (here seed 0 of the two-seed runs, so exactly seed 0's θ), the others over the study's
+/// `seeds`; each row and the report say how many. A bed named twice, or 0 seeds, is refused.
+fn candidates_of_the_study_file_can_have_their_own_seeds(out: &Path, theta0: f64) {
+    let run = |toml: &str| {
+        let file = out.with_extension("own_seeds.toml");
+        std::fs::write(&file, toml).unwrap();
+        host_tools()
+            .args([
+                "patch-study",
+                "-q",
+                "--report-only",
+                "--reference",
+                REFERENCE,
+            ])
+            .arg("--study")
+            .arg(&file)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let grid = "omega = \"1000\"\nmu = \"0.5\"\nseeds = 2\n";
+    let o = run(&format!(
+        "{grid}candidates = [{{ bed = \"{REFERENCE}\", seeds = 1 }}, \"{OTHER}\"]\n"
+    ));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
+    let c = &json["candidates"];
+    assert_eq!(
+        (c[0]["seeds"].as_u64(), c[1]["seeds"].as_u64()),
+        (Some(1), Some(2))
+    );
+    let theta = c[0]["cells"][0]["theta_deg"].as_f64().unwrap();
+    assert!((theta - theta0).abs() < 1e-9, "{theta} vs seed 0 {theta0}");
+    // One seed has no scatter; the other candidate keeps its two seeds' scatter.
+    assert_eq!(c[0]["cells"][0]["theta_spread_deg"].as_f64(), Some(0.0));
+    assert!(c[1]["cells"][0]["theta_spread_deg"].as_f64().unwrap() > 0.0);
+    let md = std::fs::read_to_string(out.join("study.md")).unwrap();
+    assert!(
+        md.contains("seeds per cell as in the `seeds` column"),
+        "{md}"
+    );
+    assert!(md.contains("| world KiB | seeds |"), "{md}");
+    for (toml, why) in [
+        (
+            format!("{grid}candidates = [\"{OTHER}\", {{ bed = \"{OTHER}\", seeds = 1 }}]\n"),
+            "named twice",
+        ),
+        (
+            format!("{grid}candidates = [{{ bed = \"{OTHER}\", seeds = 0 }}]\n"),
+            "at least 1",
+        ),
+    ] {
+        let o = run(&toml);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && e.contains(why), "{e}");
+    }
 }
 
 /// `slots=K`: the reference bed, held by a target world of one contact slot per sphere,

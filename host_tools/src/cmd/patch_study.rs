@@ -2,7 +2,7 @@
 
 use crate::bed_preset::BedPreset;
 use crate::evaluator::DemEvaluator;
-use crate::plot::{Figure, Panel, REF_COLOR, Series, XScale, render};
+use crate::plot::{DATA_COLORS, Figure, Panel, REF_COLOR, Series, XScale, render};
 use crate::study::{self, Comparison, Criteria};
 use crate::sweep::exec::assemble;
 use crate::sweep::journal::{JOURNAL_FILE, read_journal};
@@ -86,8 +86,9 @@ pub struct Args {
 pub struct StudyFile {
     /// Reference bed.
     pub reference: Option<String>,
-    /// Candidate beds.
-    pub candidates: Option<Vec<String>>,
+    /// Candidate beds: a bed's name, or `{ bed = "…", seeds = N }` for a candidate with
+    /// its own number of seeds per cell (e.g. one run with more seeds than the others).
+    pub candidates: Option<Vec<CandidateEntry>>,
     /// Folders with reference runs.
     pub reference_from: Option<Vec<PathBuf>>,
     /// Folders with candidate runs (see `--candidate-from`).
@@ -113,6 +114,36 @@ pub struct StudyFile {
     pub speed_tol: Option<f64>,
     /// RAM the patch world may take on target, KiB.
     pub world_budget_kib: Option<f64>,
+}
+
+/// A candidate of the study file: its bed, with or without its own seed count.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum CandidateEntry {
+    /// A bed, run with the study's `seeds`.
+    Bed(String),
+    /// A bed with its own seeds per cell.
+    WithSeeds(CandidateWithSeeds),
+}
+
+/// `{ bed = "…", seeds = N }` in a study file's `candidates`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CandidateWithSeeds {
+    /// The bed.
+    pub bed: String,
+    /// Seeds per cell of this candidate (seeds 0 .. N).
+    pub seeds: u32,
+}
+
+impl CandidateEntry {
+    /// The bed's name and its own seed count, if it has one.
+    pub fn parts(&self) -> (&str, Option<u32>) {
+        match self {
+            CandidateEntry::Bed(b) => (b, None),
+            CandidateEntry::WithSeeds(c) => (&c.bed, Some(c.seeds)),
+        }
+    }
 }
 
 /// A study-file value that is one path or a list of paths.
@@ -161,17 +192,37 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| "paper".into())
         .parse()
         .map_err(anyhow::Error::msg)?;
-    let names: Vec<String> = if !a.candidates.is_empty() {
-        a.candidates.clone()
+    let seeds = a.seeds.or(file.seeds).unwrap_or(2);
+    let names: Vec<(String, Option<u32>)> = if !a.candidates.is_empty() {
+        a.candidates.iter().map(|s| (s.clone(), None)).collect()
     } else {
-        file.candidates
-            .clone()
-            .unwrap_or_else(|| DEFAULT_CANDIDATES.iter().map(|s| s.to_string()).collect())
+        match &file.candidates {
+            Some(v) => v
+                .iter()
+                .map(|c| {
+                    let (bed, n) = c.parts();
+                    (bed.to_string(), n)
+                })
+                .collect(),
+            None => DEFAULT_CANDIDATES
+                .iter()
+                .map(|s| (s.to_string(), None))
+                .collect(),
+        }
     };
-    let candidates: Vec<BedPreset> = names
-        .iter()
-        .map(|s| s.parse().map_err(anyhow::Error::msg))
-        .collect::<anyhow::Result<_>>()?;
+    let mut candidates: Vec<BedPreset> = Vec::with_capacity(names.len());
+    // Seeds per cell of each candidate: its own, or the study's.
+    let mut seeds_of: BTreeMap<BedPreset, u32> = BTreeMap::new();
+    for (name, own) in &names {
+        let bed: BedPreset = name.parse().map_err(anyhow::Error::msg)?;
+        if own == &Some(0) {
+            anyhow::bail!("candidate {bed}: seeds must be at least 1");
+        }
+        if seeds_of.insert(bed, own.unwrap_or(seeds)).is_some() {
+            anyhow::bail!("candidate {bed} is named twice");
+        }
+        candidates.push(bed);
+    }
     let mut reference_from = file.reference_from.clone().unwrap_or_default();
     let reference_tables: Vec<PathBuf> = if a.reference_table.is_empty() {
         file.reference_table
@@ -191,7 +242,6 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         world_budget_bytes: (file.world_budget_kib.unwrap_or(DEFAULT_WORLD_BUDGET_KIB) * 1024.0)
             as usize,
     };
-    let seeds = a.seeds.or(file.seeds).unwrap_or(2);
     let reference_seeds = a.reference_seeds.or(file.reference_seeds).unwrap_or(seeds);
     let sweep_for = |bed: BedPreset, seeds: u32| -> anyhow::Result<SweepParams> {
         resolve_params(
@@ -242,7 +292,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .enumerate()
     {
         let is_reference = i == n;
-        let params = sweep_for(bed, if is_reference { reference_seeds } else { seeds })?;
+        let bed_seeds = if is_reference {
+            reference_seeds
+        } else {
+            seeds_of.get(&bed).copied().unwrap_or(seeds)
+        };
+        let params = sweep_for(bed, bed_seeds)?;
         let dir = a.out.join(folder_name(bed));
         let extra: Vec<PathBuf> = if is_reference {
             reference_from.clone()
@@ -499,7 +554,8 @@ fn backticked<T: std::fmt::Display>(items: &[T], sep: &str) -> String {
 struct Source<'a> {
     reference: BedPreset,
     tables: &'a [PathBuf],
-    /// Seeds per cell of every candidate (seeds 0 .. candidate_seeds).
+    /// The study's seeds per cell (seeds 0 .. candidate_seeds), which a candidate of the
+    /// study file may override (each row states its own).
     candidate_seeds: u32,
     /// The further folders candidate runs were read from, with their beds.
     candidate_from: &'a [(PathBuf, BedPreset)],
@@ -555,11 +611,19 @@ fn write_report(
             }
         ));
     }
-    md.push_str(&format!(
-        "Candidates: {} seeds per cell (seeds 0–{}).",
-        source.candidate_seeds,
-        source.candidate_seeds.saturating_sub(1)
-    ));
+    match rows.first().map(|r| r.seeds) {
+        Some(n) if rows.iter().any(|r| r.seeds != n) => md.push_str(
+            "Candidates: seeds per cell as in the `seeds` column (seeds 0 to seeds − 1 of \
+             each).",
+        ),
+        n => {
+            let n = n.unwrap_or(source.candidate_seeds);
+            md.push_str(&format!(
+                "Candidates: {n} seeds per cell (seeds 0–{}).",
+                n.saturating_sub(1)
+            ));
+        }
+    }
     let from: Vec<String> = source
         .candidate_from
         .iter()
@@ -643,7 +707,27 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
     let mut speed = Vec::new();
     for (i, (_, mut g)) in groups.into_iter().enumerate() {
         g.sort_by(|a, b| x(a).total_cmp(&x(b)));
+        // A candidate of one seed has no seed mean: drawn hollow.
+        let one_seed: Vec<usize> = (0..g.len()).filter(|&k| g[k].seeds < 2).collect();
         let f = &g[0].footprint;
+        // A curve only where the beds differ in depth alone (the same fine layer, or none):
+        // graded beds of different fine layers are separate designs, not a curve.
+        let joined = g
+            .iter()
+            .all(|r| r.footprint.surface_spheres == f.surface_spheres);
+        let color = DATA_COLORS[i % DATA_COLORS.len()];
+        // Each point says which bed it is: spheres (fine ones) and seeds.
+        let notes: Vec<(usize, String)> = g
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let fine = match r.footprint.surface_spheres {
+                    0 => String::new(),
+                    s => format!("/{s}"),
+                };
+                (k, format!("{}{fine}, {}s", r.footprint.spheres, r.seeds))
+            })
+            .collect();
         let label = if f.substrate_grain > 1.0 {
             format!(
                 "{}× sand {} {}× substrate, {} m box",
@@ -662,23 +746,27 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
         };
         theta.push(Series {
             label: label.clone(),
-            color: i % 6,
+            color,
             dashed: false,
             points: g
                 .iter()
                 .map(|r| (x(r), r.max_abs_dtheta_deg, f64::NAN))
                 .collect(),
-            hollow: vec![],
+            hollow: one_seed.clone(),
+            joined,
+            notes: notes.clone(),
         });
         speed.push(Series {
             label,
-            color: i % 6,
+            color,
             dashed: false,
             points: g
                 .iter()
                 .map(|r| (x(r), 100.0 * r.max_abs_dspeed_rel, f64::NAN))
                 .collect(),
-            hollow: vec![],
+            hollow: one_seed,
+            joined,
+            notes,
         });
     }
     let budget_x = (c.world_budget_bytes as f64 / 1024.0).log10();
@@ -692,6 +780,8 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
         dashed: true,
         points: vec![(x_lo, y, f64::NAN), (x_hi, y, f64::NAN)],
         hollow: vec![],
+        joined: true,
+        notes: vec![],
     };
     let budget = |top: f64| Series {
         label: format!("RAM budget {:.0} KiB", c.world_budget_bytes as f64 / 1024.0),
@@ -699,6 +789,8 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
         dashed: true,
         points: vec![(budget_x, 0.0, f64::NAN), (budget_x, top, f64::NAN)],
         hollow: vec![],
+        joined: true,
+        notes: vec![],
     };
     let top_t = rows
         .iter()
@@ -737,10 +829,27 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
             },
         ],
         caption: format!(
-            "host-tools patch-study, {} {}: seed means per cell over the quick grid; {} candidates",
+            "host-tools patch-study, {} {}: seed means per cell over the quick grid; {} candidates, {}",
             crate::scenario::engine_version(),
             crate::GIT_DESCRIBE,
-            rows.len()
+            rows.len(),
+            seeds_caption(rows)
         ),
+    }
+}
+
+/// The figure caption's seed counts: "2 seeds each", or the range and the hollow marker.
+fn seeds_caption(rows: &[Comparison]) -> String {
+    let lo = rows.iter().map(|r| r.seeds).min().unwrap_or(0);
+    let hi = rows.iter().map(|r| r.seeds).max().unwrap_or(0);
+    let range = if lo == hi {
+        format!("{lo} seeds each")
+    } else {
+        format!("{lo}–{hi} seeds per candidate")
+    };
+    if lo < 2 {
+        format!("{range} (hollow: one seed)")
+    } else {
+        range
     }
 }

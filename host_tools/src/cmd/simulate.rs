@@ -398,6 +398,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         color,
         dashed: false,
         hollow: Vec::new(),
+        joined: true,
+        notes: Vec::new(),
         points: rec.rows.iter().map(|r| (r.time * 1e3, f(r), 0.0)).collect(),
     };
     let fig = Figure {
