@@ -129,6 +129,23 @@ fn sand_hop_end_to_end_from_a_scenario_file() {
     );
     let sink = s["sinkage_m"].as_f64().unwrap();
     assert!(sink > 0.0 && sink < 0.05, "sinkage {sink}");
+    // Live contacts: a settled bed has some (0.3–0.8 per sphere on the graded and full
+    // beds, each pair counted once), and the hop's peak is at least its start.
+    let live = &s["live_contacts"];
+    let (start, peak, n) = (
+        live["at_torquer_start"].as_u64().unwrap(),
+        live["peak"].as_u64().unwrap(),
+        live["spheres"].as_u64().unwrap(),
+    );
+    assert!(n > 1000, "{live}");
+    assert!(start > n / 10 && peak >= start && peak < 3 * n, "{live}");
+    let text = std::fs::read_to_string(out.join("summary.txt")).unwrap();
+    assert!(
+        text.contains(&format!(
+            "live contacts: {start} at torquer start, at most {peak}"
+        )),
+        "{text}"
+    );
     // The sand under the rover: 40 columns of one grain across its 5 cm; the rover's
     // initial height is the highest of them (zero overlap) and the settled patch is
     // 2–2.5 cm deep, rough by a few grains.

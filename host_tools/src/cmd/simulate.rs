@@ -146,6 +146,10 @@ struct Recorder {
     peak_sinkage: f64,
     peak: Option<Snapshot>,
     last_peak_step: u64,
+    /// Live contacts (pairs, and spheres against walls and the rover): at torquer start,
+    /// and the most at any step of the hop.
+    contacts_start: usize,
+    contacts_peak: usize,
 }
 
 /// Runs `simulate`.
@@ -194,6 +198,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         peak_sinkage: f64::MIN,
         peak: None,
         last_peak_step: 0,
+        contacts_start: 0,
+        contacts_peak: 0,
     };
     let mut start: Option<Snapshot> = None;
     let mut relief: Option<hop_core::bed::SurfaceRelief> = None;
@@ -208,6 +214,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             let c = 0.5 * world.width();
             relief = hop_core::bed::surface_relief(world, c - 0.5 * side, c + 0.5 * side, column);
         }
+        let live = world.contact_count();
+        if rec.step == 0 {
+            rec.contacts_start = live;
+        }
+        rec.contacts_peak = rec.contacts_peak.max(live);
         if rec.step.is_multiple_of(rec.stride) {
             rec.rows.push(*sample);
             bar.set_position((sample.time / max_time * 1000.0) as u64);
@@ -266,6 +277,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         "surface_m": report.surface,
         "ejected_spheres": report.ejected,
         "max_contact_slots_in_use": max_slots,
+        "live_contacts": { "at_torquer_start": rec.contacts_start, "peak": rec.contacts_peak, "spheres": world.grains.len() },
         "surface_under_rover": relief.map(|r| serde_json::json!({
             "lowest_m": r.lowest, "highest_m": r.highest, "mean_m": r.mean,
             "relief_m": r.relief(), "columns": r.columns,
@@ -356,6 +368,16 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         s.bed,
         s.bed.spec().contact_slots
     );
+    if s.ground == Ground::Sand {
+        let n = world.grains.len().max(1) as f64;
+        text += &format!(
+            "  live contacts: {} at torquer start, at most {} during the hop ({:.2} per sphere of {})\n",
+            rec.contacts_start,
+            rec.contacts_peak,
+            rec.contacts_peak as f64 / n,
+            world.grains.len()
+        );
+    }
     std::fs::write(
         a.out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?,
