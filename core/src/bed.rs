@@ -1118,7 +1118,7 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
         put(&config.coarse_grain, buf, &mut at)?;
     }
     for i in 0..g.len() {
-        let live = world.contact_slots(i).filter(|s| s.partner != 0).count() as u8;
+        let live = world.contact_slots(i).count() as u8;
         if let (Some(p), Some(v), Some(w), Some(f), Some(t), Some(r), Some(act)) = (
             g.pos.get(i),
             g.vel.get(i),
@@ -1241,9 +1241,11 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
                     rolling_moment: cast(history.rolling_moment),
                 },
             };
+            // The saved slot index is the contact's place among the sphere's (slot order
+            // in beds saved before the contact pool); only the order is kept.
             world
                 .contacts
-                .set(i, s.slot as usize, slot)
+                .append(i, slot)
                 .map_err(|_| BedError::Decode)?;
         }
     }
@@ -1458,11 +1460,10 @@ mod tests {
         // The bytes of one precision are refused as the other's.
         let mut u = World::<f32, 400, 6, 4096>::new();
         assert_eq!(load(&mut u, &buf[..n]), Err(BedError::Decode));
-        // A world with fewer slots than a sphere's contacts use refuses the bed.
-        let mut tight = World::<f32, 400, 1, 4096>::new();
-        assert!(w.slot_peak() > 1);
-        let r = load_converted::<f64, _, 400, 1, 4096>(&mut tight, &buf[..n]);
-        assert_eq!(r, Err(BedError::Decode));
+        // The loaded contacts fill the pool's first entries, one sphere after another
+        // (a pool too small for them is refused: contact::store's tests).
+        assert_eq!(v.contact_pool_peak(), v.contact_count());
+        assert!(v.slot_peak() > 1);
     }
 
     #[test]

@@ -99,8 +99,10 @@ impl core::error::Error for ParamError {}
 pub enum Capacity {
     /// Particle storage (const generic N).
     Particles,
-    /// Contact slots of one particle (const generic K).
+    /// Contacts one particle may hold at a time (`contact::store::MAX_PER_OWNER`).
     ContactsPerParticle,
+    /// The contact pool (N · K entries, const generics N and K).
+    Contacts,
     /// Grid cells (const generic C).
     Cells,
     /// Contacts of the rover (const generic of the rover contact list).

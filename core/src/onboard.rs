@@ -33,8 +33,8 @@
 //! where the table has no cell, with those errors (docs/PATCH_STUDY.md).
 //!
 //! [`graded_patch_bed`] is the closest patch that fits (17 rows of fine sand poured level
-//! on a 4 × substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 208.4 KiB with 6
-//! contact slots per sphere): against the full bed's four seeds per cell, with eight of
+//! on a 4 × substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 138.7 KiB with a
+//! contact pool of 2 entries per sphere): against the full bed's four seeds per cell, with eight of
 //! its own, 11 of 12 cells within 2° and 10 % (the twelfth, ω 500, μ 0.7, −3.28° ± 1.13°
 //! and +11.9 %), ≈ 1.1° steeper on average, at ≈ 64 × the instructions per hop.
 
@@ -64,8 +64,14 @@ pub const PATCH_CAPACITY: usize = PATCH_SPHERES as usize;
 /// Cell capacity of [`PatchWorld`] (the patch domain uses 46 × 53 = 2 438).
 pub const PATCH_CELLS: usize = 2440;
 
+/// Contact pool entries per sphere of [`PatchWorld`] (its pool holds 2 × 1 030 contacts):
+/// the patch's hops hold ≈ 1 contact per sphere at most (985 pool entries in use at ω 1000,
+/// μ 0.5, seed 0; docs/NOTES.md "Memory"). More would stop a hop with
+/// `Capacity::Contacts`; the host fails such a hop as the target would.
+pub const PATCH_CONTACT_SLOTS: usize = 2;
+
 /// The world type of the onboard patch, in the target's precision.
-pub type PatchWorld = World<f32, PATCH_CAPACITY, 8, PATCH_CELLS>;
+pub type PatchWorld = World<f32, PATCH_CAPACITY, PATCH_CONTACT_SLOTS, PATCH_CELLS>;
 
 /// The reduced patch preset (see the module doc) for sand of friction `mu`, rolling
 /// friction `mu_r`, lattice seed `seed`.
@@ -94,14 +100,17 @@ pub const GRADED_SUBSTRATE_GRAIN: f64 = 4.0;
 pub const GRADED_WIDTH_M: f64 = 0.40;
 /// Width of its fine surface layer, m (centred).
 pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
-/// Contact history slots per sphere of [`GradedPatchWorld`]: no sphere needed more than 6
-/// in the 24 hops of the patch study (the host fails a hop whose `World::slot_peak`
-/// exceeds it); a seventh would stop the hop with `Capacity::ContactsPerParticle`. Five
-/// are too few: the three hops of one bed (μ 0.5, seed 0) needed a sixth.
-pub const GRADED_CONTACT_SLOTS: usize = 6;
+/// Contact pool entries per sphere of [`GradedPatchWorld`] (its pool holds 2 × 1 990
+/// contacts): the graded hops hold ≈ 1 live contact per sphere at most (2 029 at ω 1000,
+/// μ 0.5, seed 0; 1 751 at ω 500, μ 0.7), though one sphere may hold 6
+/// (docs/NOTES.md "Memory"). A hop that needs more stops with `Capacity::Contacts`; the
+/// host fails it as the target would (`World::contact_pool_peak`). Before the contact pool
+/// every sphere had 6 fixed slots (60 B of its 102 B).
+pub const GRADED_CONTACT_SLOTS: usize = 2;
 /// Cell capacity of [`GradedPatchWorld`] (the domain uses 72 × 34 = 2 448).
 pub const GRADED_CELLS: usize = 2448;
-/// The world type of the graded patch, in the target's precision (213 440 B, 208.4 KiB).
+/// The world type of the graded patch, in the target's precision (142 008 B, 138.7 KiB;
+/// 213 440 B with 6 fixed contact slots per sphere).
 pub type GradedPatchWorld =
     World<f32, { GRADED_SPHERES as usize }, GRADED_CONTACT_SLOTS, GRADED_CELLS>;
 
@@ -120,8 +129,9 @@ pub type GradedPatchWorld =
 /// fast: 1.3 cm of fine sand over the coarse substrate is too little. It fits since a
 /// sphere of a 6-slot world costs 110 B (16-bit partner codes; 1/m and 1/I computed), and
 /// since the leaner layout of docs/NOTES.md "Memory" (no angle, mass computed) 102 B:
-/// [`GradedPatchWorld`] is 213 440 B (208.4 KiB; 229 360 B before), 15.6 KiB inside the
-/// study's 224 KiB budget. Its time
+/// [`GradedPatchWorld`] was 213 440 B (208.4 KiB; 229 360 B before), and since the contact
+/// pool (2 entries per sphere instead of 6 fixed slots; 66 B per sphere) it is 142 008 B
+/// (138.7 KiB), 85 KiB inside the study's 224 KiB budget. Its time
 /// step is the fine sand's (2.5 × shorter than [`patch_bed`]'s), a particle-step costs
 /// ≈ 1.6 × as many instructions on the Cortex-M4F (2 572 against 1 600, QEMU), and the
 /// rover stays in contact longer: ≈ 4.2·10¹¹ instructions per hop (81 557 steps at
@@ -534,10 +544,11 @@ mod tests {
         // level fill takes the lowest sites).
         assert_eq!(p.count - p.surface_count, 11 * 70);
         assert_eq!(p.surface_count, 17 * 70 + 30);
-        // 213 440 B of static RAM (102 B per sphere, 4 B per cell, 668 B of the rest): within
-        // the study's 224 KiB budget (229 376 B), which leaves 32 KiB of 256 KiB for the
-        // stack (5 KiB peak) and the rest of the flight software.
+        // 142 008 B of static RAM (66 B per sphere with its 2 pool entries, 4 B per cell,
+        // 876 B of the rest): within the study's 224 KiB budget (229 376 B), which leaves
+        // 32 KiB of 256 KiB for the stack (5 KiB peak) and the rest of the flight software.
         let size = core::mem::size_of::<GradedPatchWorld>();
         assert!(size <= 224 * 1024, "{size} B");
+        assert_eq!(size, 1990 * 66 + 2448 * 4 + 876);
     }
 }

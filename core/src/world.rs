@@ -448,7 +448,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             return Err(ParamError::BoxWidth.into());
         }
         let i = self.grains.push(pos, radius, species)?;
-        self.contacts.retain(i as usize, 0);
+        self.contacts.clear_owner(i as usize);
         Ok(i)
     }
 
@@ -504,29 +504,38 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.contacts.live()
     }
 
-    /// The most contact slots any one sphere holds now (of K): how close the store is to
+    /// The most contacts any one sphere holds now (of
+    /// [`crate::contact::store::MAX_PER_OWNER`]): how close it is to
     /// [`crate::error::Capacity::ContactsPerParticle`].
     pub fn max_slots_in_use(&self) -> usize {
         (0..self.grains.len())
-            .map(|i| self.contacts.slots(i).filter(|s| s.partner != 0).count())
+            .map(|i| self.contacts.slots(i).count())
             .max()
             .unwrap_or(0)
     }
 
-    /// The most contact slots per sphere the world has needed since the last
-    /// [`Self::reset_slot_peak`] (or since it was configured or loaded): the world would have
-    /// run identically, bit for bit, with any K ≥ this, and with a smaller K it would have
-    /// stopped with [`crate::error::Capacity::ContactsPerParticle`].
+    /// The most contacts one sphere has held since the last [`Self::reset_slot_peak`] (or
+    /// since it was configured or loaded).
     pub fn slot_peak(&self) -> usize {
         self.contacts.peak()
     }
 
-    /// Restart [`Self::slot_peak`] from the slots in use now.
+    /// The most entries of the contact pool in use at once since the last
+    /// [`Self::reset_slot_peak`] (or since it was configured or loaded): the world would
+    /// have run identically, bit for bit, with any pool of N · K ≥ this entries, and with a
+    /// smaller one it would have stopped with [`crate::error::Capacity::Contacts`]. Divided
+    /// by a target world's N, it is the least K that world needs.
+    pub fn contact_pool_peak(&self) -> usize {
+        self.contacts.pool_peak()
+    }
+
+    /// Restart [`Self::slot_peak`] and [`Self::contact_pool_peak`] from the contacts held
+    /// now.
     pub fn reset_slot_peak(&mut self) {
         self.contacts.reset_peak();
     }
 
-    /// Contact history slots of sphere `i`, in slot order, empty ones included.
+    /// Live contacts of sphere `i`, in the order they were last visited.
     pub fn contact_slots(
         &self,
         i: usize,
@@ -736,11 +745,14 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let mut rover_force = Vec2::zeros();
         let mut rover_torque = R::ZERO;
         let mut rover_contacts = 0u32;
+        self.contacts.begin_sweep();
         for i in 0..n {
             if !self.grains.active[i] {
                 continue;
             }
-            let mut touched = 0u32;
+            // This sphere's contacts of the last step become findable; those it does not
+            // touch now end (the contact store's sweep, begun below).
+            self.contacts.visit(i)?;
             let pi = self.grains.pos[i];
             let (cx, cy) = self.grid.cell_of(i);
             let ri = self.grains.radius[i];
@@ -785,9 +797,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                             v_j: self.grains.vel[j],
                             omega_j: self.grains.omega[j],
                         };
-                        let (slot, hist) =
+                        let (_, hist) =
                             self.contacts.find_or_insert(i, Partner::Sphere(j as u32))?;
-                        touched |= 1 << slot;
                         let law = &self.p.sand_laws[((self.grains.species[i] & 1)
                             + (self.grains.species[j] & 1))
                             as usize];
@@ -828,8 +839,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     v_j: Vec2::zeros(),
                     omega_j: R::ZERO,
                 };
-                let (slot, hist) = self.contacts.find_or_insert(i, Partner::Wall(w as u8))?;
-                touched |= 1 << slot;
+                let (_, hist) = self.contacts.find_or_insert(i, Partner::Wall(w as u8))?;
                 let law = &self.p.wall_laws[(self.grains.species[i] & 1) as usize];
                 let out = resolve(&geom, &kin, law, hist, dt);
                 elastic += out.elastic_energy;
@@ -854,8 +864,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                             v_j: self.rover.vel,
                             omega_j: self.rover.omega,
                         };
-                        let (slot, hist) = self.contacts.find_or_insert(i, Partner::Rover)?;
-                        touched |= 1 << slot;
+                        let (_, hist) = self.contacts.find_or_insert(i, Partner::Rover)?;
                         let law = if self.grains.species[i] == COARSE {
                             &self.rover.coarse_sand_law
                         } else {
@@ -871,8 +880,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     }
                 }
             }
-            self.contacts.retain(i, touched);
         }
+        self.contacts.end_sweep(n);
         if rover_on {
             let (f, t, c, e) = self.rover_wall_contacts()?;
             rover_force += f;

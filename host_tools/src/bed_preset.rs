@@ -17,8 +17,9 @@
 //!                                       (BedParams::surface_inlaid)
 //! …,level=1                             the fine layer poured onto the settled
 //!                                       substrate to a level top (BedParams::surface_level)
-//! …,slots=6                             the target world holds 6 contact slots per
-//!                                       sphere, not 8: a hop that needs more fails
+//! …,slots=6                             the target world's contact pool holds 6
+//!                                       entries per sphere, not 8: a hop whose contacts
+//!                                       need more fails
 //! ```
 
 use crate::scenario::BED_GRAVITY;
@@ -51,13 +52,15 @@ pub struct BedSpec {
     pub inlaid: bool,
     /// Graded bed: the fine layer is poured to a level top (`BedParams::surface_level`).
     pub level: bool,
-    /// Contact history slots per sphere of the firmware world that would hold this bed
-    /// (K of `World<f32, N, K, C>`); the host runs with [`crate::scenario::CONTACT_SLOTS`]
-    /// and fails a hop that needed more than this many (`World::slot_peak`).
+    /// Contact pool entries per sphere of the firmware world that would hold this bed
+    /// (K of `World<f32, N, K, C>`, whose pool holds N · K contacts); the host runs with
+    /// [`crate::scenario::CONTACT_SLOTS`] and fails a hop whose contacts needed more than
+    /// K times the bed's spheres (`World::contact_pool_peak`).
     pub contact_slots: usize,
 }
 
-/// Contact slots per sphere of a target world unless a bed says otherwise (`slots=`).
+/// Contact pool entries per sphere of a target world unless a bed says otherwise
+/// (`slots=`).
 pub const DEFAULT_TARGET_SLOTS: usize = 8;
 
 impl BedSpec {
@@ -164,6 +167,7 @@ impl BedPreset {
                     level: p.surface_level,
                     contact_slots: match other {
                         BedPreset::Graded => hop_core::onboard::GRADED_CONTACT_SLOTS,
+                        BedPreset::Onboard => hop_core::onboard::PATCH_CONTACT_SLOTS,
                         _ => DEFAULT_TARGET_SLOTS,
                     },
                 }
@@ -442,7 +446,10 @@ mod tests {
         );
         assert!(s.level && !s.inlaid);
         assert_eq!(s.contact_slots, hop_core::onboard::GRADED_CONTACT_SLOTS);
-        assert_eq!(BedPreset::Onboard.spec().contact_slots, 8);
+        assert_eq!(
+            BedPreset::Onboard.spec().contact_slots,
+            hop_core::onboard::PATCH_CONTACT_SLOTS
+        );
     }
 
     #[test]

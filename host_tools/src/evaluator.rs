@@ -50,16 +50,13 @@ impl Evaluator for DemEvaluator {
             &mut |_, _| {},
         ) {
             Err(e) => RunResult::failed(FailKind::Other, format!("{e:#}")),
-            // The host world has more slots than the bed's target world: a hop that needed
-            // more than the target holds would have stopped there with a capacity error.
-            Ok((_, _, world)) if world.slot_peak() > spec.bed.spec().contact_slots => {
+            // The host world's contact pool is larger than the bed's target world's (K
+            // entries per sphere of the bed): a hop that needed more than the target holds
+            // would have stopped there with a capacity error.
+            Ok((_, _, world)) if pool_overflow(world.contact_pool_peak(), spec.bed).is_some() => {
                 RunResult::failed(
                     FailKind::Capacity,
-                    format!(
-                        "a sphere needed {} contact slots; the target world holds {}",
-                        world.slot_peak(),
-                        spec.bed.spec().contact_slots
-                    ),
+                    pool_overflow(world.contact_pool_peak(), spec.bed).unwrap_or_default(),
                 )
             }
             Ok((report, _, _)) => match report.outcome {
@@ -138,4 +135,43 @@ pub fn make_evaluator(
         ctx.bed_cache_dir.clone(),
         params.bed,
     )))
+}
+
+/// Entries of the contact pool of the target world that would hold `bed`: its `slots=`
+/// per sphere of the bed.
+pub fn target_pool(bed: crate::bed_preset::BedPreset) -> usize {
+    let spec = bed.spec();
+    spec.contact_slots * spec.spheres as usize
+}
+
+/// Why a hop whose contacts needed `pool_peak` pool entries (`World::contact_pool_peak`)
+/// would have stopped on the target world of `bed`, if it would.
+pub fn pool_overflow(pool_peak: usize, bed: crate::bed_preset::BedPreset) -> Option<String> {
+    let holds = target_pool(bed);
+    (pool_peak > holds).then(|| {
+        format!(
+            "the contacts needed {pool_peak} pool entries; the target world holds {holds} ({} \
+             per sphere)",
+            bed.spec().contact_slots
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bed_preset::BedPreset;
+
+    #[test]
+    fn a_hop_fails_when_its_contacts_outgrow_the_target_pool() {
+        let bed: BedPreset = "spheres=200,width=0.15,coarse=3,slots=1".parse().unwrap();
+        assert_eq!(target_pool(bed), 200);
+        assert_eq!(pool_overflow(200, bed), None);
+        assert_eq!(
+            pool_overflow(201, bed).as_deref(),
+            Some("the contacts needed 201 pool entries; the target world holds 200 (1 per sphere)")
+        );
+        // The graded preset's world: 2 entries for each of its 1 990 spheres.
+        assert_eq!(target_pool(BedPreset::Graded), 3980);
+    }
 }

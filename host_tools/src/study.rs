@@ -14,7 +14,8 @@ use hop_core::World;
 use serde::Serialize;
 use std::mem::size_of;
 
-/// Sphere contact slots of the firmware's worlds (`hop_core::onboard::PatchWorld`).
+/// Contact pool entries per sphere of the world types [`target_world_bytes`] measures its
+/// formula from (any K gives the same formula).
 pub const TARGET_CONTACT_SLOTS: usize = 8;
 
 /// Static RAM (bytes) of a target world `World<f32, spheres, slots, cells>`, from the sizes

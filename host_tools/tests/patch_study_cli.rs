@@ -119,7 +119,7 @@ fn study_compares_candidates_with_the_reference() {
     assert!((got - theta0).abs() < 1e-9, "{got} vs seed 0 {theta0}");
 
     candidates_of_the_study_file_can_have_their_own_seeds(&out, theta0);
-    a_target_world_with_too_few_contact_slots_fails_its_hops(&out);
+    a_target_world_with_one_pool_entry_per_sphere_runs_the_same_hop(&out);
     a_finished_table_serves_as_the_reference(dir.path(), &out);
     tables_of_joining_seeds_pool_into_one_reference(dir.path(), &out);
 }
@@ -185,10 +185,12 @@ fn candidates_of_the_study_file_can_have_their_own_seeds(out: &Path, theta0: f64
     }
 }
 
-/// `slots=K`: the reference bed, held by a target world of one contact slot per sphere,
-/// costs 7 slots × 10 B less per sphere and cannot hold the hop (the host reruns it with
-/// its 8 slots and fails it as the target would have).
-fn a_target_world_with_too_few_contact_slots_fails_its_hops(out: &Path) {
+/// `slots=K`: the reference bed, held by a target world whose contact pool has one entry
+/// per sphere, costs 7 × 10 B less per sphere; its hop holds fewer contacts than that
+/// (≈ 1 per sphere at the peak), so it runs, and exactly as with 8: the pool's size does
+/// not touch the physics. (A hop that outgrows the target's pool fails as a capacity
+/// error: `evaluator::pool_overflow`, unit-tested.)
+fn a_target_world_with_one_pool_entry_per_sphere_runs_the_same_hop(out: &Path) {
     let one_slot = format!("{REFERENCE},slots=1");
     let o = study(out, &["--seeds", "1", "--candidate", &one_slot]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -201,19 +203,10 @@ fn a_target_world_with_too_few_contact_slots_fails_its_hops(out: &Path) {
     assert_eq!(full["footprint"]["contact_slots"], 8);
     let bytes = |c: &serde_json::Value| c["footprint"]["target_world_bytes"].as_u64().unwrap();
     assert_eq!(bytes(full) - bytes(lean), 200 * 7 * 10);
-    assert_eq!(lean["valid_cells"], 0, "{lean:#}");
-    let journal =
-        std::fs::read_to_string(out.join(folder(&one_slot)).join("journal.jsonl")).unwrap();
-    let run: serde_json::Value = serde_json::from_str(journal.lines().nth(1).unwrap()).unwrap();
-    let failed = &run["result"]["failed"];
-    assert_eq!(failed["kind"], "capacity", "{run:#}");
-    assert!(
-        failed["detail"]
-            .as_str()
-            .unwrap()
-            .ends_with("contact slots; the target world holds 1"),
-        "{run:#}"
-    );
+    assert_eq!(lean["valid_cells"], 1, "{lean:#}");
+    for k in ["theta_deg", "speed_m_s"] {
+        assert_eq!(lean["cells"][0][k], full["cells"][0][k], "{k}");
+    }
 }
 
 /// `--reference-table`, on the finished study in `out` (by

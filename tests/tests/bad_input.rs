@@ -242,8 +242,9 @@ fn particle_capacity_exceeded() {
 
 #[test]
 fn contact_capacity_exceeded() {
-    // K = 2: a sphere in the corner touching floor, left wall and a neighbour needs 3
-    let mut w: Box<World<f64, 4, 2, 256>> = bytemuck::zeroed_box();
+    // A pool of N · K = 2 entries: a sphere in the corner touching floor, left wall and
+    // a neighbour needs 3
+    let mut w: Box<World<f64, 2, 1, 256>> = bytemuck::zeroed_box();
     w.configure(&valid()).unwrap();
     let r = 6.3e-4;
     w.add_sphere(Vec2::new(0.99 * r, 0.99 * r), r).unwrap();
@@ -251,7 +252,7 @@ fn contact_capacity_exceeded() {
     assert_eq!(
         w.step(),
         Err(StepError::Capacity(CapacityError {
-            what: Capacity::ContactsPerParticle,
+            what: Capacity::Contacts,
             limit: 2
         }))
     );

@@ -1,4 +1,4 @@
-//! Per-contact history in fixed memory: K slots per sphere, each naming its partner.
+//! Per-contact history in fixed memory: one pool of N · K entries in owner order.
 //!
 //! A contact between spheres i < j lives in i's slots; contacts with walls and the
 //! rover live in the sphere's slots. A slot lives from first touch to separation.
@@ -112,16 +112,67 @@ pub const fn slot_bytes<R: Real>() -> usize {
     core::mem::size_of::<StoredCode>() + core::mem::size_of::<ContactHistory<R>>()
 }
 
-/// K history slots for each of N spheres.
+/// Most contacts one sphere may own at a time: the sweep copies an owner's entries to a
+/// buffer of this size while it visits it. More is [`Capacity::ContactsPerParticle`].
+pub const MAX_PER_OWNER: usize = 16;
+
+/// Contact histories of N spheres in one pool of N · K entries (K entries per sphere on
+/// average), in owner order.
+///
+/// A sphere's contacts are a run of entries, `start[i]` up to the next owner's start (the
+/// last owner's up to `end`); a removed contact leaves a hole (code 0) until the next
+/// sweep. Each force evaluation is one *sweep* over the owners in index order: it moves
+/// the packed entries to the top of the pool, then for each owner copies its old entries
+/// to a small buffer and appends, from the bottom, the contacts it touches this step (with
+/// the old history, or a zeroed one for a new contact). Contacts not touched are not
+/// copied, so they end. The bottom (written) part never overtakes the top (unread) part
+/// unless the pool is full, which is [`Capacity::Contacts`]. The order of a sphere's
+/// entries is the order its contacts were visited; no force depends on it.
 #[derive(Debug, Clone, Copy, bytemuck::Zeroable)]
 pub struct ContactStore<R: Real, const N: usize, const K: usize> {
-    /// Stored partner codes (0 = empty slot).
+    /// Stored partner codes (0 = hole), the pool as N rows of K.
     partners: [[StoredCode; K]; N],
-    /// Histories of the slots of `partners`.
+    /// Histories of the entries of `partners`.
     history: [[ContactHistory<R>; K]; N],
-    /// Highest slot index + 1 any sphere has filled since the last [`Self::reset_peak`]:
-    /// a store with only this many slots per sphere would have held every contact.
-    peak: usize,
+    /// First entry of each owner (owners `0..owners`).
+    start: [u32; N],
+    /// Spheres `0..owners` have runs of entries; the others own none.
+    owners: u32,
+    /// Entries in use: `0..end` (live ones and holes).
+    end: u32,
+    /// The sweep in progress, if any.
+    sweep: Sweep,
+    /// The visited owner's old entries.
+    old_codes: [StoredCode; MAX_PER_OWNER],
+    old_history: [ContactHistory<R>; MAX_PER_OWNER],
+    /// Most entries one sphere has held since the last [`Self::reset_peak`].
+    peak: u32,
+    /// Most pool entries in use at once (written this sweep + not yet read) since the last
+    /// [`Self::reset_peak`]: a pool of at least this many entries holds every contact.
+    pool_peak: u32,
+}
+
+/// State of a sweep (all zero: none).
+#[derive(Debug, Clone, Copy, Default, bytemuck::Zeroable)]
+struct Sweep {
+    active: bool,
+    /// The old entries were moved up by this many places.
+    shift: u32,
+    /// Owners and end before the sweep.
+    old_owners: u32,
+    old_end: u32,
+    /// Next owner the sweep may visit.
+    next_owner: u32,
+    /// Owner being visited (valid when `visiting`).
+    owner: u32,
+    visiting: bool,
+    /// Entries of the visited owner in `old_codes`.
+    old_len: u32,
+    /// First unread old entry (the visited owner's are read): the written part must stay
+    /// below it.
+    limit: u32,
+    /// Next entry to write.
+    write: u32,
 }
 
 impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
@@ -129,218 +180,387 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         tangential_spring: R::ZERO,
         rolling_moment: R::ZERO,
     };
-    const _K_FITS_A_MASK: () = assert!(K >= 1 && K <= 32, "K must be in 1..=32");
+    const _K_IS_POSITIVE: () = assert!(K >= 1, "K must be at least 1");
     const _N_FITS_A_CODE: () = assert!(N <= MAX_SPHERES, "N must be at most MAX_SPHERES");
+    const _POOL_FITS_U32: () = assert!(N * K < u32::MAX as usize, "N · K must fit in u32");
+    /// Entries of the pool.
+    pub const CAPACITY: usize = N * K;
 
     /// An empty store.
     pub const fn new() -> Self {
-        let () = Self::_K_FITS_A_MASK;
+        let () = Self::_K_IS_POSITIVE;
         let () = Self::_N_FITS_A_CODE;
+        let () = Self::_POOL_FITS_U32;
         ContactStore {
             partners: [[EMPTY as StoredCode; K]; N],
             history: [[Self::EMPTY_HISTORY; K]; N],
+            start: [0; N],
+            owners: 0,
+            end: 0,
+            sweep: Sweep {
+                active: false,
+                shift: 0,
+                old_owners: 0,
+                old_end: 0,
+                next_owner: 0,
+                owner: 0,
+                visiting: false,
+                old_len: 0,
+                limit: 0,
+                write: 0,
+            },
+            old_codes: [EMPTY as StoredCode; MAX_PER_OWNER],
+            old_history: [Self::EMPTY_HISTORY; MAX_PER_OWNER],
             peak: 0,
+            pool_peak: 0,
         }
     }
 
-    /// Empty every slot, in place (no temporary store on the stack: a host world's store
-    /// is megabytes, more than a worker thread's stack).
-    pub fn clear(&mut self) {
-        self.clear_where(|_| true);
-        self.peak = 0;
+    fn pool_full() -> CapacityError {
+        CapacityError {
+            what: Capacity::Contacts,
+            limit: Self::CAPACITY as u32,
+        }
     }
 
-    /// Slots of sphere `owner` in slot order, empty ones included (none if out of range).
+    fn owner_full() -> CapacityError {
+        CapacityError {
+            what: Capacity::ContactsPerParticle,
+            limit: MAX_PER_OWNER as u32,
+        }
+    }
+
+    fn beyond() -> CapacityError {
+        CapacityError {
+            what: Capacity::Particles,
+            limit: N as u32,
+        }
+    }
+
+    /// Empty the store (no contacts, no peaks).
+    pub fn clear(&mut self) {
+        self.owners = 0;
+        self.end = 0;
+        self.sweep = Sweep::default();
+        self.peak = 0;
+        self.pool_peak = 0;
+    }
+
+    /// The range of `owner`'s entries (empty for a sphere that owns none).
+    fn range(&self, owner: usize) -> core::ops::Range<usize> {
+        if owner >= self.owners as usize {
+            return 0..0;
+        }
+        let s = self.start.get(owner).copied().unwrap_or(0) as usize;
+        let e = if owner + 1 < self.owners as usize {
+            self.start.get(owner + 1).copied().unwrap_or(0) as usize
+        } else {
+            self.end as usize
+        };
+        s..e.max(s)
+    }
+
+    fn codes(&self) -> &[StoredCode] {
+        self.partners.as_flattened()
+    }
+
+    fn histories(&self) -> &[ContactHistory<R>] {
+        self.history.as_flattened()
+    }
+
+    /// Live contacts of sphere `owner`, in the order they were visited (none if out of
+    /// range).
     pub fn slots(&self, owner: usize) -> impl Iterator<Item = ContactSlot<R>> + '_ {
-        let codes = self
-            .partners
-            .get(owner)
-            .map(|r| r.as_slice())
-            .unwrap_or(&[]);
-        let hist = self.history.get(owner).map(|r| r.as_slice()).unwrap_or(&[]);
-        codes.iter().zip(hist).map(|(c, h)| ContactSlot {
-            partner: unpack(*c),
-            history: *h,
-        })
+        let r = self.range(owner);
+        let codes = self.codes().get(r.clone()).unwrap_or(&[]);
+        let hist = self.histories().get(r).unwrap_or(&[]);
+        codes
+            .iter()
+            .zip(hist)
+            .filter(|(c, _)| **c != EMPTY as StoredCode)
+            .map(|(c, h)| ContactSlot {
+                partner: unpack(*c),
+                history: *h,
+            })
     }
 
     /// True when `owner` holds at least one live contact.
     pub fn has_contacts(&self, owner: usize) -> bool {
-        self.partners
-            .get(owner)
-            .is_some_and(|r| r.iter().any(|c| *c != EMPTY as StoredCode))
+        self.slots(owner).next().is_some()
     }
 
-    /// Index of the slot holding `partner` for `owner`, creating it (zeroed history) if new.
+    /// Start a sweep over the owners (a force evaluation): moves the entries in use to the
+    /// top of the pool. Owners are then visited in increasing order with
+    /// [`Self::visit`]; [`Self::end_sweep`] closes it.
+    pub fn begin_sweep(&mut self) {
+        let cap = Self::CAPACITY;
+        let end = (self.end as usize).min(cap);
+        let shift = cap - end;
+        if shift > 0 && end > 0 {
+            self.partners.as_flattened_mut().copy_within(0..end, shift);
+            self.history.as_flattened_mut().copy_within(0..end, shift);
+        }
+        self.sweep = Sweep {
+            active: true,
+            shift: shift as u32,
+            old_owners: self.owners,
+            old_end: end as u32,
+            next_owner: 0,
+            owner: 0,
+            visiting: false,
+            old_len: 0,
+            limit: shift as u32,
+            write: 0,
+        };
+    }
+
+    /// Give the owners `from..to` no entries in the sweep (spheres it does not visit).
+    fn skip_owners(&mut self, from: usize, to: usize) {
+        let w = self.sweep.write;
+        for s in self.start.iter_mut().take(to).skip(from) {
+            *s = w;
+        }
+    }
+
+    /// Visit sphere `owner` in the sweep: its old contacts become the ones
+    /// [`Self::find_or_insert`] finds; those it does not touch before the next visit end.
+    /// Spheres skipped since the last visit lose their contacts.
     ///
     /// # Errors
-    /// [`Capacity::ContactsPerParticle`] when all K slots are taken;
-    /// [`Capacity::Particles`] for an owner or partner sphere beyond the store.
+    /// [`Capacity::Particles`] for an owner beyond the store or not after the last one
+    /// visited (or outside a sweep); [`Capacity::ContactsPerParticle`] when the owner holds
+    /// more than [`MAX_PER_OWNER`] contacts.
+    pub fn visit(&mut self, owner: usize) -> Result<(), CapacityError> {
+        let sw = self.sweep;
+        if !sw.active || owner < sw.next_owner as usize || owner >= N {
+            return Err(Self::beyond());
+        }
+        self.skip_owners(sw.next_owner as usize, owner);
+        // The owner's old run, in the moved pool.
+        let (s, e) = if owner < sw.old_owners as usize {
+            let s = self.start.get(owner).copied().unwrap_or(0);
+            let e = if owner + 1 < sw.old_owners as usize {
+                self.start.get(owner + 1).copied().unwrap_or(0)
+            } else {
+                sw.old_end
+            };
+            (s + sw.shift, e.max(s) + sw.shift)
+        } else {
+            (sw.limit, sw.limit)
+        };
+        let mut n = 0;
+        let (s, e) = (s as usize, e as usize);
+        let codes = self.partners.as_flattened();
+        let hist = self.history.as_flattened();
+        for (c, h) in codes
+            .get(s..e)
+            .unwrap_or(&[])
+            .iter()
+            .zip(hist.get(s..e).unwrap_or(&[]))
+            .filter(|(c, _)| **c != EMPTY as StoredCode)
+        {
+            let (Some(oc), Some(oh)) = (self.old_codes.get_mut(n), self.old_history.get_mut(n))
+            else {
+                return Err(Self::owner_full());
+            };
+            *oc = *c;
+            *oh = *h;
+            n += 1;
+        }
+        if let Some(st) = self.start.get_mut(owner) {
+            *st = sw.write;
+        }
+        self.sweep = Sweep {
+            next_owner: owner as u32 + 1,
+            owner: owner as u32,
+            visiting: true,
+            old_len: n as u32,
+            limit: (e as u32).max(sw.limit),
+            ..sw
+        };
+        Ok(())
+    }
+
+    /// Close the sweep: spheres `0..owners` have runs (those not visited, none).
+    pub fn end_sweep(&mut self, owners: usize) {
+        let owners = owners.min(N);
+        let from = self.sweep.next_owner as usize;
+        if owners > from {
+            self.skip_owners(from, owners);
+        }
+        self.owners = owners as u32;
+        self.end = self.sweep.write;
+        self.sweep = Sweep::default();
+    }
+
+    /// The history of the visited owner's contact with `partner`, new (zeroed) if it did
+    /// not touch it last step, and its place among the owner's contacts this step.
+    ///
+    /// # Errors
+    /// [`Capacity::Contacts`] when the pool is full; [`Capacity::ContactsPerParticle`]
+    /// beyond [`MAX_PER_OWNER`] contacts of one sphere; [`Capacity::Particles`] for a
+    /// partner sphere beyond the store, or an owner that is not the one visited.
     #[inline]
     pub fn find_or_insert(
         &mut self,
         owner: usize,
         partner: Partner,
     ) -> Result<(usize, &mut ContactHistory<R>), CapacityError> {
-        let full = CapacityError {
-            what: Capacity::ContactsPerParticle,
-            limit: K as u32,
-        };
-        let beyond = CapacityError {
-            what: Capacity::Particles,
-            limit: N as u32,
-        };
-        let code = pack(partner.code()).ok_or(beyond)?;
-        let (Some(codes), Some(hist)) = (self.partners.get_mut(owner), self.history.get_mut(owner))
-        else {
-            return Err(beyond);
-        };
-        let mut free = None;
-        let mut found = None;
-        for (s, c) in codes.iter().enumerate() {
-            if *c == code {
-                found = Some(s);
-                break;
-            }
-            if *c == EMPTY as StoredCode && free.is_none() {
-                free = Some(s);
-            }
+        let code = pack(partner.code()).ok_or(Self::beyond())?;
+        let sw = self.sweep;
+        if !(sw.active && sw.visiting && sw.owner as usize == owner) {
+            return Err(Self::beyond());
         }
-        let s = match (found, free) {
-            (Some(s), _) => s,
-            (None, Some(s)) => {
-                self.peak = self.peak.max(s + 1);
-                if let (Some(c), Some(h)) = (codes.get_mut(s), hist.get_mut(s)) {
-                    *c = code;
-                    *h = ContactHistory::default();
-                }
-                s
+        let own = self.start.get(owner).copied().unwrap_or(0);
+        let place = (sw.write - own) as usize;
+        if place >= MAX_PER_OWNER {
+            return Err(Self::owner_full());
+        }
+        if sw.write >= sw.limit {
+            return Err(Self::pool_full());
+        }
+        let old = self
+            .old_codes
+            .iter()
+            .take(sw.old_len as usize)
+            .position(|c| *c == code)
+            .and_then(|k| self.old_history.get(k).copied())
+            .unwrap_or(Self::EMPTY_HISTORY);
+        let w = sw.write as usize;
+        let in_use = sw.write + 1 + (Self::CAPACITY as u32 - sw.limit);
+        self.pool_peak = self.pool_peak.max(in_use);
+        self.peak = self.peak.max(place as u32 + 1);
+        self.sweep.write += 1;
+        if let Some(c) = self.partners.as_flattened_mut().get_mut(w) {
+            *c = code;
+        }
+        match self.history.as_flattened_mut().get_mut(w) {
+            Some(h) => {
+                *h = old;
+                Ok((place, h))
             }
-            (None, None) => return Err(full),
-        };
-        match hist.get_mut(s) {
-            Some(h) => Ok((s, h)),
-            None => Err(full),
+            None => Err(Self::pool_full()),
         }
     }
 
-    /// Clear every slot of `owner` whose bit is not set in `touched` (contacts that ended).
-    #[inline]
-    pub fn retain(&mut self, owner: usize, touched: u32) {
-        if let (Some(codes), Some(hist)) =
-            (self.partners.get_mut(owner), self.history.get_mut(owner))
-        {
-            for (s, (c, h)) in codes.iter_mut().zip(hist.iter_mut()).enumerate() {
-                if touched & (1u32 << s) == 0 {
-                    *c = EMPTY as StoredCode;
-                    *h = Self::EMPTY_HISTORY;
-                }
-            }
-        }
+    /// Remove every contact of `owner` (they leave holes until the next sweep).
+    pub fn clear_owner(&mut self, owner: usize) {
+        let r = self.range(owner);
+        self.clear_in(r, |_| true);
     }
 
-    /// Clear all slots of `owner`, and every slot elsewhere naming it.
+    /// Clear all contacts of `owner`, and every contact elsewhere naming it.
     pub fn forget(&mut self, owner: usize) {
-        self.retain(owner, 0);
+        self.clear_owner(owner);
         if let Some(code) = pack(Partner::Sphere(owner as u32).code()) {
-            self.clear_where(|c| c == code);
+            self.clear_in(0..self.end as usize, |c| c == code);
         }
     }
 
-    /// Clear `owner`'s slot naming `partner`, if any.
+    /// Remove `owner`'s contact with `partner`, if any.
     pub fn drop_partner(&mut self, owner: usize, partner: Partner) {
         let Some(code) = pack(partner.code()) else {
             return;
         };
-        if let (Some(codes), Some(hist)) =
-            (self.partners.get_mut(owner), self.history.get_mut(owner))
-        {
-            for (c, h) in codes.iter_mut().zip(hist.iter_mut()) {
-                if *c == code {
-                    *c = EMPTY as StoredCode;
-                    *h = Self::EMPTY_HISTORY;
-                }
-            }
-        }
+        let r = self.range(owner);
+        self.clear_in(r, |c| c == code);
     }
 
-    /// Clear every slot whose stored code satisfies `clear`.
-    fn clear_where(&mut self, clear: impl Fn(StoredCode) -> bool) {
-        for (c, h) in self
-            .partners
+    /// Make holes of the entries in `range` whose stored code satisfies `clear`.
+    fn clear_in(&mut self, range: core::ops::Range<usize>, clear: impl Fn(StoredCode) -> bool) {
+        let codes = self.partners.as_flattened_mut();
+        let hist = self.history.as_flattened_mut();
+        let r = range.start.min(codes.len())..range.end.min(codes.len());
+        for (c, h) in codes
+            .get_mut(r.clone())
+            .unwrap_or(&mut [])
             .iter_mut()
-            .flatten()
-            .zip(self.history.iter_mut().flatten())
+            .zip(hist.get_mut(r).unwrap_or(&mut []))
         {
-            if clear(*c) {
+            if *c != EMPTY as StoredCode && clear(*c) {
                 *c = EMPTY as StoredCode;
                 *h = Self::EMPTY_HISTORY;
             }
         }
     }
 
-    /// Overwrite a slot (used when loading a saved state).
+    /// Append a contact to `owner`'s (used when loading a saved state, owner by owner in
+    /// increasing order; outside a sweep).
     ///
     /// # Errors
-    /// [`Capacity::ContactsPerParticle`] for a slot or owner beyond the store;
-    /// [`Capacity::Particles`] for a partner sphere beyond it.
-    pub fn set(
-        &mut self,
-        owner: usize,
-        s: usize,
-        slot: ContactSlot<R>,
-    ) -> Result<(), CapacityError> {
-        let cap = CapacityError {
-            what: Capacity::ContactsPerParticle,
-            limit: K as u32,
+    /// [`Capacity::Contacts`] when the pool is full; [`Capacity::ContactsPerParticle`]
+    /// beyond [`MAX_PER_OWNER`] of one sphere; [`Capacity::Particles`] for a partner beyond
+    /// the store, an owner beyond it, one before the last owner appended to, or a call
+    /// during a sweep.
+    pub fn append(&mut self, owner: usize, slot: ContactSlot<R>) -> Result<(), CapacityError> {
+        let code = pack(slot.partner).ok_or(Self::beyond())?;
+        if self.sweep.active || owner >= N || owner + 1 < self.owners as usize {
+            return Err(Self::beyond());
+        }
+        let end = self.end;
+        if owner >= self.owners as usize {
+            for s in self
+                .start
+                .iter_mut()
+                .take(owner + 1)
+                .skip(self.owners as usize)
+            {
+                *s = end;
+            }
+            self.owners = owner as u32 + 1;
+        }
+        let own = self.start.get(owner).copied().unwrap_or(0);
+        let place = end - own;
+        if place as usize >= MAX_PER_OWNER {
+            return Err(Self::owner_full());
+        }
+        let w = end as usize;
+        let (Some(c), Some(h)) = (
+            self.partners.as_flattened_mut().get_mut(w),
+            self.history.as_flattened_mut().get_mut(w),
+        ) else {
+            return Err(Self::pool_full());
         };
-        let code = pack(slot.partner).ok_or(CapacityError {
-            what: Capacity::Particles,
-            limit: N as u32,
-        })?;
-        let c = self
-            .partners
-            .get_mut(owner)
-            .and_then(|r| r.get_mut(s))
-            .ok_or(cap)?;
-        let h = self
-            .history
-            .get_mut(owner)
-            .and_then(|r| r.get_mut(s))
-            .ok_or(cap)?;
         *c = code;
         *h = slot.history;
+        self.end += 1;
+        self.peak = self.peak.max(place + 1);
+        self.pool_peak = self.pool_peak.max(self.end);
         Ok(())
     }
 
-    /// The most slots per sphere this store has needed since the last
-    /// [`Self::reset_peak`]: the highest slot index filled, plus one. A new contact takes
-    /// the lowest free slot, so a store of `K' ≥ peak` slots would have held the same
-    /// contacts in the same slots.
+    /// The most contacts one sphere has held since the last [`Self::reset_peak`].
     pub fn peak(&self) -> usize {
-        self.peak
+        self.peak as usize
     }
 
-    /// Restart [`Self::peak`] from the slots in use now.
+    /// The most pool entries in use at once since the last [`Self::reset_peak`]: a store of
+    /// any N · K ≥ this (and the same N) would have run identically; a smaller one stops
+    /// with [`Capacity::Contacts`].
+    pub fn pool_peak(&self) -> usize {
+        self.pool_peak as usize
+    }
+
+    /// Restart [`Self::peak`] and [`Self::pool_peak`] from the contacts held now.
     pub fn reset_peak(&mut self) {
-        self.peak = self
-            .partners
-            .iter()
-            .filter_map(|row| row.iter().rposition(|c| *c != EMPTY as StoredCode))
-            .map(|s| s + 1)
+        self.peak = (0..self.owners as usize)
+            .map(|i| self.range(i).len() as u32)
             .max()
             .unwrap_or(0);
+        self.pool_peak = self.end;
     }
 
-    /// Apply `f` to the partner code and history of every live slot; `f` returns the
-    /// slot's new partner code (which must name a wall or the rover if the old one did, or
-    /// a sphere of the store; a code that cannot be stored leaves the old one).
+    /// Apply `f` to the partner code and history of every live contact; `f` returns the
+    /// contact's new partner code (which must name a wall or the rover if the old one did,
+    /// or a sphere of the store; a code that cannot be stored leaves the old one).
     pub fn for_each_slot_mut(&mut self, mut f: impl FnMut(u32, &mut ContactHistory<R>) -> u32) {
-        for (c, h) in self
-            .partners
+        let end = self.end as usize;
+        let codes = self.partners.as_flattened_mut();
+        let hist = self.history.as_flattened_mut();
+        for (c, h) in codes
             .iter_mut()
-            .flatten()
-            .zip(self.history.iter_mut().flatten())
+            .zip(hist.iter_mut())
+            .take(end)
             .filter(|(c, _)| **c != EMPTY as StoredCode)
         {
             let new = f(unpack(*c), h);
@@ -352,9 +572,9 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
 
     /// Number of live contacts.
     pub fn live(&self) -> usize {
-        self.partners
+        self.codes()
             .iter()
-            .flatten()
+            .take(self.end as usize)
             .filter(|c| **c != EMPTY as StoredCode)
             .count()
     }
@@ -369,6 +589,36 @@ impl<R: Real, const N: usize, const K: usize> Default for ContactStore<R, N, K> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One step of a world's sweep: `contacts[i]` are the partners owner i touches.
+    fn sweep<const N: usize, const K: usize>(
+        s: &mut ContactStore<f64, N, K>,
+        contacts: &[&[Partner]],
+    ) -> Result<(), CapacityError> {
+        s.begin_sweep();
+        for (i, ps) in contacts.iter().enumerate() {
+            if ps.is_empty() {
+                continue;
+            }
+            s.visit(i)?;
+            for p in *ps {
+                s.find_or_insert(i, *p)?.1.tangential_spring += 1.0;
+            }
+        }
+        s.end_sweep(contacts.len());
+        Ok(())
+    }
+
+    fn spring<const N: usize, const K: usize>(
+        s: &ContactStore<f64, N, K>,
+        owner: usize,
+        p: Partner,
+    ) -> Option<f64> {
+        s.slots(owner)
+            .find(|c| c.partner == p.code())
+            .map(|c| c.history.tangential_spring)
+    }
+
     #[test]
     fn partner_codes_round_trip() {
         for p in [
@@ -382,6 +632,7 @@ mod tests {
         }
         assert_eq!(Partner::from_code(0), None);
     }
+
     #[test]
     fn stored_codes_round_trip_and_refuse_spheres_beyond_the_store() {
         for p in [
@@ -399,83 +650,160 @@ mod tests {
         assert_eq!(pack(Partner::Sphere(MAX_SPHERES as u32).code()), None);
         assert_eq!(pack(Partner::Sphere(70000).code()), None);
         let mut s = ContactStore::<f32, 2, 2>::new();
+        s.begin_sweep();
+        s.visit(0).unwrap();
         assert_eq!(
             s.find_or_insert(0, Partner::Sphere(70000))
                 .unwrap_err()
                 .what,
             Capacity::Particles
         );
+        s.end_sweep(2);
         assert_eq!(s.live(), 0);
-        // A 16-bit code and two f32 per slot: 10 bytes, no padding in the store.
+        // A 16-bit code and two f32 per entry: 10 bytes, no padding in the pool.
         assert_eq!(slot_bytes::<f32>(), 10);
-        assert_eq!(
-            core::mem::size_of::<ContactStore<f32, 100, 6>>(),
-            100 * 6 * 10 + core::mem::size_of::<usize>()
-        );
+        // Per sphere: K entries of 10 B and its start (4 B).
+        let size = |n: usize, k: usize| match (n, k) {
+            (100, 5) => core::mem::size_of::<ContactStore<f32, 100, 5>>(),
+            (100, 6) => core::mem::size_of::<ContactStore<f32, 100, 6>>(),
+            _ => core::mem::size_of::<ContactStore<f32, 101, 6>>(),
+        };
+        assert_eq!(size(101, 6) - size(100, 6), 6 * 10 + 4);
+        assert_eq!(size(100, 6) - size(100, 5), 100 * 10);
     }
+
+    /// Histories persist while a contact is touched, end when it is not, and a contact
+    /// that comes back starts from zero; each owner's entries are its own.
     #[test]
-    fn overflow_is_a_typed_error_and_history_persists() {
-        let mut s = ContactStore::<f64, 2, 2>::new();
-        s.find_or_insert(0, Partner::Sphere(1))
-            .unwrap()
-            .1
-            .tangential_spring = 1.0;
-        s.find_or_insert(0, Partner::Wall(0)).unwrap();
+    fn histories_follow_their_contacts_through_sweeps() {
+        let mut s = ContactStore::<f64, 3, 2>::new();
+        let (a, b, w) = (Partner::Sphere(1), Partner::Sphere(2), Partner::Wall(0));
+        sweep(&mut s, &[&[a, w], &[b], &[]]).unwrap();
+        sweep(&mut s, &[&[a, w], &[b], &[w]]).unwrap();
+        assert_eq!(spring(&s, 0, a), Some(2.0));
+        assert_eq!(spring(&s, 0, w), Some(2.0));
+        assert_eq!(spring(&s, 1, b), Some(2.0));
+        assert_eq!(spring(&s, 2, w), Some(1.0));
+        assert_eq!(s.live(), 4);
+        // Owner 0 lets go of the wall, owner 1 skips a step (inactive): both end.
+        sweep(&mut s, &[&[a], &[], &[w]]).unwrap();
+        assert_eq!(spring(&s, 0, a), Some(3.0));
+        assert_eq!(spring(&s, 0, w), None);
+        assert!(!s.has_contacts(1));
+        assert_eq!(spring(&s, 2, w), Some(2.0));
+        sweep(&mut s, &[&[a, w], &[b], &[w]]).unwrap();
+        assert_eq!(spring(&s, 0, w), Some(1.0), "a new contact");
+        assert_eq!(spring(&s, 1, b), Some(1.0), "a new contact");
+        assert_eq!(s.live(), 4);
+        assert_eq!(s.peak(), 2);
+    }
+
+    /// The pool holds N · K entries; one more is a typed error, and `pool_peak` is the
+    /// smallest pool that would have held the same sweeps.
+    #[test]
+    fn a_full_pool_is_a_typed_error_and_the_pool_peak_sizes_it() {
+        let (a, w0, w1) = (Partner::Sphere(1), Partner::Wall(0), Partner::Wall(1));
+        let steps: [&[&[Partner]]; 3] =
+            [&[&[a, w0], &[w0]], &[&[a, w0, w1], &[w0]], &[&[a], &[w0]]];
+        let mut big = ContactStore::<f64, 2, 4>::new();
+        for st in steps {
+            sweep(&mut big, st).unwrap();
+        }
+        assert_eq!(big.peak(), 3);
+        assert_eq!(big.pool_peak(), 4);
+        // A pool of exactly pool_peak entries (2 × 2) runs the same.
+        let mut fits = ContactStore::<f64, 2, 2>::new();
+        for st in steps {
+            sweep(&mut fits, st).unwrap();
+        }
+        assert!(fits.slots(0).eq(big.slots(0)) && fits.slots(1).eq(big.slots(1)));
+        // One entry fewer (a pool of 3) fails on the step that needed 4.
+        let mut small = ContactStore::<f64, 3, 1>::new();
+        sweep(&mut small, steps[0]).unwrap();
         assert_eq!(
-            s.find_or_insert(0, Partner::Sphere(1))
-                .unwrap()
-                .1
-                .tangential_spring,
-            1.0
-        );
-        assert_eq!(
-            s.find_or_insert(0, Partner::Wall(1)).unwrap_err(),
+            sweep(&mut small, steps[1]).unwrap_err(),
             CapacityError {
-                what: Capacity::ContactsPerParticle,
-                limit: 2
+                what: Capacity::Contacts,
+                limit: 3
             }
         );
-        s.retain(0, 0b10);
-        assert_eq!(s.live(), 1);
+    }
+
+    #[test]
+    fn one_sphere_beyond_max_per_owner_is_a_typed_error() {
+        let mut s = ContactStore::<f64, 40, 2>::new();
+        let many: [Partner; MAX_PER_OWNER + 1] =
+            core::array::from_fn(|k| Partner::Sphere(k as u32 + 1));
         assert_eq!(
-            s.find_or_insert(0, Partner::Sphere(1))
-                .unwrap()
-                .1
-                .tangential_spring,
-            0.0,
-            "new contact"
+            sweep(&mut s, &[&many]).unwrap_err(),
+            CapacityError {
+                what: Capacity::ContactsPerParticle,
+                limit: MAX_PER_OWNER as u32
+            }
         );
     }
+
+    /// Visits out of order, outside a sweep, or for another owner are refused.
     #[test]
-    fn the_peak_is_the_fewest_slots_that_would_have_held_every_contact() {
-        let mut s = ContactStore::<f64, 3, 4>::new();
-        assert_eq!(s.peak(), 0);
-        for p in [Partner::Wall(0), Partner::Sphere(2), Partner::Rover] {
-            s.find_or_insert(1, p).unwrap();
-        }
-        s.find_or_insert(0, Partner::Sphere(1)).unwrap();
-        assert_eq!(s.peak(), 3);
-        // Slot 0 of sphere 1 frees and is refilled first: the peak stays.
-        s.retain(1, 0b110);
-        s.find_or_insert(1, Partner::Wall(1)).unwrap();
-        assert_eq!(s.peak(), 3);
-        // A store of `peak` slots holds the same contacts in the same slots.
-        let mut t = ContactStore::<f64, 3, 3>::new();
-        for p in [Partner::Wall(0), Partner::Sphere(2), Partner::Rover] {
-            t.find_or_insert(1, p).unwrap();
-        }
-        t.retain(1, 0b110);
-        assert_eq!(t.find_or_insert(1, Partner::Wall(1)).unwrap().0, 0);
-        assert!(t.slots(1).eq(s.slots(1).take(3)));
-        // Reset: from the slots in use now (sphere 1's highest live slot is index 2).
-        s.reset_peak();
-        assert_eq!(s.peak(), 3);
-        s.retain(1, 0b001);
-        s.reset_peak();
-        assert_eq!(s.peak(), 1);
-        s.retain(0, 0);
-        s.retain(1, 0);
-        s.reset_peak();
-        assert_eq!(s.peak(), 0);
+    fn the_sweep_refuses_misuse() {
+        let mut s = ContactStore::<f64, 3, 2>::new();
+        assert!(s.visit(0).is_err(), "outside a sweep");
+        s.begin_sweep();
+        s.visit(1).unwrap();
+        assert!(s.visit(0).is_err(), "out of order");
+        assert!(
+            s.find_or_insert(2, Partner::Wall(0)).is_err(),
+            "not the visited owner"
+        );
+        assert!(s.visit(3).is_err(), "beyond the store");
+        s.end_sweep(3);
+        assert!(
+            s.find_or_insert(1, Partner::Wall(0)).is_err(),
+            "after the sweep"
+        );
+    }
+
+    /// Removals leave holes that the next sweep drops; `forget` clears a sphere's own
+    /// contacts and every contact naming it; loaded contacts are found by the next sweep.
+    #[test]
+    fn removals_and_loading() {
+        let mut s = ContactStore::<f64, 3, 2>::new();
+        let (s1, s2, r) = (Partner::Sphere(1), Partner::Sphere(2), Partner::Rover);
+        sweep(&mut s, &[&[s1, r], &[s2, r], &[]]).unwrap();
+        s.drop_partner(0, r);
+        assert_eq!(s.live(), 3);
+        s.forget(1);
+        assert_eq!(s.live(), 0);
+        sweep(&mut s, &[&[s1], &[], &[]]).unwrap();
+        assert_eq!(spring(&s, 0, s1), Some(1.0), "a new contact after forget");
+
+        let mut t = ContactStore::<f64, 3, 2>::new();
+        let slot = |p: Partner, x: f64| ContactSlot {
+            partner: p.code(),
+            history: ContactHistory {
+                tangential_spring: x,
+                rolling_moment: 0.0,
+            },
+        };
+        t.append(0, slot(s1, 5.0)).unwrap();
+        t.append(2, slot(r, 7.0)).unwrap();
+        assert!(t.append(1, slot(r, 1.0)).is_err(), "out of order");
+        assert_eq!(t.slots(2).count(), 1);
+        assert!(!t.has_contacts(1));
+        t.reset_peak();
+        assert_eq!((t.peak(), t.pool_peak()), (1, 2));
+        sweep(&mut t, &[&[s1], &[], &[r]]).unwrap();
+        assert_eq!(spring(&t, 0, s1), Some(6.0));
+        assert_eq!(spring(&t, 2, r), Some(8.0));
+        // A pool of one entry takes one loaded contact, not two.
+        let mut one = ContactStore::<f64, 1, 1>::new();
+        one.append(0, slot(r, 1.0)).unwrap();
+        assert_eq!(
+            one.append(0, slot(Partner::Wall(0), 1.0)),
+            Err(CapacityError {
+                what: Capacity::Contacts,
+                limit: 1
+            })
+        );
     }
 }

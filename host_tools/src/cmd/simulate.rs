@@ -276,7 +276,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         "wall_time_s": wall,
         "surface_m": report.surface,
         "ejected_spheres": report.ejected,
-        "max_contact_slots_in_use": max_slots,
+        "max_contacts_of_one_sphere": max_slots,
+        "contact_pool_peak": world.contact_pool_peak(),
         "live_contacts": { "at_torquer_start": rec.contacts_start, "peak": rec.contacts_peak, "spheres": world.grains.len() },
         "surface_under_rover": relief.map(|r| serde_json::json!({
             "lowest_m": r.lowest, "highest_m": r.highest, "mean_m": r.mean,
@@ -359,23 +360,21 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         );
     }
     text += &format!(
-        "  {} steps, {:.4} s simulated in {:.1} s wall; at most {} contact slots needed by one sphere during the hop (this host world has {}; the target world of bed `{}` has {})\n",
-        report.steps,
-        report.simulated_time,
-        wall,
-        max_slots,
-        crate::scenario::CONTACT_SLOTS,
-        s.bed,
-        s.bed.spec().contact_slots
+        "  {} steps, {:.4} s simulated in {:.1} s wall; at most {} contacts held by one sphere during the hop\n",
+        report.steps, report.simulated_time, wall, max_slots,
     );
     if s.ground == Ground::Sand {
         let n = world.grains.len().max(1) as f64;
         text += &format!(
-            "  live contacts: {} at torquer start, at most {} during the hop ({:.2} per sphere of {})\n",
+            "  live contacts: {} at torquer start, at most {} during the hop ({:.2} per sphere of {}); contact pool: at most {} entries in use, the target world of bed `{}` holds {} ({} per sphere)\n",
             rec.contacts_start,
             rec.contacts_peak,
             rec.contacts_peak as f64 / n,
-            world.grains.len()
+            world.grains.len(),
+            world.contact_pool_peak(),
+            s.bed,
+            crate::evaluator::target_pool(s.bed),
+            s.bed.spec().contact_slots
         );
     }
     std::fs::write(
