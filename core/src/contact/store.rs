@@ -412,7 +412,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             return Err(Self::beyond());
         }
         let own = self.start.get(owner).copied().unwrap_or(0);
-        let place = (sw.write - own) as usize;
+        let place = sw.write.saturating_sub(own) as usize;
         if place >= MAX_PER_OWNER {
             return Err(Self::owner_full());
         }
@@ -427,7 +427,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             .and_then(|k| self.old_history.get(k).copied())
             .unwrap_or(Self::EMPTY_HISTORY);
         let w = sw.write as usize;
-        let in_use = sw.write + 1 + (Self::CAPACITY as u32 - sw.limit);
+        let in_use = sw.write + 1 + (Self::CAPACITY as u32).saturating_sub(sw.limit);
         self.pool_peak = self.pool_peak.max(in_use);
         self.peak = self.peak.max(place as u32 + 1);
         self.sweep.write += 1;
@@ -510,7 +510,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             self.owners = owner as u32 + 1;
         }
         let own = self.start.get(owner).copied().unwrap_or(0);
-        let place = end - own;
+        let place = end.saturating_sub(own);
         if place as usize >= MAX_PER_OWNER {
             return Err(Self::owner_full());
         }
