@@ -430,7 +430,7 @@ mod tests {
     #[test]
     fn the_graded_preset_is_its_custom_spec() {
         let custom: BedPreset =
-            "spheres=1990,width=0.4,substrate=4,surface=1220,pocket=0.1,level=1,slots=6"
+            "spheres=1990,width=0.4,substrate=4,surface=1220,pocket=0.1,level=1,slots=2"
                 .parse()
                 .unwrap();
         for (mu, seed) in [(0.1, 0), (0.7, 3)] {
