@@ -32,11 +32,12 @@
 //! and 21 %. The rover's tables should come from the full bed; this patch refines only
 //! where the table has no cell, with those errors (docs/PATCH_STUDY.md).
 //!
-//! [`graded_patch_bed`] is the closest patch that fits (17 rows of fine sand poured level
-//! on a 4 × substrate in the full bed's 0.40 m box, [`GradedPatchWorld`] 138.7 KiB with a
-//! contact pool of 2 entries per sphere): against the full bed's four seeds per cell, with eight of
-//! its own, 11 of 12 cells within 2° and 10 % (the twelfth, ω 500, μ 0.7, −3.28° ± 1.13°
-//! and +11.9 %), ≈ 1.1° steeper on average, at ≈ 64 × the instructions per hop.
+//! [`graded_patch_bed`] is the patch of the study that agrees with the full bed and fits
+//! (17 rows of fine sand poured level on a 3 × substrate in the full bed's 0.40 m box,
+//! [`GradedPatchWorld`] 187.2 KiB with a contact pool of 2 entries per sphere): against the
+//! full bed's four seeds per cell, with eight of its own, all 12 cells of the quick grid
+//! within 2° and 10 %, the worst at the bound (ω 500, μ 0.7: −1.98° ± 0.77°), mean −0.52°
+//! and −1.1 %, at ≈ 30 × the instructions per hop.
 
 use crate::bed::{self, BedError, BedParams};
 use crate::error::SetupError;
@@ -91,60 +92,56 @@ pub fn patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
 }
 
 /// Spheres in the graded patch ([`graded_patch_bed`]).
-pub const GRADED_SPHERES: u32 = 1990;
+pub const GRADED_SPHERES: u32 = 2630;
 /// Fine (study-sand) spheres in its surface layer.
 pub const GRADED_SURFACE_SPHERES: u32 = 1220;
 /// Radius factor of its substrate.
-pub const GRADED_SUBSTRATE_GRAIN: f64 = 4.0;
+pub const GRADED_SUBSTRATE_GRAIN: f64 = 3.0;
 /// Width of its box, m.
 pub const GRADED_WIDTH_M: f64 = 0.40;
 /// Width of its fine surface layer, m (centred).
 pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
-/// Contact pool entries per sphere of [`GradedPatchWorld`] (its pool holds 2 × 1 990
-/// contacts): the graded hops hold ≈ 1 live contact per sphere at most (2 029 at ω 1000,
-/// μ 0.5, seed 0; 1 751 at ω 500, μ 0.7), though one sphere may hold 6
-/// (docs/NOTES.md "Memory"). A hop that needs more stops with `Capacity::Contacts`; the
-/// host fails it as the target would (`World::contact_pool_peak`). Before the contact pool
-/// every sphere had 6 fixed slots (60 B of its 102 B).
+/// Contact pool entries per sphere of [`GradedPatchWorld`] (its pool holds 2 × 2 630
+/// contacts): the graded hops hold ≈ 1 live contact per sphere at most (2 705 at ω 1000,
+/// μ 0.5, seed 1; on the 4 × substrate predecessor 2 029 of 1 990 spheres), though one
+/// sphere may hold 5 or 6 (docs/NOTES.md "Memory"). A hop that needs more stops with
+/// `Capacity::Contacts`; the host fails it as the target would
+/// (`World::contact_pool_peak`). Before the contact pool every sphere had 6 fixed slots.
 pub const GRADED_CONTACT_SLOTS: usize = 2;
-/// Cell capacity of [`GradedPatchWorld`] (the domain uses 72 × 34 = 2 448).
-pub const GRADED_CELLS: usize = 2448;
-/// The world type of the graded patch, in the target's precision (142 008 B, 138.7 KiB;
-/// 213 440 B with 6 fixed contact slots per sphere).
+/// Cell capacity of [`GradedPatchWorld`] (the grid of its domain, 4 320 cells).
+pub const GRADED_CELLS: usize = 4320;
+/// The world type of the graded patch, in the target's precision (191 736 B, 187.2 KiB).
 pub type GradedPatchWorld =
     World<f32, { GRADED_SPHERES as usize }, GRADED_CONTACT_SLOTS, GRADED_CELLS>;
 
-/// The graded patch, the most accurate patch of the study that fits the target
-/// (docs/PATCH_STUDY.md, "More fine sand at the full depth"): **1 220 spheres of the
+/// The graded patch, the patch of the study that agrees with the full bed and fits the
+/// target (docs/PATCH_STUDY.md, "Eight seeds of a 3 × substrate"): **1 220 spheres of the
 /// study's sand in a 0.10 m layer poured level (`BedParams::surface_level`), 17.4 rows
-/// deep, onto 770 spheres 4 × larger of similarity-scaled sand (11 full rows of 70), in
-/// the full bed's 0.40 m box**, 8.9 cm of lattice in all, headroom 0.1 m. Against the
-/// 16 081-sphere bed over the quick grid (8 seeds of this bed, 4 of the full bed): mean
-/// −1.13° (steeper in every cell) and +1.9 %, seed scatter 1.52° and 8.6 % (the
-/// reference's own 1.06° and 6.0 %), 11 of 12 cells within 2° and 10 %, the twelfth
-/// −3.28° ± 1.13° and +11.9 % (ω 500, μ 0.7); with its first two seeds all 12 (worst
-/// 1.76° and 9.6 %), with four 11 (−3.29° ± 1.95°). The coarse [`patch_bed`]: worst 4.1° and 42 %,
-/// mean −0.1° and +18 %, scatter 3.2° and 21 %. Its
-/// predecessor, 840 fine spheres on 12 substrate rows (1 680 spheres), hopped 13 % too
-/// fast: 1.3 cm of fine sand over the coarse substrate is too little. It fits since a
-/// sphere of a 6-slot world costs 110 B (16-bit partner codes; 1/m and 1/I computed), and
-/// since the leaner layout of docs/NOTES.md "Memory" (no angle, mass computed) 102 B:
-/// [`GradedPatchWorld`] was 213 440 B (208.4 KiB; 229 360 B before), and since the contact
-/// pool (2 entries per sphere instead of 6 fixed slots; 66 B per sphere) it is 142 008 B
-/// (138.7 KiB), 85 KiB inside the study's 224 KiB budget. Its time
-/// step is the fine sand's (2.5 × shorter than [`patch_bed`]'s), a particle-step costs
-/// ≈ 1.6 × as many instructions on the Cortex-M4F (2 572 against 1 600, QEMU), and the
-/// rover stays in contact longer: ≈ 4.2·10¹¹ instructions per hop (81 557 steps at
-/// ω 1000, μ 0.5), ≈ 64 × [`patch_bed`]'s. Its bed is settled in f64 and rounded into
-/// the f32 world ([`bed::load_converted`]): settled in f32 it does not reach the settle
-/// threshold. The firmware's rover cycle still runs [`patch_bed`];
+/// deep, onto 1 410 spheres 3 × larger of similarity-scaled sand (15 full rows of 94), in
+/// the full bed's 0.40 m box**, 9.0 cm of lattice in all, headroom 0.1 m. Against the
+/// 16 081-sphere bed over the quick grid (8 seeds of this bed, 4 of the full bed): every
+/// cell within 2° and 10 %, the worst at 0.99 of the tolerance (ω 500, μ 0.7:
+/// −1.98° ± 0.77°, one standard error of the difference), mean −0.52° and −1.1 %, seed
+/// scatter 1.40° and 6.5 % (the reference's own 1.06° and 6.0 %); with its first four
+/// seeds 10 of 12 (worst 2.35°). Its predecessor, the same fine layer on 770 spheres of a
+/// 4 × substrate (1 990 spheres), agreed in 11 of 12 cells with 8 seeds (−3.28° ± 1.13° at
+/// ω 500, μ 0.7) and was steeper in every cell (mean −1.13°): a finer substrate under the
+/// same fine sand halves the bias. It fits since the contact pool (2 entries per sphere
+/// instead of 6 fixed slots; 66 B per sphere): [`GradedPatchWorld`] is 191 736 B
+/// (187.2 KiB), 37 KiB inside the study's 224 KiB budget. Its time step is the fine
+/// sand's (2.5 × shorter than [`patch_bed`]'s), a particle-step costs ≈ 1.3 × as many
+/// instructions on the Cortex-M4F (2 161 against 1 666, QEMU), and the rover stays in
+/// contact longer: ≈ 2.1·10¹¹ instructions per hop (37 445 steps at ω 1000, μ 0.5,
+/// seed 1), ≈ 30 × [`patch_bed`]'s. Its bed is settled in f64 and rounded into the f32
+/// world ([`bed::load_converted`]): settled in f32 the predecessor's bed did not reach
+/// the settle threshold. The firmware's rover cycle still runs [`patch_bed`];
 /// `tests/tests/qemu_onboard/graded.rs` runs a segment of a graded hop on target,
 /// bit-identical with the host.
 ///
 /// # Examples
 /// ```
 /// let p = hop_core::onboard::graded_patch_bed(0.5, 0.2, 1);
-/// assert_eq!((p.count, p.surface_count, p.substrate_grain), (1990, 1220, 4.0));
+/// assert_eq!((p.count, p.surface_count, p.substrate_grain), (2630, 1220, 3.0));
 /// assert!(p.surface_level);
 /// ```
 pub fn graded_patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
@@ -540,15 +537,15 @@ mod tests {
             fine.filter(|&&s| s == crate::world::FINE).count(),
             GRADED_SURFACE_SPHERES as usize
         );
-        // 11 whole rows of 70 coarse spheres under 17 rows of 70 fine ones and 30 more (the
+        // 15 whole rows of 94 coarse spheres under 17 rows of 70 fine ones and 30 more (the
         // level fill takes the lowest sites).
-        assert_eq!(p.count - p.surface_count, 11 * 70);
+        assert_eq!(p.count - p.surface_count, 15 * 94);
         assert_eq!(p.surface_count, 17 * 70 + 30);
-        // 142 008 B of static RAM (66 B per sphere with its 2 pool entries, 4 B per cell,
+        // 191 736 B of static RAM (66 B per sphere with its 2 pool entries, 4 B per cell,
         // 876 B of the rest): within the study's 224 KiB budget (229 376 B), which leaves
         // 32 KiB of 256 KiB for the stack (5 KiB peak) and the rest of the flight software.
         let size = core::mem::size_of::<GradedPatchWorld>();
         assert!(size <= 224 * 1024, "{size} B");
-        assert_eq!(size, 1990 * 66 + 2448 * 4 + 876);
+        assert_eq!(size, 2630 * 66 + 4320 * 4 + 876);
     }
 }

@@ -430,7 +430,7 @@ mod tests {
     #[test]
     fn the_graded_preset_is_its_custom_spec() {
         let custom: BedPreset =
-            "spheres=1990,width=0.4,substrate=4,surface=1220,pocket=0.1,level=1,slots=2"
+            "spheres=2630,width=0.4,substrate=3,surface=1220,pocket=0.1,level=1,slots=2"
                 .parse()
                 .unwrap();
         for (mu, seed) in [(0.1, 0), (0.7, 3)] {
@@ -442,7 +442,7 @@ mod tests {
         let s = BedPreset::Graded.spec();
         assert_eq!(
             (s.spheres, s.surface, s.substrate_grain, s.pocket_m),
-            (1990, 1220, 4.0, 0.1)
+            (2630, 1220, 3.0, 0.1)
         );
         assert!(s.level && !s.inlaid);
         assert_eq!(s.contact_slots, hop_core::onboard::GRADED_CONTACT_SLOTS);

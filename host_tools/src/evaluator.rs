@@ -171,7 +171,7 @@ mod tests {
             pool_overflow(201, bed).as_deref(),
             Some("the contacts needed 201 pool entries; the target world holds 200 (1 per sphere)")
         );
-        // The graded preset's world: 2 entries for each of its 1 990 spheres.
-        assert_eq!(target_pool(BedPreset::Graded), 3980);
+        // The graded preset's world: 2 entries for each of its 2 630 spheres.
+        assert_eq!(target_pool(BedPreset::Graded), 5260);
     }
 }

@@ -4,7 +4,7 @@
 //! (tests/firmware), boots it under `qemu-system-arm -machine mps2-an386 -cpu cortex-m4
 //! -icount shift=0`, and compares its records with the same f32 computation on x86-64
 //! (`scenario::graded_segment`, one file compiled into both): the graded engine path
-//! (two species, per-species laws, a 4 × substrate under fine sand) gives the same bits on
+//! (two species, per-species laws, a 3 × substrate under fine sand) gives the same bits on
 //! the Cortex-M4F. Also checks that the bed fixture is what the preset gives, and that the
 //! firmware with its static `GradedPatchWorld` fits the memory map (size golden).
 //!
@@ -58,15 +58,17 @@ fn make_bed() -> Vec<u8> {
     >(&mut *world, buf.get(..n).unwrap())
     .expect("the f64 bed fits the f32 world");
     eprintln!(
-        "graded bed: {} spheres, surface {:.4} m, {} + {} steps (energy {:.2e} < {:.2e} J), contact slots in use {} of {}",
+        "graded bed: {} spheres, surface {:.4} m, {} + {} steps (energy {:.2e} < {:.2e} J), \
+         {} contacts in the pool of {} (at most {} on one sphere)",
         rep.stats.spheres,
         rep.stats.surface,
         rep.settle_steps,
         rep.relax_steps,
         rep.settle_energy,
         rep.energy_threshold,
+        world.contact_pool_peak(),
+        onboard::GRADED_CONTACT_SLOTS * onboard::GRADED_SPHERES as usize,
         world.slot_peak(),
-        onboard::GRADED_CONTACT_SLOTS
     );
     let n = bed::save(&*world, &cfg, &mut buf).expect("save bed");
     buf.truncate(n);

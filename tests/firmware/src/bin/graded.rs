@@ -1,5 +1,5 @@
 //! The graded patch on the Cortex-M4F (issue 5, item 2): load a settled graded bed (fine
-//! sand on a 4 × substrate, `hop_core::onboard::graded_patch_bed`) from flash into a static
+//! sand on a 3 × substrate, `hop_core::onboard::graded_patch_bed`) from flash into a static
 //! `GradedPatchWorld` (190.4 KiB) and run a bounded segment of the study's hop on it
 //! (`scenario::graded_segment`: the 5 ms rest and 2 ms of torquer spin-up).
 //!
