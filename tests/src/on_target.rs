@@ -180,6 +180,14 @@ where
 /// If QEMU cannot run, does not exit within [`QEMU_TIMEOUT`], is killed by a signal, or the
 /// defmt stream is malformed.
 pub fn run_qemu(elf: &Path, args: &[&str]) -> Run {
+    run_qemu_within(elf, args, QEMU_TIMEOUT)
+}
+
+/// [`run_qemu`] with another time limit (for benchmark runs longer than [`QEMU_TIMEOUT`]).
+///
+/// # Panics
+/// As [`run_qemu`], with `timeout` for its time limit.
+pub fn run_qemu_within(elf: &Path, args: &[&str], timeout: Duration) -> Run {
     let t0 = Instant::now();
     let mut cmd = Command::new("qemu-system-arm");
     cmd.args([
@@ -213,11 +221,11 @@ pub fn run_qemu(elf: &Path, args: &[&str]) -> Run {
         if let Some(status) = child.try_wait().expect("wait for qemu") {
             break status;
         }
-        if t0.elapsed() > QEMU_TIMEOUT {
+        if t0.elapsed() > timeout {
             let _ = child.kill();
             let _ = child.wait();
             panic!(
-                "{} did not exit within {QEMU_TIMEOUT:?} (hang or fault loop)",
+                "{} did not exit within {timeout:?} (hang or fault loop)",
                 elf.display()
             );
         }

@@ -123,21 +123,27 @@ pub const GRADED_SEED: u64 = 1;
 /// 5 ms rest): a whole graded hop is ≈ 10¹¹ instructions, too long for the test suite.
 pub const GRADED_SEGMENT_S: f64 = 0.002;
 
-/// The first [`GRADED_SEGMENT_S`] of the study's hop at [`PREDICT_OMEGA`] on the graded bed
-/// (outcome `timeout` unless it released by then).
+/// The study's hop at [`PREDICT_OMEGA`] on the graded bed: the whole hop (`None`), or its
+/// first `within_s` seconds after the torquer starts (outcome `timeout` unless it released
+/// by then).
+///
+/// # Errors
+/// Whatever `predict_hop_within` returns.
+pub fn graded_hop(
+    world: &mut hop_core::onboard::GradedPatchWorld,
+    within_s: Option<f64>,
+) -> Result<HopReport, hop_core::onboard::PatchError> {
+    hop_core::onboard::predict_hop_within(world, GRADED_BED, PREDICT_OMEGA, f64::from(G), within_s)
+}
+
+/// The first [`GRADED_SEGMENT_S`] of [`graded_hop`].
 ///
 /// # Errors
 /// Whatever `predict_hop_within` returns.
 pub fn graded_segment(
     world: &mut hop_core::onboard::GradedPatchWorld,
 ) -> Result<HopReport, hop_core::onboard::PatchError> {
-    hop_core::onboard::predict_hop_within(
-        world,
-        GRADED_BED,
-        PREDICT_OMEGA,
-        f64::from(G),
-        Some(GRADED_SEGMENT_S),
-    )
+    graded_hop(world, Some(GRADED_SEGMENT_S))
 }
 
 /// Cell capacity of the decoded tables.

@@ -8,8 +8,10 @@
 //! the Cortex-M4F. Also checks that the bed fixture is what the preset gives, and that the
 //! firmware with its static `GradedPatchWorld` fits the memory map (size golden).
 //!
-//! A whole graded hop is ≈ 2.8·10¹¹ instructions (an hour of QEMU), so the test runs a bounded
-//! segment (5 ms rest + 2 ms of spin-up) and reports its instructions per particle-step.
+//! A whole graded hop is ≈ 2·10¹¹ instructions (minutes of QEMU), so the test runs a bounded
+//! segment (5 ms rest + 2 ms of spin-up) and reports its instructions per particle-step; the
+//! whole hop is the ignored benchmark `qemu_graded_whole_hop_matches_host`
+//! (`cargo test -p hop-tests --test qemu_onboard whole_hop -- --ignored --nocapture`).
 //!
 //! Regenerate the fixture: `HOP_BLESS=1 cargo test -p hop-tests --test qemu_onboard graded_fixture`.
 
@@ -18,10 +20,10 @@ use hop_core::bed::{self, build_bed};
 use hop_core::onboard::{self, GradedPatchWorld};
 use hop_tests::on_target::{
     Firmware, Rec, assert_same_records, build_firmware, check_memory_budget, counts, field,
-    firmware_dir, have_qemu, run_qemu, show, target_records,
+    firmware_dir, have_qemu, run_qemu_within, show, target_records,
 };
 use std::sync::OnceLock;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 fn graded_firmware() -> &'static Firmware {
     static FW: OnceLock<Firmware> = OnceLock::new();
@@ -75,12 +77,13 @@ fn make_bed() -> Vec<u8> {
     buf
 }
 
-/// The segment on the host: records as the firmware emits them.
-fn host_segment() -> Vec<Rec> {
+/// The hop (its first `within_s` seconds, or all of it) on the host: records as the
+/// firmware emits them.
+fn host_hop(within_s: Option<f64>) -> Vec<Rec> {
     let mut world: Box<GradedPatchWorld> = bytemuck::zeroed_box();
     *world = GradedPatchWorld::new();
-    let report = scenario::graded_segment(&mut world).expect("host graded segment");
-    eprintln!("host graded segment: {report:?}");
+    let report = scenario::graded_hop(&mut world, within_s).expect("host graded hop");
+    eprintln!("host graded hop: {report:?}");
     let d = world.digest();
     vec![
         ("hop".to_string(), scenario::hop_words(&report).to_vec()),
@@ -111,32 +114,59 @@ fn qemu_graded_fixture_is_reproducible() {
     );
 }
 
-#[test]
-fn qemu_graded_segment_matches_host() {
-    if !have_qemu() {
-        return;
-    }
+/// Runs the graded firmware (`whole`: the whole hop) beside the host's f32 run of the same
+/// hop, checks them bit for bit and prints the instruction counts.
+fn graded_matches_host(whole: bool, timeout: Duration) {
     let elf = graded_firmware().elf("graded");
+    let (args, within): (&[&str], _) = if whole {
+        (&["whole"], None)
+    } else {
+        (&[], Some(scenario::GRADED_SEGMENT_S))
+    };
     let (run, host) = std::thread::scope(|s| {
-        let h = s.spawn(host_segment);
-        (run_qemu(elf, &[]), h.join().expect("host thread"))
+        let h = s.spawn(move || host_hop(within));
+        (
+            run_qemu_within(elf, args, timeout),
+            h.join().expect("host thread"),
+        )
     });
     show("graded", &run);
     assert_eq!(run.code, 0, "graded firmware exit code (2 = engine error)");
     assert_same_records("graded", &target_records(&run), &host);
     let f = run.result();
-    let insns: u64 = field(&f, "segment_insns");
+    assert_eq!(f["mode"], if whole { "whole" } else { "segment" });
+    let insns: u64 = field(&f, "insns");
     let steps: u64 = field(&f, "steps");
     let spheres: u64 = field(&f, "spheres");
     assert!(insns > 0, "instruction counter did not run");
     assert_eq!(counts(&run).len(), 1);
     eprintln!(
-        "graded segment: {insns} instructions (QEMU -icount), {steps} steps × {spheres} spheres \
-         = {:.0} per particle-step (bed load included); stack peak {} B; QEMU {:.1} s wall",
+        "graded {}: {insns} instructions (QEMU -icount), {steps} steps × {spheres} spheres \
+         = {:.0} per particle-step (bed load included); outcome {}; stack peak {} B; QEMU {:.1} s wall",
+        f["mode"],
         insns as f64 / (steps * spheres) as f64,
+        f["outcome"],
         f["stack"],
         run.wall.as_secs_f64()
     );
+}
+
+#[test]
+fn qemu_graded_segment_matches_host() {
+    if !have_qemu() {
+        return;
+    }
+    graded_matches_host(false, hop_tests::on_target::QEMU_TIMEOUT);
+}
+
+/// The whole hop on target: a benchmark (BENCHMARKS.md), not part of the test suite.
+#[test]
+#[ignore = "benchmark: a whole graded hop, minutes of QEMU; run with --ignored"]
+fn qemu_graded_whole_hop_matches_host() {
+    if !have_qemu() {
+        return;
+    }
+    graded_matches_host(true, Duration::from_secs(4 * 3600));
 }
 
 #[test]

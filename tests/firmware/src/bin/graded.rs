@@ -1,7 +1,9 @@
 //! The graded patch on the Cortex-M4F (issue 5, item 2): load a settled graded bed (fine
 //! sand on a 3 × substrate, `hop_core::onboard::graded_patch_bed`) from flash into a static
-//! `GradedPatchWorld` (190.4 KiB) and run a bounded segment of the study's hop on it
-//! (`scenario::graded_segment`: the 5 ms rest and 2 ms of torquer spin-up).
+//! `GradedPatchWorld` (187.2 KiB) and run a bounded segment of the study's hop on it
+//! (`scenario::graded_segment`: the 5 ms rest and 2 ms of torquer spin-up), or with the
+//! semihosting argument `whole` (`qemu … -append whole`) the whole hop
+//! (`scenario::graded_hop`, ≈ 2·10¹¹ instructions: a benchmark, not part of the test suite).
 //!
 //! Logs the segment's `REC` records (compared bit for bit by `tests/tests/qemu_onboard/graded.rs`
 //! with the same f32 computation on x86-64), its instruction count (`COUNT`, under
@@ -15,6 +17,13 @@ use hop_firmware::{EXIT_ENGINE_ERROR, EXIT_PANIC, StaticCell, exit, icount, stac
 
 static WORLD: StaticCell<GradedPatchWorld> = StaticCell::new(GradedPatchWorld::new());
 
+/// The command line holds `whole`.
+fn whole_hop() -> bool {
+    semihosting::experimental::env::args::<128>()
+        .ok()
+        .is_some_and(|args| args.skip(1).flatten().any(|a| a == "whole"))
+}
+
 fn rec(tag: &str, words: &[u32]) {
     defmt::println!("REC {=str} {=[?]}", tag, words);
 }
@@ -24,18 +33,32 @@ fn main() -> ! {
     let (Some(cp), Some(world)) = (cortex_m::Peripherals::take(), WORLD.take()) else {
         exit(EXIT_PANIC)
     };
+    let whole = whole_hop();
+    let within = if whole {
+        None
+    } else {
+        Some(scenario::GRADED_SEGMENT_S)
+    };
     let counter = icount::Counter::start(cp.SYST);
     let t = counter.insns();
-    let segment = scenario::graded_segment(world);
+    let segment = scenario::graded_hop(world, within);
     let insns = counter.insns() - t;
     let report = match segment {
         Ok(r) => r,
         Err(e) => {
-            defmt::error!("graded segment failed: {}", e);
+            defmt::error!("graded hop failed: {}", e);
             exit(EXIT_ENGINE_ERROR)
         }
     };
-    defmt::println!("COUNT graded_segment {=u64}", insns);
+    defmt::println!(
+        "COUNT {=str} {=u64}",
+        if whole {
+            "graded_hop"
+        } else {
+            "graded_segment"
+        },
+        insns
+    );
     rec("hop", &scenario::hop_words(&report));
     let d = world.digest();
     rec(
@@ -43,7 +66,8 @@ fn main() -> ! {
         &[(d >> 32) as u32, d as u32, world.grains.len() as u32],
     );
     defmt::println!(
-        "RESULT name=graded segment_insns={=u64} steps={=u64} spheres={=usize} stack={=usize} outcome={=str}",
+        "RESULT name=graded mode={=str} insns={=u64} steps={=u64} spheres={=usize} stack={=usize} outcome={=str}",
+        if whole { "whole" } else { "segment" },
         insns,
         report.steps,
         world.grains.len(),
