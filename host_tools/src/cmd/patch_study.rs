@@ -829,10 +829,11 @@ fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figure {
             },
         ],
         caption: format!(
-            "host-tools patch-study, {} {}: seed means per cell over the quick grid; {} candidates, {}",
+            "host-tools patch-study, {} {}: seed means per cell over the quick grid; {} candidate{}, {}",
             crate::scenario::engine_version(),
             crate::GIT_DESCRIBE,
             rows.len(),
+            if rows.len() == 1 { "" } else { "s" },
             seeds_caption(rows)
         ),
     }
