@@ -1237,8 +1237,12 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
             let slot = ContactSlot {
                 partner: s.slot_data.partner,
                 history: crate::contact::ContactHistory {
-                    tangential_spring: cast(history.tangential_spring),
-                    rolling_moment: cast(history.rolling_moment),
+                    tangential: crate::contact::tangential::TangentialState {
+                        spring: cast(history.tangential.spring),
+                    },
+                    rolling: crate::contact::rolling::RollingState {
+                        moment: cast(history.rolling.moment),
+                    },
                 },
             };
             // The saved slot index is the contact's place among the sphere's (slot order
@@ -1452,8 +1456,8 @@ mod tests {
             assert_eq!(b.radius[i], a.radius[i] as f32);
             for (s, t) in w.contact_slots(i).zip(v.contact_slots(i)) {
                 assert_eq!(s.partner, t.partner);
-                let h = s.history.tangential_spring as f32;
-                assert_eq!(t.history.tangential_spring, h);
+                let h = s.history.tangential.spring as f32;
+                assert_eq!(t.history.tangential.spring, h);
             }
         }
         assert_eq!(v.contact_count(), w.contact_count());

@@ -1,8 +1,7 @@
-//! Materials and the constants of a contact between two of them (DESIGN §2.2).
+//! Materials: the elastic and frictional properties of a solid (DESIGN §2.2, §2.7). How
+//! two materials combine in a contact is [`crate::contact::mix`].
 
-use crate::contact::damping::{DampingModel, damping_beta};
 use crate::error::ParamError;
-use crate::math::{Real, lit};
 
 /// Elastic and frictional properties of a solid (a sand grain, a wall, the rover's skin).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,74 +103,6 @@ impl Material {
         core::f64::consts::PI * r * libm::sqrt(self.density / self.shear_modulus())
             / (0.1631 * self.poisson + 0.8766)
     }
-}
-
-/// Constants of the contact law between a sphere and a surface, fixed per pair of
-/// materials: effective moduli, damping ratio, friction coefficients.
-///
-/// The restitution, friction and rolling friction are those of `surface` (for sand on
-/// sand both are the same; for a sphere on a wall, the wall's), the moduli are mixed.
-#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
-pub struct PairLaw<R: Real> {
-    /// Effective Young's modulus E*: 1/E* = (1−ν_i²)/E_i + (1−ν_j²)/E_j.
-    pub e_star: R,
-    /// Effective shear modulus G*: 1/G* = 2(2−ν_i)(1+ν_i)/E_i + 2(2−ν_j)(1+ν_j)/E_j.
-    pub g_star: R,
-    /// Damping prefactor −2 √(5/6) β ≥ 0 (β from the restitution by the damping model).
-    pub damping: R,
-    /// √(k_t/S_n) = √(4 G*/E*): turns √(S_n m*) into √(k_t m*).
-    pub tangential_ratio: R,
-    /// Coulomb friction μ.
-    pub friction: R,
-    /// Rolling friction μ_r.
-    pub rolling_friction: R,
-    /// 2.25 μ_r²: the EPSD rolling stiffness is k_r = 2.25 k_n μ_r² R*².
-    pub rolling_stiffness_factor: R,
-}
-
-impl<R: Real> PairLaw<R> {
-    /// Constants for `sphere` touching `surface` under the given damping model.
-    ///
-    /// # Errors
-    /// An invalid material.
-    pub fn between(
-        sphere: &Material,
-        surface: &Material,
-        damping: DampingModel,
-    ) -> Result<Self, ParamError> {
-        sphere.validate()?;
-        surface.validate()?;
-        let inv_e = (1.0 - sphere.poisson * sphere.poisson) / sphere.young
-            + (1.0 - surface.poisson * surface.poisson) / surface.young;
-        let inv_g = 2.0 * (2.0 - sphere.poisson) * (1.0 + sphere.poisson) / sphere.young
-            + 2.0 * (2.0 - surface.poisson) * (1.0 + surface.poisson) / surface.young;
-        let e_star = 1.0 / inv_e;
-        let g_star = 1.0 / inv_g;
-        let beta = damping_beta(surface.restitution, damping)?;
-        let mu_r = surface.rolling_friction;
-        Ok(PairLaw {
-            e_star: lit(e_star),
-            g_star: lit(g_star),
-            damping: lit(-2.0 * libm::sqrt(5.0 / 6.0) * beta),
-            tangential_ratio: lit(libm::sqrt(4.0 * g_star / e_star)),
-            friction: lit(surface.friction),
-            rolling_friction: lit(mu_r),
-            rolling_stiffness_factor: lit(2.25 * mu_r * mu_r),
-        })
-    }
-}
-
-impl<R: Real> PairLaw<R> {
-    /// All-zero constants (an unconfigured world).
-    pub const ZERO: Self = PairLaw {
-        e_star: R::ZERO,
-        g_star: R::ZERO,
-        damping: R::ZERO,
-        tangential_ratio: R::ZERO,
-        friction: R::ZERO,
-        rolling_friction: R::ZERO,
-        rolling_stiffness_factor: R::ZERO,
-    };
 }
 
 #[cfg(test)]

@@ -4,10 +4,10 @@
 //! Inputs are the full rover's values; the slab carries M d/a, I = (M d/a) a²/6 and a
 //! wheel of inertia I_w d/a. Velocities and angles are those of the full cube.
 
-use crate::contact::ContactGeometry;
-use crate::contact::store::ContactHistory;
+use crate::contact::geometry::RoundedSquare;
+use crate::contact::{ContactHistory, PairLaw};
 use crate::error::ParamError;
-use crate::material::{Material, PairLaw};
+use crate::material::Material;
 use crate::math::{Real, Vec2, lit};
 
 /// Bits of [`RoverBody::wall_live`] for corner contacts with the left or right wall
@@ -184,10 +184,7 @@ impl<R: Real> RoverBody<R> {
         sand_law: PairLaw::ZERO,
         coarse_sand_law: PairLaw::ZERO,
         wall_law: PairLaw::ZERO,
-        wall_contacts: [ContactHistory {
-            tangential_spring: R::ZERO,
-            rolling_moment: R::ZERO,
-        }; 12],
+        wall_contacts: [ContactHistory::NEW; 12],
         wall_live: 0,
         contacts: 0,
         contact_force: Vec2::new(R::ZERO, R::ZERO),
@@ -219,53 +216,16 @@ impl<R: Real> RoverBody<R> {
         self.pos + Vec2::new(c * sx - s * sy, s * sx + c * sy)
     }
 
-    /// Contact geometry between this rover (body j) and a sphere (body i) at `p` of
-    /// radius `r` and mass `m`; `None` when apart. `Err(())` when the sphere's centre is
-    /// inside the rover's inner square (deep penetration).
-    #[allow(
-        clippy::result_unit_err,
-        reason = "the caller maps it to its own StepError"
-    )]
-    pub fn sphere_contact(
-        &self,
-        p: &Vec2<R>,
-        r: R,
-        m: R,
-    ) -> Result<Option<ContactGeometry<R>>, ()> {
-        let d = *p - self.pos;
-        let (c, s) = self.rot;
-        let q = Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
-        let h = self.half_inner;
-        let cl = Vec2::new(q.x.clamp_to(-h, h), q.y.clamp_to(-h, h));
-        let e = q - cl;
-        let reach = self.corner_radius + r;
-        let dist_sq = e.dot(&e);
-        if dist_sq >= reach * reach {
-            return Ok(None);
+    /// The rover's cross-section at its current pose (for
+    /// [`crate::contact::geometry::sphere_rounded_square`]).
+    #[inline]
+    pub fn shape(&self) -> RoundedSquare<R> {
+        RoundedSquare {
+            centre: self.pos,
+            rot: self.rot,
+            half_inner: self.half_inner,
+            corner_radius: self.corner_radius,
         }
-        let dist = dist_sq.sqrt();
-        if dist <= R::EPSILON * reach {
-            return Err(());
-        }
-        let nb = e / dist;
-        let normal = Vec2::new(c * nb.x - s * nb.y, s * nb.x + c * nb.y);
-        let overlap = reach - dist;
-        let at_corner = q.x.abs() > h && q.y.abs() > h;
-        // A flat face has R = ∞, so R* = r there; a corner has R = r_c.
-        let r_star = if at_corner {
-            r * self.corner_radius / (r + self.corner_radius)
-        } else {
-            r
-        };
-        let lever_i = normal * -(r - R::HALF * overlap);
-        Ok(Some(ContactGeometry {
-            normal,
-            overlap,
-            r_star,
-            m_star: m * self.mass / (m + self.mass),
-            lever_i,
-            lever_j: *p + lever_i - self.pos,
-        }))
     }
 }
 

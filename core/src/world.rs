@@ -6,12 +6,15 @@
 //! canonical order → half kick → blow-up checks.
 
 use crate::contact::damping::DampingModel;
+use crate::contact::geometry::{
+    ContactGeometry, Wall, corner_wall, sphere_rounded_square, sphere_sphere, sphere_wall,
+};
 use crate::contact::store::ContactStore;
-use crate::contact::{ContactGeometry, ContactHistory, Kinematics, Partner, resolve};
+use crate::contact::{ContactHistory, Kinematics, PairLaw, Partner, resolve};
 use crate::error::{ParamError, SetupError, StepError};
 use crate::grains::{Grains, check_radius};
 use crate::grid::Grid;
-use crate::material::{Material, PairLaw};
+use crate::material::Material;
 use crate::math::{Digest, Real, Vec2, lit};
 use crate::rover::{RoverBody, TorquerParams};
 
@@ -589,8 +592,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             }
             for s in self.contacts.slots(i) {
                 d.push(s.partner as u64);
-                d.push_real(s.history.tangential_spring);
-                d.push_real(s.history.rolling_moment);
+                d.push_real(s.history.tangential.spring);
+                d.push_real(s.history.rolling.moment);
             }
         }
         d.0
@@ -723,7 +726,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
 
     /// Gravity plus every contact, in canonical order: for each sphere i, its partners
     /// j > i from the 3 × 3 cells around it (cells in row order, indices increasing),
-    /// then floor, left wall, right wall.
+    /// then floor, left wall, right wall, then the rover; last the rover's corners on the
+    /// walls.
     #[allow(
         clippy::indexing_slicing,
         reason = "sphere indices come from the grid, < len() <= N"
@@ -740,8 +744,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             }
         }
         let mut elastic = R::ZERO;
-        let penetration_ratio: R = lit(0.5);
         let rover_on = self.rover.enabled;
+        let rover_shape = self.rover.shape();
         let mut rover_force = Vec2::zeros();
         let mut rover_torque = R::ZERO;
         let mut rover_contacts = 0u32;
@@ -754,55 +758,35 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             // touch now end (the contact store's sweep, begun below).
             self.contacts.visit(i)?;
             let pi = self.grains.pos[i];
-            let (cx, cy) = self.grid.cell_of(i);
             let ri = self.grains.radius[i];
+            let species_i = self.grains.species[i] & 1;
+            let (cx, cy) = self.grid.cell_of(i);
             for dy in -1..=1 {
                 for dx in -1..=1 {
-                    let cell = self.grid.cell(cx + dx, cy + dy);
-                    for &j in cell {
+                    for &j in self.grid.cell(cx + dx, cy + dy) {
                         let j = j as usize;
                         if j <= i {
                             continue;
                         }
-                        let pj = self.grains.pos[j];
                         let rj = self.grains.radius[j];
-                        let d = pi - pj;
-                        let reach = ri + rj;
-                        let dist_sq = d.dot(&d);
-                        if dist_sq >= reach * reach {
+                        let Some(geom) = sphere_sphere(&pi, ri, &self.grains.pos[j], rj) else {
                             continue;
-                        }
-                        let dist = dist_sq.sqrt();
-                        if dist <= R::ZERO {
-                            return Err(StepError::Penetration { body: i as u32 });
-                        }
-                        let normal = d / dist;
-                        let overlap = reach - dist;
-                        let r_star = ri * rj / reach;
-                        if overlap > penetration_ratio * r_star {
-                            return Err(StepError::Penetration { body: i as u32 });
-                        }
-                        let (mi, mj) = (self.grains.mass(i), self.grains.mass(j));
-                        let geom = ContactGeometry {
-                            normal,
-                            overlap,
-                            r_star,
-                            m_star: mi * mj / (mi + mj),
-                            lever_i: normal * -(ri - R::HALF * overlap),
-                            lever_j: normal * (rj - R::HALF * overlap),
                         };
+                        check_penetration(&geom, geom.r_star, i)?;
+                        let (mi, mj) = (self.grains.mass(i), self.grains.mass(j));
                         let kin = Kinematics {
                             v_i: self.grains.vel[i],
                             omega_i: self.grains.omega[i],
                             v_j: self.grains.vel[j],
                             omega_j: self.grains.omega[j],
                         };
-                        let (_, hist) =
-                            self.contacts.find_or_insert(i, Partner::Sphere(j as u32))?;
-                        let law = &self.p.sand_laws[((self.grains.species[i] & 1)
-                            + (self.grains.species[j] & 1))
-                            as usize];
-                        let out = resolve(&geom, &kin, law, hist, dt);
+                        let law =
+                            &self.p.sand_laws[(species_i + (self.grains.species[j] & 1)) as usize];
+                        let hist = self
+                            .contacts
+                            .find_or_insert(i, Partner::Sphere(j as u32))?
+                            .1;
+                        let out = resolve(&geom, mi * mj / (mi + mj), &kin, law, hist, dt);
                         elastic += out.elastic_energy;
                         self.grains.force[i] += out.force_on_i;
                         self.grains.force[j] -= out.force_on_i;
@@ -811,37 +795,23 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     }
                 }
             }
-            // Walls: half-planes with outward normals into the box.
-            let walls = [
-                (Vec2::new(R::ZERO, R::ONE), pi.y),
-                (Vec2::new(R::ONE, R::ZERO), pi.x),
-                (Vec2::new(-R::ONE, R::ZERO), self.p.width - pi.x),
-            ];
-            for (w, (normal, gap)) in walls.iter().enumerate() {
-                let overlap = ri - *gap;
-                if overlap <= R::ZERO {
+            let kin = Kinematics {
+                v_i: self.grains.vel[i],
+                omega_i: self.grains.omega[i],
+                v_j: Vec2::zeros(),
+                omega_j: R::ZERO,
+            };
+            for wall in Wall::ALL {
+                let Some(geom) = sphere_wall(&pi, ri, wall, self.p.width) else {
                     continue;
-                }
-                if overlap > penetration_ratio * ri {
-                    return Err(StepError::Penetration { body: i as u32 });
-                }
-                let geom = ContactGeometry {
-                    normal: *normal,
-                    overlap,
-                    r_star: ri,
-                    m_star: self.grains.mass(i),
-                    lever_i: normal * -(ri - overlap),
-                    lever_j: Vec2::zeros(),
                 };
-                let kin = Kinematics {
-                    v_i: self.grains.vel[i],
-                    omega_i: self.grains.omega[i],
-                    v_j: Vec2::zeros(),
-                    omega_j: R::ZERO,
-                };
-                let (_, hist) = self.contacts.find_or_insert(i, Partner::Wall(w as u8))?;
-                let law = &self.p.wall_laws[(self.grains.species[i] & 1) as usize];
-                let out = resolve(&geom, &kin, law, hist, dt);
+                check_penetration(&geom, ri, i)?;
+                let law = &self.p.wall_laws[species_i as usize];
+                let hist = self
+                    .contacts
+                    .find_or_insert(i, Partner::Wall(wall.index()))?
+                    .1;
+                let out = resolve(&geom, self.grains.mass(i), &kin, law, hist, dt);
                 elastic += out.elastic_energy;
                 self.grains.force[i] += out.force_on_i;
                 self.grains.torque[i] += out.torque_on_i;
@@ -849,35 +819,30 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             if rover_on {
                 let reach = self.rover.bound_radius + ri;
                 let d = pi - self.rover.pos;
-                if d.dot(&d) < reach * reach {
-                    let geom = self
-                        .rover
-                        .sphere_contact(&pi, ri, self.grains.mass(i))
-                        .map_err(|()| StepError::Penetration { body: i as u32 })?;
-                    if let Some(geom) = geom {
-                        if geom.overlap > penetration_ratio * ri {
-                            return Err(StepError::Penetration { body: i as u32 });
-                        }
-                        let kin = Kinematics {
-                            v_i: self.grains.vel[i],
-                            omega_i: self.grains.omega[i],
-                            v_j: self.rover.vel,
-                            omega_j: self.rover.omega,
-                        };
-                        let (_, hist) = self.contacts.find_or_insert(i, Partner::Rover)?;
-                        let law = if self.grains.species[i] == COARSE {
-                            &self.rover.coarse_sand_law
-                        } else {
-                            &self.rover.sand_law
-                        };
-                        let out = resolve(&geom, &kin, law, hist, dt);
-                        elastic += out.elastic_energy;
-                        self.grains.force[i] += out.force_on_i;
-                        self.grains.torque[i] += out.torque_on_i;
-                        rover_force -= out.force_on_i;
-                        rover_torque += out.torque_on_j;
-                        rover_contacts += 1;
-                    }
+                if d.dot(&d) < reach * reach
+                    && let Some(geom) = sphere_rounded_square(&pi, ri, &rover_shape)
+                {
+                    check_penetration(&geom, ri, i)?;
+                    let kin = Kinematics {
+                        v_j: self.rover.vel,
+                        omega_j: self.rover.omega,
+                        ..kin
+                    };
+                    let law = if species_i == COARSE {
+                        &self.rover.coarse_sand_law
+                    } else {
+                        &self.rover.sand_law
+                    };
+                    let m = self.grains.mass(i);
+                    let m_star = m * self.rover.mass / (m + self.rover.mass);
+                    let hist = self.contacts.find_or_insert(i, Partner::Rover)?.1;
+                    let out = resolve(&geom, m_star, &kin, law, hist, dt);
+                    elastic += out.elastic_energy;
+                    self.grains.force[i] += out.force_on_i;
+                    self.grains.torque[i] += out.torque_on_i;
+                    rover_force -= out.force_on_i;
+                    rover_torque += out.torque_on_j;
+                    rover_contacts += 1;
                 }
             }
         }
@@ -908,51 +873,33 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     fn rover_wall_contacts(&mut self) -> Result<(Vec2<R>, R, u32, R), StepError> {
         let dt = self.p.dt;
         let r = self.rover;
+        let kin = Kinematics {
+            v_i: r.vel,
+            omega_i: r.omega,
+            v_j: Vec2::zeros(),
+            omega_j: R::ZERO,
+        };
         let mut force = Vec2::zeros();
         let mut torque = R::ZERO;
         let mut count = 0;
         let mut elastic = R::ZERO;
         let mut live = 0u32;
-        for k in 0..4 {
+        for (k, hists) in self.rover.wall_contacts.chunks_exact_mut(3).enumerate() {
             let c = r.corner(k);
-            let walls = [
-                (Vec2::new(R::ZERO, R::ONE), c.y),
-                (Vec2::new(R::ONE, R::ZERO), c.x),
-                (Vec2::new(-R::ONE, R::ZERO), self.p.width - c.x),
-            ];
-            for (w, (normal, gap)) in walls.iter().enumerate() {
-                let overlap = r.corner_radius - *gap;
-                let idx = k * 3 + w;
-                if overlap <= R::ZERO {
+            for (wall, hist) in Wall::ALL.into_iter().zip(hists) {
+                let Some(geom) = corner_wall(&c, r.corner_radius, &r.pos, wall, self.p.width)
+                else {
                     continue;
-                }
-                if overlap > r.corner_radius {
+                };
+                if geom.overlap > r.corner_radius {
                     return Err(StepError::Penetration { body: u32::MAX });
                 }
-                let geom = ContactGeometry {
-                    normal: *normal,
-                    overlap,
-                    r_star: r.corner_radius,
-                    m_star: r.mass,
-                    lever_i: c - r.pos - normal * (r.corner_radius - overlap),
-                    lever_j: Vec2::zeros(),
-                };
-                let kin = Kinematics {
-                    v_i: r.vel,
-                    omega_i: r.omega,
-                    v_j: Vec2::zeros(),
-                    omega_j: R::ZERO,
-                };
-                let hist = self
-                    .rover
-                    .wall_contacts
-                    .get_mut(idx)
-                    .ok_or(StepError::NonFinite { body: u32::MAX })?;
-                if r.wall_live & (1 << idx) == 0 {
-                    *hist = ContactHistory::default();
+                let bit = 1 << (k * 3 + wall.index() as usize);
+                if r.wall_live & bit == 0 {
+                    *hist = ContactHistory::NEW;
                 }
-                live |= 1 << idx;
-                let out = resolve(&geom, &kin, &r.wall_law, hist, dt);
+                live |= bit;
+                let out = resolve(&geom, r.mass, &kin, &r.wall_law, hist, dt);
                 force += out.force_on_i;
                 torque += out.torque_on_i;
                 elastic += out.elastic_energy;
@@ -1032,8 +979,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         }
         let (left, right) = (Partner::Wall(1).code(), Partner::Wall(2).code());
         self.contacts.for_each_slot_mut(|partner, history| {
-            history.tangential_spring = -history.tangential_spring;
-            history.rolling_moment = -history.rolling_moment;
+            history.tangential.spring = -history.tangential.spring;
+            history.rolling.moment = -history.rolling.moment;
             if partner == left {
                 right
             } else if partner == right {
@@ -1051,6 +998,22 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             .slots(owner)
             .find(|s| s.partner == partner.code())
             .map(|s| s.history)
+    }
+}
+
+/// Overlap beyond half of `radius` (the pair's effective radius; the sphere's own on the
+/// rover, corners included) is a numerical failure of sphere `i` (a time step too large
+/// for the impact speed), not a contact.
+#[inline]
+fn check_penetration<R: Real>(
+    geom: &ContactGeometry<R>,
+    radius: R,
+    i: usize,
+) -> Result<(), StepError> {
+    if geom.overlap > R::HALF * radius {
+        Err(StepError::Penetration { body: i as u32 })
+    } else {
+        Ok(())
     }
 }
 

@@ -1,28 +1,33 @@
-//! One contact, resolved: relative kinematics, then normal, tangential and rolling
-//! sub-laws, in that order (DESIGN §2.2).
+//! One contact, resolved (DESIGN §2.2): the relative kinematics once, then the normal,
+//! tangential and rolling sub-laws in that order, each with its own parameters
+//! ([`PairLaw`]) and its own per-contact state ([`ContactHistory`]).
 
-use super::normal::{hertz_energy, hertz_stiffness, normal_force};
-use super::rolling::rolling_torque;
-use super::store::ContactHistory;
-use super::tangential::tangential_force;
-use crate::material::PairLaw;
+use super::geometry::ContactGeometry;
+use super::mix::PairLaw;
+use super::normal::hertz_energy;
+use super::rolling::RollingState;
+use super::tangential::TangentialState;
 use crate::math::{Real, Vec2, cross, perp, spin_velocity};
 
-/// Where and how deep two bodies touch.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactGeometry<R: Real> {
-    /// Unit normal from body j to body i.
-    pub normal: Vec2<R>,
-    /// Overlap δ > 0 (m).
-    pub overlap: R,
-    /// Effective radius R* (1/R* = 1/R_i + 1/R_j; a flat face has R = ∞).
-    pub r_star: R,
-    /// Effective mass m* (1/m* = 1/m_i + 1/m_j; a wall has m = ∞).
-    pub m_star: R,
-    /// Contact point relative to body i's centre of mass.
-    pub lever_i: Vec2<R>,
-    /// Contact point relative to body j's centre of mass (zero for a wall).
-    pub lever_j: Vec2<R>,
+/// The per-contact state of the law: one part per sub-law with state (the normal sub-law
+/// has none), kept from first touch until separation.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable, serde::Serialize, serde::Deserialize,
+)]
+#[serde(bound = "")]
+pub struct ContactHistory<R: Real> {
+    /// Tangential spring.
+    pub tangential: TangentialState<R>,
+    /// Rolling moment.
+    pub rolling: RollingState<R>,
+}
+
+impl<R: Real> ContactHistory<R> {
+    /// The state of a new contact.
+    pub const NEW: Self = ContactHistory {
+        tangential: TangentialState { spring: R::ZERO },
+        rolling: RollingState { moment: R::ZERO },
+    };
 }
 
 /// Velocities of the two bodies.
@@ -55,10 +60,13 @@ pub struct ContactOutput<R: Real> {
     pub sliding: bool,
 }
 
-/// Resolve one contact for a step of length `dt`, updating its history.
+/// Resolve one contact of geometry `g` between bodies of effective mass `m_star`
+/// (1/m* = 1/m_i + 1/m_j; a wall has m = ∞) for a step of length `dt`, updating its
+/// history.
 #[inline]
 pub fn resolve<R: Real>(
     g: &ContactGeometry<R>,
+    m_star: R,
     k: &Kinematics<R>,
     law: &PairLaw<R>,
     history: &mut ContactHistory<R>,
@@ -72,38 +80,25 @@ pub fn resolve<R: Real>(
     let v_n = v_rel.dot(&n);
     let v_t = v_rel.dot(&t);
 
-    let s = hertz_stiffness(law.e_star, g.r_star, g.overlap);
-    let root_sm = (s.s_n * g.m_star).sqrt();
-    let gamma_n = law.damping * root_sm;
-    let f_n = normal_force(s.k_n, g.overlap, gamma_n, v_n);
-
-    let k_t = R::from_f64(8.0) * law.g_star * s.contact_radius;
-    let gamma_t = law.damping * root_sm * law.tangential_ratio;
-    let ft = tangential_force(
-        &mut history.tangential_spring,
-        k_t,
-        gamma_t,
-        v_t,
-        dt,
-        law.friction * f_n,
-    );
-
-    let k_r = law.rolling_stiffness_factor * s.k_n * g.r_star * g.r_star;
-    let m_r = rolling_torque(
-        &mut history.rolling_moment,
-        k_r,
+    let normal = law.normal.evaluate(g.overlap, g.r_star, m_star, v_n);
+    let ft = law
+        .tangential
+        .evaluate(&mut history.tangential, &normal, v_t, dt);
+    let m_r = law.rolling.evaluate(
+        &mut history.rolling,
+        &normal,
+        g.r_star,
         k.omega_i - k.omega_j,
         dt,
-        law.rolling_friction * g.r_star * f_n,
     );
 
-    let force = n * f_n + t * ft.force;
+    let force = n * normal.force + t * ft.force;
     ContactOutput {
         force_on_i: force,
         torque_on_i: cross(&g.lever_i, &force) + m_r,
         torque_on_j: -cross(&g.lever_j, &force) - m_r,
-        normal_force: f_n,
-        elastic_energy: hertz_energy(s.k_n, g.overlap),
+        normal_force: normal.force,
+        elastic_energy: hertz_energy(normal.stiffness, g.overlap),
         sliding: ft.sliding,
     }
 }
@@ -119,7 +114,6 @@ mod tests {
             normal: n,
             overlap: 1e-6,
             r_star: 5e-4,
-            m_star: 1e-6,
             lever_i: -n * 1e-3,
             lever_j: n * 1e-3,
         }
@@ -153,8 +147,8 @@ mod tests {
             lever_j: g.lever_i,
             ..g
         };
-        let a = resolve(&g, &k, &law, &mut ContactHistory::default(), 1e-6);
-        let b = resolve(&gs, &swapped, &law, &mut ContactHistory::default(), 1e-6);
+        let a = resolve(&g, 1e-6, &k, &law, &mut ContactHistory::default(), 1e-6);
+        let b = resolve(&gs, 1e-6, &swapped, &law, &mut ContactHistory::default(), 1e-6);
         assert!(
             crate::math::norm(&(a.force_on_i + b.force_on_i))
                 < 1e-15 * crate::math::norm(&a.force_on_i).max(1.0)

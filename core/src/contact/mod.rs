@@ -1,15 +1,25 @@
-//! The contact law of DESIGN §2.2, one sub-law per module, and per-contact history.
+//! The contact law of DESIGN §2.2 and its parts, one job per module:
 //!
-//! [`law::resolve`] computes the relative kinematics once, then the Hertz normal force
-//! ([`normal`]), the Mindlin tangential force with its Coulomb cap ([`tangential`]) and
-//! the EPSD rolling moment ([`rolling`]), updating the contact's [`ContactHistory`].
+//! * [`geometry`]: one pure function per pair of shapes (sphere–sphere, sphere–wall,
+//!   corner–wall, sphere–rover) giving a [`ContactGeometry`];
+//! * [`normal`], [`tangential`], [`rolling`]: the sub-laws, each with its parameters and
+//!   (tangential, rolling) its per-contact state;
+//! * [`mix`]: the mixing rule, the [`PairLaw`] a pair of materials uses;
+//! * [`damping`]: restitution e → damping ratio β;
+//! * [`law`]: [`resolve`], the sub-laws chained for one contact, and the per-contact
+//!   [`ContactHistory`];
+//! * [`store`]: the histories of a world's contacts in fixed memory.
 
 pub mod damping;
+pub mod geometry;
 pub mod law;
+pub mod mix;
 pub mod normal;
 pub mod rolling;
 pub mod store;
 pub mod tangential;
 
-pub use law::{ContactGeometry, ContactOutput, Kinematics, resolve};
-pub use store::{ContactHistory, ContactSlot, MAX_SPHERES, Partner, slot_bytes};
+pub use geometry::{ContactGeometry, Wall};
+pub use law::{ContactHistory, ContactOutput, Kinematics, resolve};
+pub use mix::PairLaw;
+pub use store::{ContactSlot, MAX_SPHERES, Partner, slot_bytes};

@@ -3,20 +3,9 @@
 //! A contact between spheres i < j lives in i's slots; contacts with walls and the
 //! rover live in the sphere's slots. A slot lives from first touch to separation.
 
+pub use super::law::ContactHistory;
 use crate::error::{Capacity, CapacityError};
 use crate::math::Real;
-
-/// Tangential spring and rolling moment of one contact.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable, serde::Serialize, serde::Deserialize,
-)]
-#[serde(bound = "")]
-pub struct ContactHistory<R: Real> {
-    /// Signed tangential spring length ξ along t = ẑ × n (m).
-    pub tangential_spring: R,
-    /// Accumulated rolling moment M_r on the owner (N m).
-    pub rolling_moment: R,
-}
 
 /// Who is on the other side of a contact.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -176,10 +165,7 @@ struct Sweep {
 }
 
 impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
-    const EMPTY_HISTORY: ContactHistory<R> = ContactHistory {
-        tangential_spring: R::ZERO,
-        rolling_moment: R::ZERO,
-    };
+    const EMPTY_HISTORY: ContactHistory<R> = ContactHistory::NEW;
     const _K_IS_POSITIVE: () = assert!(K >= 1, "K must be at least 1");
     const _N_FITS_A_CODE: () = assert!(N <= MAX_SPHERES, "N must be at most MAX_SPHERES");
     const _POOL_FITS_U32: () = assert!(N * K < u32::MAX as usize, "N · K must fit in u32");
@@ -602,7 +588,7 @@ mod tests {
             }
             s.visit(i)?;
             for p in *ps {
-                s.find_or_insert(i, *p)?.1.tangential_spring += 1.0;
+                s.find_or_insert(i, *p)?.1.tangential.spring += 1.0;
             }
         }
         s.end_sweep(contacts.len());
@@ -616,7 +602,7 @@ mod tests {
     ) -> Option<f64> {
         s.slots(owner)
             .find(|c| c.partner == p.code())
-            .map(|c| c.history.tangential_spring)
+            .map(|c| c.history.tangential.spring)
     }
 
     #[test]
@@ -781,8 +767,8 @@ mod tests {
         let slot = |p: Partner, x: f64| ContactSlot {
             partner: p.code(),
             history: ContactHistory {
-                tangential_spring: x,
-                rolling_moment: 0.0,
+                tangential: crate::contact::tangential::TangentialState { spring: x },
+                ..ContactHistory::NEW
             },
         };
         t.append(0, slot(s1, 5.0)).unwrap();

@@ -6,7 +6,30 @@
 //! signed length along t, so it turns with the contact and keeps its magnitude (the
 //! 2-D form of rotate-and-rescale).
 
+use super::normal::NormalForce;
 use crate::math::Real;
+
+/// Parameters of the tangential sub-law for one pair of materials.
+#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
+pub struct TangentialParams<R: Real> {
+    /// Effective shear modulus G*: 1/G* = 2(2−ν_i)(1+ν_i)/E_i + 2(2−ν_j)(1+ν_j)/E_j.
+    pub g_star: R,
+    /// √(k_t/S_n) = √(4 G*/E*): turns the normal damping γ_n ∝ √(S_n m*) into
+    /// γ_t ∝ √(k_t m*).
+    pub damping_ratio: R,
+    /// Coulomb friction μ.
+    pub friction: R,
+}
+
+/// Per-contact state of the tangential sub-law.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable, serde::Serialize, serde::Deserialize,
+)]
+#[serde(bound = "")]
+pub struct TangentialState<R: Real> {
+    /// Signed tangential spring length ξ along t = ẑ × n (m).
+    pub spring: R,
+}
 
 /// Result of the tangential sub-law.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,6 +38,37 @@ pub struct TangentialForce<R> {
     pub force: R,
     /// Whether the Coulomb cap was hit (sliding).
     pub sliding: bool,
+}
+
+impl<R: Real> TangentialParams<R> {
+    /// All zero (an unconfigured world).
+    pub const ZERO: Self = TangentialParams {
+        g_star: R::ZERO,
+        damping_ratio: R::ZERO,
+        friction: R::ZERO,
+    };
+
+    /// Advance `state` by the tangential relative velocity `v_t` over `dt` and return
+    /// the capped force, with the stiffness, damping and cap derived from `normal`.
+    #[inline]
+    pub fn evaluate(
+        &self,
+        state: &mut TangentialState<R>,
+        normal: &NormalForce<R>,
+        v_t: R,
+        dt: R,
+    ) -> TangentialForce<R> {
+        let k_t = R::from_f64(8.0) * self.g_star * normal.contact_radius;
+        let gamma_t = normal.damping * self.damping_ratio;
+        tangential_force(
+            &mut state.spring,
+            k_t,
+            gamma_t,
+            v_t,
+            dt,
+            self.friction * normal.force,
+        )
+    }
 }
 
 /// Advance the spring `xi` by `v_t dt` and return the capped force.
