@@ -619,7 +619,7 @@ fn hold_surface<R: Real, const N: usize, const K: usize, const C: usize>(
     let r_max = l.mean_radius * (1.0 + spread);
     let slack_x = 0.5 * (l.pitch_x - 2.0 * r_max);
     let mut k = 0usize;
-    let g = &mut world.grains;
+    let g = world.grains_mut();
     l.for_each_site(|x, y| {
         let _radius = uniform(&mut rng);
         let jitter = slack_x * (2.0 * uniform(&mut rng) - 1.0);
@@ -695,7 +695,7 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
                 block.y0 = block.y0.min(floor_under(world, &block, fine));
                 hold_surface(world, &block, params)?;
             }
-            let energy = world.grains.kinetic_energy().to_f64() / coarse as f64;
+            let energy = world.grains().kinetic_energy().to_f64() / coarse as f64;
             progress(world.time().to_f64(), energy);
             if world.steps() - start >= min_steps && energy < coarse_threshold {
                 break;
@@ -715,7 +715,7 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
         }
         let reach = params.substrate_grain * params.mean_radius * (1.0 + params.radius_spread);
         let (x_lo, x_hi) = (s.x0 - reach, s.x0 + s.columns as f64 * s.pitch_x + reach);
-        let g = &world.grains;
+        let g = &world.grains();
         let mut floor = 0.0f64;
         for i in fine..g.len() {
             if let (Some(p), Some(r)) = (g.pos.get(i), g.radius.get(i)) {
@@ -744,7 +744,7 @@ fn column_base<R: Real, const N: usize, const K: usize, const C: usize>(
     slack: f64,
     r_max: f64,
 ) -> f64 {
-    let g = &world.grains;
+    let g = &world.grains();
     let mut base = r_max;
     for (p, r) in g.pos.iter().zip(&g.radius).take(g.len()).skip(fine) {
         let (xs, ys, reach) = (p.x.to_f64(), p.y.to_f64(), r.to_f64() + r_max);
@@ -781,7 +781,7 @@ fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
     layer: &Layer,
     params: &BedParams,
 ) -> Result<(), BedError> {
-    let fine = (layer.count as usize).min(world.grains.len());
+    let fine = (layer.count as usize).min(world.grains().len());
     let r_max = layer.mean_radius * (1.0 + params.radius_spread);
     let slack = 0.5 * (layer.pitch_x - 2.0 * r_max);
     let pitch = layer.pitch_y;
@@ -832,7 +832,7 @@ fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
                 at_level -= 1;
             }
             let jitter = slack * (2.0 * uniform(&mut rng) - 1.0);
-            let g = &mut world.grains;
+            let g = world.grains_mut();
             if let (Some(p), Some(v), Some(w)) =
                 (g.pos.get_mut(i), g.vel.get_mut(i), g.omega.get_mut(i))
             {
@@ -856,7 +856,7 @@ fn floor_under<R: Real, const N: usize, const K: usize, const C: usize>(
     fine: usize,
 ) -> f64 {
     let (x_lo, x_hi) = (block.x0, block.x0 + block.columns as f64 * block.pitch_x);
-    let g = &world.grains;
+    let g = &world.grains();
     let mut floor = 0.0f64;
     for (p, r) in g.pos.iter().zip(&g.radius).take(g.len()).skip(fine) {
         let (x, y, r) = (p.x.to_f64(), p.y.to_f64(), r.to_f64());
@@ -885,8 +885,8 @@ fn finish_settling<R: Real, const N: usize, const K: usize, const C: usize>(
         for _ in 0..CHECK_EVERY {
             world.step()?;
         }
-        let n = world.grains.active_count().max(1);
-        settle_energy = world.grains.kinetic_energy().to_f64() / n as f64;
+        let n = world.grains().active_count().max(1);
+        settle_energy = world.grains().kinetic_energy().to_f64() / n as f64;
         progress(world.time().to_f64(), settle_energy);
         if world.steps() - start >= min_steps && settle_energy < threshold {
             break;
@@ -930,7 +930,7 @@ pub fn bed_stats<R: Real, const N: usize, const K: usize, const C: usize>(
     world: &World<R, N, K, C>,
     mean_radius: f64,
 ) -> BedStats {
-    let g = &world.grains;
+    let g = &world.grains();
     let n = g.len();
     let width = world.width().to_f64();
     let bin = 2.0 * mean_radius;
@@ -1008,7 +1008,7 @@ pub fn surface_relief<R: Real, const N: usize, const K: usize, const C: usize>(
     }
     let columns = (libm::ceil((x1 - x0) / column) as usize).clamp(1, 512);
     let mut tops = [0.0f64; 512];
-    let g = &world.grains;
+    let g = &world.grains();
     for ((p, r), a) in g.pos.iter().zip(&g.radius).zip(&g.active).take(g.len()) {
         let x = p.x.to_f64();
         if !*a || x < x0 || x >= x1 {
@@ -1097,7 +1097,7 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
     config: &WorldConfig,
     buf: &mut [u8],
 ) -> Result<usize, BedError> {
-    let g = &world.grains;
+    let g = &world.grains();
     let mut at = 0;
     let header = BedHeader {
         magic: MAGIC,
@@ -1214,7 +1214,7 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
                 cast(rec.radius),
             )
             .map_err(|_| BedError::Decode)? as usize;
-        let g = &mut world.grains;
+        let g = world.grains_mut();
         if let (Some(v), Some(w), Some(f), Some(t), Some(act)) = (
             g.vel.get_mut(idx),
             g.omega.get_mut(idx),
@@ -1345,9 +1345,7 @@ mod tests {
         );
         let mut w = W::new();
         place_lattice(&mut w, &p).unwrap();
-        assert_eq!(w.grains.len(), 278);
-        w.grid
-            .rebuild(&w.grains.pos, &w.grains.active, w.grains.len());
+        assert_eq!(w.grains().len(), 278);
         let mut overlaps = 0;
         w.for_each_overlap(|_, _, _| overlaps += 1);
         assert_eq!(overlaps, 0);
@@ -1381,14 +1379,14 @@ mod tests {
         place_lattice(&mut w, &p).unwrap();
         // A substrate with a 3 mm step: its columns left of the box's middle raised.
         let fine = s.count as usize;
-        for i in fine..w.grains.len() {
-            if w.grains.pos[i].x < 0.03 {
-                w.grains.pos[i].y += 3.0e-3;
+        for i in fine..w.grains().len() {
+            if w.grains().pos[i].x < 0.03 {
+                w.grains_mut().pos[i].y += 3.0e-3;
             }
         }
-        let before = w.grains.pos;
+        let before = w.grains().pos;
         fill_to_level(&mut w, s, &p).unwrap();
-        let g = &w.grains;
+        let g = &w.grains();
         assert_eq!(
             &g.pos[fine..g.len()],
             &before[fine..g.len()],
@@ -1420,8 +1418,6 @@ mod tests {
         let per_column = (right as f64 - left as f64) / 10.0;
         assert!((1.2..3.2).contains(&per_column), "{count:?}");
         // Nothing overlaps.
-        w.grid
-            .rebuild(&w.grains.pos, &w.grains.active, w.grains.len());
         let mut overlaps = 0;
         w.for_each_overlap(|_, _, _| overlaps += 1);
         assert_eq!(overlaps, 0);
@@ -1448,7 +1444,7 @@ mod tests {
             load_converted::<f64, _, 400, 6, 4096>(&mut v, &buf[..n]),
             Ok(cfg)
         );
-        let (a, b) = (&w.grains, &v.grains);
+        let (a, b) = (&w.grains(), &v.grains());
         assert_eq!((a.len(), v.steps()), (b.len(), w.steps()));
         for i in 0..a.len() {
             assert_eq!(b.pos[i].x, a.pos[i].x as f32);
@@ -1524,9 +1520,7 @@ mod tests {
         }] {
             let mut w = W::new();
             place_lattice(&mut w, &p).unwrap();
-            assert_eq!(w.grains.len(), p.count as usize);
-            w.grid
-                .rebuild(&w.grains.pos, &w.grains.active, w.grains.len());
+            assert_eq!(w.grains().len(), p.count as usize);
             let mut overlaps = 0;
             w.for_each_overlap(|_, _, _| overlaps += 1);
             assert_eq!(overlaps, 0, "{p:?}");

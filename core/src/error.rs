@@ -105,6 +105,8 @@ pub enum Capacity {
     Contacts,
     /// Grid cells (const generic C).
     Cells,
+    /// The neighbour list (N · [`crate::neighbours::ENTRIES_PER_SPHERE`] entries).
+    Neighbours,
     /// Contacts of the rover (const generic of the rover contact list).
     RoverContacts,
     /// A caller's byte buffer.

@@ -33,6 +33,7 @@ pub mod error;
 pub mod grains;
 pub mod grid;
 pub mod material;
+pub mod neighbours;
 pub mod world;
 
 pub use error::{Capacity, CapacityError, ParamError, SetupError, StepError};

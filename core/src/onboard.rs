@@ -514,7 +514,7 @@ mod tests {
         world.configure(&cfg).unwrap();
         assert_eq!(world.grid.cells(), cfg.grid_cells());
         bed::place_lattice(&mut world, &p).unwrap();
-        assert_eq!(world.grains.len(), PATCH_CAPACITY);
+        assert_eq!(world.grains().len(), PATCH_CAPACITY);
         let cells = cfg.grid_cells();
         assert!(
             cells > PATCH_CELLS * 99 / 100,
@@ -531,8 +531,8 @@ mod tests {
         let mut world = GradedPatchWorld::new();
         world.configure(&cfg).unwrap();
         bed::place_lattice(&mut world, &p).unwrap();
-        assert_eq!(world.grains.len(), GRADED_SPHERES as usize);
-        let fine = world.grains.species.iter().take(world.grains.len());
+        assert_eq!(world.grains().len(), GRADED_SPHERES as usize);
+        let fine = world.grains().species.iter().take(world.grains().len());
         assert_eq!(
             fine.filter(|&&s| s == crate::world::FINE).count(),
             GRADED_SURFACE_SPHERES as usize
@@ -541,11 +541,12 @@ mod tests {
         // level fill takes the lowest sites).
         assert_eq!(p.count - p.surface_count, 15 * 94);
         assert_eq!(p.surface_count, 17 * 70 + 30);
-        // 191 736 B of static RAM (66 B per sphere with its 2 pool entries, 4 B per cell,
-        // 876 B of the rest): within the study's 224 KiB budget (229 376 B), which leaves
-        // 32 KiB of 256 KiB for the stack (5 KiB peak) and the rest of the flight software.
+        // Static RAM: 78 B per sphere (66 B with its 2 contact-pool entries, 12 B of
+        // neighbour list), 4 B per cell, 908 B of the rest: within the study's 224 KiB
+        // budget (229 376 B), which leaves 32 KiB of 256 KiB for the stack (5 KiB peak)
+        // and the rest of the flight software.
         let size = core::mem::size_of::<GradedPatchWorld>();
         assert!(size <= 224 * 1024, "{size} B");
-        assert_eq!(size, 2630 * 66 + 4320 * 4 + 876);
+        assert_eq!(size, 2630 * 78 + 4320 * 4 + 908);
     }
 }

@@ -2,20 +2,23 @@
 //! and one time step as a fixed sequence of stages (DESIGN §2.3–2.4).
 //!
 //! Step: half kick and drift (velocity Verlet) → retire ejecta → rebuild the cell grid
-//! → one force evaluation (gravity, sphere–sphere, sphere–wall) visiting pairs in
-//! canonical order → half kick → blow-up checks.
+//! and the neighbour list if a pair may have closed its skin ([`crate::neighbours`]) →
+//! one force evaluation (gravity, sphere–sphere, sphere–wall, sphere–rover, rover–wall)
+//! visiting pairs in canonical order → half kick → blow-up checks.
 
 use crate::contact::damping::DampingModel;
 use crate::contact::geometry::{
     ContactGeometry, Wall, corner_wall, sphere_rounded_square, sphere_sphere, sphere_wall,
 };
 use crate::contact::store::ContactStore;
+use crate::contact::store::MAX_PER_OWNER;
 use crate::contact::{ContactHistory, Kinematics, PairLaw, Partner, resolve};
-use crate::error::{ParamError, SetupError, StepError};
+use crate::error::{Capacity, CapacityError, ParamError, SetupError, StepError};
 use crate::grains::{Grains, check_radius};
 use crate::grid::Grid;
 use crate::material::Material;
 use crate::math::{Digest, Real, Vec2, lit};
+use crate::neighbours::{NeighbourList, SKIN_FRACTION};
 use crate::rover::{RoverBody, TorquerParams};
 
 /// How the time step is chosen.
@@ -198,6 +201,10 @@ pub(crate) struct Derived<R: Real> {
     pub min_radius: R,
     pub max_radius: R,
     pub coarse_grain: R,
+    /// Skin of the neighbour list (m).
+    pub skin: R,
+    /// Bound on the rounding of one position update (m), see [`crate::neighbours`].
+    pub position_rounding: R,
     pub sand: Material,
     pub coarse_sand: Material,
     pub wall: Material,
@@ -238,10 +245,12 @@ impl<R: Real> Energy<R> {
 /// host, `bytemuck::zeroed_box` gives one on the heap without touching the stack.
 #[derive(Clone, Copy, bytemuck::Zeroable)]
 pub struct World<R: Real, const N: usize, const K: usize, const C: usize> {
-    /// The spheres.
-    pub grains: Grains<R, N>,
+    /// The spheres ([`Self::grains`]; changed only through [`Self::grains_mut`], which
+    /// invalidates the neighbour list).
+    pub(crate) grains: Grains<R, N>,
     pub(crate) contacts: ContactStore<R, N, K>,
     pub(crate) grid: Grid<R, N, C>,
+    pub(crate) neighbours: NeighbourList<R, N>,
     pub(crate) p: Derived<R>,
     pub(crate) configured: bool,
     pub(crate) step: u64,
@@ -258,6 +267,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             grains: Grains::new(),
             contacts: ContactStore::new(),
             grid: Grid::new(),
+            neighbours: NeighbourList::new(),
             p: Derived {
                 sand_laws: [PairLaw::ZERO; 3],
                 wall_laws: [PairLaw::ZERO; 2],
@@ -269,6 +279,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 min_radius: R::ZERO,
                 max_radius: R::ZERO,
                 coarse_grain: R::ZERO,
+                skin: R::ZERO,
+                position_rounding: R::ZERO,
                 sand: Material::ZERO,
                 coarse_sand: Material::ZERO,
                 wall: Material::ZERO,
@@ -331,6 +343,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             min_radius: lit(cfg.min_radius),
             max_radius: lit(cfg.max_radius),
             coarse_grain: lit(cfg.coarse_grain),
+            skin: lit(SKIN_FRACTION * cfg.min_radius),
+            position_rounding: R::EPSILON * (width + height),
             sand: cfg.sand,
             coarse_sand: coarse,
             wall: cfg.wall,
@@ -339,6 +353,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.grains.clear();
         self.grains.density = [lit(fine.density), lit(coarse.density)];
         self.contacts.clear();
+        self.neighbours.reset();
         self.configured = true;
         self.step = 0;
         self.ejected = 0;
@@ -422,6 +437,29 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.p.coarse_sand
     }
 
+    /// The spheres.
+    #[inline]
+    pub fn grains(&self) -> &Grains<R, N> {
+        &self.grains
+    }
+
+    /// The spheres, to change them outside a step (positions, velocities, …). The
+    /// neighbour list is rebuilt at the next step.
+    pub fn grains_mut(&mut self) -> &mut Grains<R, N> {
+        self.neighbours.invalidate();
+        &mut self.grains
+    }
+
+    /// Neighbour-list builds since the world was configured.
+    pub fn neighbour_builds(&self) -> u64 {
+        self.neighbours.builds()
+    }
+
+    /// Entries of the neighbour list in use (pairs within reach + skin at its last build).
+    pub fn neighbour_entries(&self) -> usize {
+        self.neighbours.len()
+    }
+
     /// Add a sphere at rest. Its species follows from its radius: fine in
     /// [r_min, r_max], coarse in F × [r_min, r_max] in a graded world.
     ///
@@ -452,6 +490,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         }
         let i = self.grains.push(pos, radius, species)?;
         self.contacts.clear_owner(i as usize);
+        self.neighbours.invalidate();
         Ok(i)
     }
 
@@ -608,9 +647,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         if !self.configured {
             return Err(StepError::NonFinite { body: u32::MAX });
         }
-        let ejected = self.kick_drift();
-        let n = self.grains.len();
-        self.grid.rebuild(&self.grains.pos, &self.grains.active, n);
+        let (ejected, moved) = self.kick_drift();
+        if ejected > 0 || !self.neighbours.advance(moved, self.p.skin) {
+            self.rebuild_neighbours()?;
+        }
         self.evaluate_forces()?;
         self.kick();
         self.check_state()?;
@@ -621,13 +661,25 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         })
     }
 
+    /// Sort the spheres into the grid and list every pair within reach + skin.
+    fn rebuild_neighbours(&mut self) -> Result<(), StepError> {
+        let g = &self.grains;
+        let n = g.len();
+        self.grid.rebuild(&g.pos, &g.active, n);
+        self.neighbours
+            .build(&self.grid, &g.pos, &g.radius, &g.active, n, self.p.skin)?;
+        Ok(())
+    }
+
     /// First half of velocity Verlet: v += a Δt/2, x += v Δt; retire spheres above the top.
+    /// Returns the spheres retired and a bound on how far any sphere moved (m).
     #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
-    fn kick_drift(&mut self) -> u32 {
+    fn kick_drift(&mut self) -> (u32, R) {
         let dt = self.p.dt;
         let h = R::HALF * dt;
         let g = &mut self.grains;
         let mut ejected = 0;
+        let mut v_max_sq = R::ZERO;
         for i in 0..g.len() {
             if !g.active[i] {
                 continue;
@@ -635,7 +687,9 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             let (inv_mass, inv_inertia) = g.inverse_mass_and_inertia(i);
             g.vel[i] += g.force[i] * (inv_mass * h);
             g.omega[i] += g.torque[i] * inv_inertia * h;
-            g.pos[i] += g.vel[i] * dt;
+            let v = g.vel[i];
+            v_max_sq = v_max_sq.max(v.dot(&v));
+            g.pos[i] += v * dt;
             if g.pos[i].y - g.radius[i] > self.p.height {
                 g.active[i] = false;
                 ejected += 1;
@@ -659,7 +713,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             r.angle += r.omega * dt;
             r.rot = (r.angle.cos(), r.angle.sin());
         }
-        ejected
+        (ejected, v_max_sq.sqrt() * dt + self.p.position_rounding)
     }
 
     /// Second half of velocity Verlet: v += a Δt/2 with the new forces.
@@ -724,13 +778,13 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         Ok(())
     }
 
-    /// Gravity plus every contact, in canonical order: for each sphere i, its partners
-    /// j > i from the 3 × 3 cells around it (cells in row order, indices increasing),
-    /// then floor, left wall, right wall, then the rover; last the rover's corners on the
-    /// walls.
+    /// Gravity plus every contact, in canonical order: for each sphere i, its touching
+    /// partners j > i in the order of a scan of the 3 × 3 cells around it (cells in row
+    /// order, indices increasing), then floor, left wall, right wall, then the rover; last
+    /// the rover's corners on the walls.
     #[allow(
         clippy::indexing_slicing,
-        reason = "sphere indices come from the grid, < len() <= N"
+        reason = "sphere indices come from the neighbour list, < len() <= N"
     )]
     fn evaluate_forces(&mut self) -> Result<(), StepError> {
         let n = self.grains.len();
@@ -760,40 +814,48 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             let pi = self.grains.pos[i];
             let ri = self.grains.radius[i];
             let species_i = self.grains.species[i] & 1;
-            let (cx, cy) = self.grid.cell_of(i);
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    for &j in self.grid.cell(cx + dx, cy + dy) {
-                        let j = j as usize;
-                        if j <= i {
-                            continue;
-                        }
-                        let rj = self.grains.radius[j];
-                        let Some(geom) = sphere_sphere(&pi, ri, &self.grains.pos[j], rj) else {
-                            continue;
-                        };
-                        check_penetration(&geom, geom.r_star, i)?;
-                        let (mi, mj) = (self.grains.mass(i), self.grains.mass(j));
-                        let kin = Kinematics {
-                            v_i: self.grains.vel[i],
-                            omega_i: self.grains.omega[i],
-                            v_j: self.grains.vel[j],
-                            omega_j: self.grains.omega[j],
-                        };
-                        let law =
-                            &self.p.sand_laws[(species_i + (self.grains.species[j] & 1)) as usize];
-                        let hist = self
-                            .contacts
-                            .find_or_insert(i, Partner::Sphere(j as u32))?
-                            .1;
-                        let out = resolve(&geom, mi * mj / (mi + mj), &kin, law, hist, dt);
-                        elastic += out.elastic_energy;
-                        self.grains.force[i] += out.force_on_i;
-                        self.grains.force[j] -= out.force_on_i;
-                        self.grains.torque[i] += out.torque_on_i;
-                        self.grains.torque[j] += out.torque_on_j;
-                    }
-                }
+            // The touching partners j > i from the neighbour list, resolved in the order a
+            // scan of the current cells would visit them (cells in row order around i,
+            // indices increasing): the same sums, bit for bit, as a grid scan every step.
+            let (cx, cy) = self.grid.coords(&pi);
+            let mut touching = heapless::Vec::<(u32, ContactGeometry<R>), MAX_PER_OWNER>::new();
+            for &j in self.neighbours.partners(i) {
+                let ju = j as usize;
+                let pj = self.grains.pos[ju];
+                let Some(geom) = sphere_sphere(&pi, ri, &pj, self.grains.radius[ju]) else {
+                    continue;
+                };
+                let (jx, jy) = self.grid.coords(&pj);
+                let cell_rank = scan_rank(jy, cy) * 3 + scan_rank(jx, cx);
+                touching
+                    .push(((cell_rank << 16) | u32::from(j), geom))
+                    .map_err(|_| CapacityError {
+                        what: Capacity::ContactsPerParticle,
+                        limit: MAX_PER_OWNER as u32,
+                    })?;
+            }
+            sort_by_rank(&mut touching);
+            for (rank, geom) in &touching {
+                let j = (rank & 0xffff) as usize;
+                check_penetration(geom, geom.r_star, i)?;
+                let (mi, mj) = (self.grains.mass(i), self.grains.mass(j));
+                let kin = Kinematics {
+                    v_i: self.grains.vel[i],
+                    omega_i: self.grains.omega[i],
+                    v_j: self.grains.vel[j],
+                    omega_j: self.grains.omega[j],
+                };
+                let law = &self.p.sand_laws[(species_i + (self.grains.species[j] & 1)) as usize];
+                let hist = self
+                    .contacts
+                    .find_or_insert(i, Partner::Sphere(j as u32))?
+                    .1;
+                let out = resolve(geom, mi * mj / (mi + mj), &kin, law, hist, dt);
+                elastic += out.elastic_energy;
+                self.grains.force[i] += out.force_on_i;
+                self.grains.force[j] -= out.force_on_i;
+                self.grains.torque[i] += out.torque_on_i;
+                self.grains.torque[j] += out.torque_on_j;
             }
             let kin = Kinematics {
                 v_i: self.grains.vel[i],
@@ -910,39 +972,40 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         Ok((force, torque, count, elastic))
     }
 
-    /// Call `f(i, partner, overlap)` for every geometric overlap (sphere–sphere pairs with
-    /// i < j from the grid of the last step, then walls).
+    /// Call `f(i, partner, overlap)` for every geometric overlap: sphere–sphere pairs
+    /// with i < j (from the neighbour list when it is valid, by testing every pair when
+    /// it is not, e.g. before the first step), then walls.
     pub fn for_each_overlap(&self, mut f: impl FnMut(usize, Partner, R)) {
         let g = &self.grains;
-        for i in 0..g.len() {
-            let (Some(&pi), Some(&ri), Some(&ai)) =
-                (g.pos.get(i), g.radius.get(i), g.active.get(i))
-            else {
-                continue;
-            };
-            if !ai {
+        let n = g.len();
+        let active = |i: usize| g.active.get(i).copied().unwrap_or(false);
+        for (i, (pi, ri)) in g.pos.iter().zip(&g.radius).take(n).enumerate() {
+            if !active(i) {
                 continue;
             }
-            let (cx, cy) = self.grid.cell_of(i);
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    for &j in self.grid.cell(cx + dx, cy + dy) {
-                        let j = j as usize;
-                        if j <= i {
-                            continue;
-                        }
-                        if let (Some(&pj), Some(&rj)) = (g.pos.get(j), g.radius.get(j)) {
-                            let overlap = ri + rj - crate::math::norm(&(pi - pj));
-                            if overlap > R::ZERO {
-                                f(i, Partner::Sphere(j as u32), overlap);
-                            }
-                        }
+            let mut pair = |j: usize| {
+                if let (Some(pj), Some(rj)) = (g.pos.get(j), g.radius.get(j))
+                    && active(j)
+                {
+                    let overlap = *ri + *rj - crate::math::norm(&(*pi - *pj));
+                    if overlap > R::ZERO {
+                        f(i, Partner::Sphere(j as u32), overlap);
                     }
                 }
+            };
+            if self.neighbours.is_valid() {
+                for &j in self.neighbours.partners(i) {
+                    pair(j as usize);
+                }
+            } else {
+                for j in i + 1..n {
+                    pair(j);
+                }
             }
-            for (w, gap) in [pi.y, pi.x, self.p.width - pi.x].into_iter().enumerate() {
-                if ri - gap > R::ZERO {
-                    f(i, Partner::Wall(w as u8), ri - gap);
+            for wall in Wall::ALL {
+                let gap = wall.gap(pi, self.p.width);
+                if *ri - gap > R::ZERO {
+                    f(i, Partner::Wall(wall.index()), *ri - gap);
                 }
             }
         }
@@ -960,6 +1023,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             return Err(ParamError::Rover);
         }
         let w = self.p.width;
+        self.neighbours.invalidate();
         let g = &mut self.grains;
         let n = g.len();
         for ((((p, v), om), f), t) in g
@@ -998,6 +1062,31 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             .slots(owner)
             .find(|s| s.partner == partner.code())
             .map(|s| s.history)
+    }
+}
+
+/// Rank 0, 1 or 2 of a cell coordinate `c` relative to `of` (c = of − 1, of, of + 1):
+/// touching spheres lie in adjacent cells; anything else is clamped.
+#[inline]
+fn scan_rank(c: u32, of: u32) -> u32 {
+    (c + 1).saturating_sub(of).min(2)
+}
+
+/// Sort touching contacts by rank (insertion sort: a handful, nearly always in order).
+#[inline]
+fn sort_by_rank<T: Copy, const M: usize>(v: &mut heapless::Vec<(u32, T), M>) {
+    for k in 1..v.len() {
+        let mut m = k;
+        while m > 0 {
+            let (Some(a), Some(b)) = (v.get(m - 1), v.get(m)) else {
+                break;
+            };
+            if a.0 <= b.0 {
+                break;
+            }
+            v.swap(m - 1, m);
+            m -= 1;
+        }
     }
 }
 

@@ -122,7 +122,7 @@ impl BedCache {
         let report = bed::build_bed_with_progress(&mut *world, params, &mut |t, _| progress(t))
             .map_err(|e| anyhow!("preparing the bed: {e}"))?;
         let cfg = params.world_config().map_err(|e| anyhow!("{e}"))?;
-        let mut buf = vec![0u8; 1024 + world.grains.len() * 400];
+        let mut buf = vec![0u8; 1024 + world.grains().len() * 400];
         let n = bed::save(&*world, &cfg, &mut buf).map_err(|e| anyhow!("saving the bed: {e}"))?;
         std::fs::create_dir_all(&self.dir)
             .with_context(|| format!("creating {}", self.dir.display()))?;
@@ -204,7 +204,7 @@ mod tests {
                 w.configure(&p.world_config().unwrap()).unwrap();
                 bed::place_lattice(&mut *w, &p).unwrap();
                 w.configure(&p.world_config().unwrap()).unwrap();
-                (w.grains.len(), w.contact_count())
+                (w.grains().len(), w.contact_count())
             })
             .unwrap();
         assert_eq!(worker.join().unwrap(), (0, 0));

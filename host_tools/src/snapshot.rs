@@ -24,7 +24,7 @@ pub struct Snapshot {
 impl Snapshot {
     /// Copy the state of `world`.
     pub fn capture(world: &HostWorld, label: &str, time: f64) -> Self {
-        let g = &world.grains;
+        let g = &world.grains();
         let n = g.len();
         let spheres = (0..n)
             .filter(|&i| g.active.get(i).copied().unwrap_or(false))

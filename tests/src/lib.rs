@@ -150,7 +150,7 @@ fn overlap_of<R: Real, const N: usize, const K: usize, const C: usize>(
     i: usize,
     target: Target,
 ) -> f64 {
-    let g = &w.grains;
+    let g = &w.grains();
     let (pi, ri) = (g.pos[i], g.radius[i].to_f64());
     match target {
         Target::Sphere(j) => {
@@ -185,13 +185,13 @@ pub fn record_impact<R: Real, const N: usize, const K: usize, const C: usize>(
         Target::Floor => None,
     };
     let mut out = Impact {
-        v_i: [vel(&w.grains.vel[i]), [0.0; 2]],
-        w_i: [w.grains.omega[i].to_f64(), 0.0],
+        v_i: [vel(&w.grains().vel[i]), [0.0; 2]],
+        w_i: [w.grains().omega[i].to_f64(), 0.0],
         ..Impact::default()
     };
     if let Some(j) = j {
-        out.v_j[0] = vel(&w.grains.vel[j]);
-        out.w_j[0] = w.grains.omega[j].to_f64();
+        out.v_j[0] = vel(&w.grains().vel[j]);
+        out.w_j[0] = w.grains().omega[j].to_f64();
     }
     let mut prev = overlap_of(w, i, target);
     let mut start = None;
@@ -207,7 +207,7 @@ pub fn record_impact<R: Real, const N: usize, const K: usize, const C: usize>(
             }
             out.steps += 1;
             history.push(d);
-            let f = w.grains.force[i];
+            let f = w.grains().force[i];
             let fm = (f.x.to_f64().powi(2) + f.y.to_f64().powi(2)).sqrt();
             out.max_force = out.max_force.max(fm);
         } else if let Some(t0) = start {
@@ -234,11 +234,11 @@ pub fn record_impact<R: Real, const N: usize, const K: usize, const C: usize>(
             };
             // one more step so the velocities are free-flight ones
             w.step()?;
-            out.v_i[1] = vel(&w.grains.vel[i]);
-            out.w_i[1] = w.grains.omega[i].to_f64();
+            out.v_i[1] = vel(&w.grains().vel[i]);
+            out.w_i[1] = w.grains().omega[i].to_f64();
             if let Some(j) = j {
-                out.v_j[1] = vel(&w.grains.vel[j]);
-                out.w_j[1] = w.grains.omega[j].to_f64();
+                out.v_j[1] = vel(&w.grains().vel[j]);
+                out.w_j[1] = w.grains().omega[j].to_f64();
             }
             return Ok(out);
         }

@@ -276,11 +276,11 @@ fn blow_up_is_detected() {
     let mut w: Box<W> = bytemuck::zeroed_box();
     w.configure(&valid()).unwrap();
     w.add_sphere(Vec2::new(0.005, 0.005), 6.3e-4).unwrap();
-    w.grains.vel[0] = Vec2::new(100.0, 0.0); // above max_speed = 50
+    w.grains_mut().vel[0] = Vec2::new(100.0, 0.0); // above max_speed = 50
     assert_eq!(w.step(), Err(StepError::Runaway { body: 0 }));
     w.configure(&valid()).unwrap();
     w.add_sphere(Vec2::new(0.005, 0.005), 6.3e-4).unwrap();
-    w.grains.vel[0] = Vec2::new(f64::NAN, 0.0);
+    w.grains_mut().vel[0] = Vec2::new(f64::NAN, 0.0);
     assert_eq!(w.step(), Err(StepError::NonFinite { body: 0 }));
     // two spheres placed almost on top of each other
     w.configure(&valid()).unwrap();

@@ -83,7 +83,7 @@ fn bed_is_at_rest_after_switch_to_scenario_gravity() {
     let mut w: Box<W> = bytemuck::zeroed_box();
     let rep = build_bed(&mut *w, &p).expect("bed settles");
     let m = 4.0 / 3.0 * std::f64::consts::PI * 6.3e-4f64.powi(3) * 2650.0;
-    let ke = |w: &W| w.grains.kinetic_energy() / w.grains.active_count().max(1) as f64;
+    let ke = |w: &W| w.grains().kinetic_energy() / w.grains().active_count().max(1) as f64;
     eprintln!(
         "after settle: {:.3e} J/sphere (threshold {:.3e}); after relax ({} steps): {:.3e} J/sphere, rms speed {:.3e} m/s",
         rep.settle_energy,

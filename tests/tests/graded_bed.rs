@@ -59,9 +59,9 @@ fn collide(coarse_grain: f64, r: f64, v: f64) -> (hop_tests::Impact, f64) {
     let b = w
         .add_sphere(Vec2::new(0.025 + r + 1e-6, y), r)
         .expect("add") as usize;
-    w.grains.vel[a] = Vec2::new(v, 0.0);
-    w.grains.vel[b] = Vec2::new(-v, 0.0);
-    let m = w.grains.mass(a);
+    w.grains_mut().vel[a] = Vec2::new(v, 0.0);
+    w.grains_mut().vel[b] = Vec2::new(-v, 0.0);
+    let m = w.grains().mass(a);
     let imp = record_impact(&mut *w, a, Target::Sphere(b), 200_000).expect("impact");
     (imp, m)
 }
@@ -106,12 +106,12 @@ fn species_follow_the_radius() {
     let p = Vec2::new(0.01, 0.01);
     let fine = w.add_sphere(p, 5.0e-4).expect("fine") as usize;
     let coarse = w.add_sphere(Vec2::new(0.03, 0.01), 1.0e-3).expect("coarse") as usize;
-    assert_eq!(w.grains.species[fine], FINE);
-    assert_eq!(w.grains.species[coarse], COARSE);
+    assert_eq!(w.grains().species[fine], FINE);
+    assert_eq!(w.grains().species[coarse], COARSE);
     let rho = 2650.0;
     let m = |r: f64, rho: f64| 4.0 / 3.0 * std::f64::consts::PI * r * r * r * rho;
-    assert!(rel_err(w.grains.mass(fine), m(5.0e-4, rho)) < 1e-12);
-    assert!(rel_err(w.grains.mass(coarse), m(1.0e-3, rho / 2.0)) < 1e-12);
+    assert!(rel_err(w.grains().mass(fine), m(5.0e-4, rho)) < 1e-12);
+    assert!(rel_err(w.grains().mass(coarse), m(1.0e-3, rho / 2.0)) < 1e-12);
     for r in [7.0e-4, 1.2e-3, 4.0e-4] {
         assert_eq!(
             w.add_sphere(Vec2::new(0.02, 0.02), r),
@@ -159,7 +159,7 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
     let p = graded_bed();
     let mut w: Box<Bed> = bytemuck::zeroed_box();
     let rep = build_bed(&mut *w, &p).expect("graded bed settles");
-    let g = &w.grains;
+    let g = &w.grains();
     let n = g.len();
     eprintln!(
         "graded bed: {} spheres, settle {} + relax {} steps, surface {:.4} m, max overlap/r {:.4}",
@@ -264,7 +264,7 @@ fn an_inlaid_layer_settles_level_with_its_shoulders() {
     p.surface_inlaid = true;
     let mut w: Box<Bed> = bytemuck::zeroed_box();
     let rep = build_bed(&mut *w, &p).expect("inlaid bed settles");
-    let g = &w.grains;
+    let g = &w.grains();
     assert_eq!(rep.stats.spheres, 278, "no sphere lost");
     assert!(rep.stats.max_overlap_ratio < 0.01);
     // Confined: every fine sphere stays in the pocket, give or take one coarse radius
@@ -313,7 +313,7 @@ fn a_level_filled_layer_does_not_copy_the_substrates_waves() {
         let rep = build_bed(&mut *w, &p).expect("bed settles");
         assert_eq!(rep.stats.spheres, 422, "no sphere lost");
         assert!(rep.stats.max_overlap_ratio < 0.01);
-        assert_fine_on_top(&w.grains, 0.01, 0.05);
+        assert_fine_on_top(w.grains(), 0.01, 0.05);
         let r = surface_relief(&*w, 0.01, 0.05, 2.0 * 6.3e-4).expect("strip");
         eprintln!(
             "level {level}: column tops {:.5}–{:.5} m, relief {:.2} mm",

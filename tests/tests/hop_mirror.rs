@@ -23,7 +23,7 @@ type W = World<f64, 2048, 8, 16384>;
 
 fn max_mirror_error(a: &W, b: &W) -> f64 {
     let wd = a.width();
-    let (ga, gb) = (&a.grains, &b.grains);
+    let (ga, gb) = (&a.grains(), &b.grains());
     assert_eq!(ga.len(), gb.len());
     let mut e = 0.0f64;
     for i in 0..ga.len() {

@@ -217,7 +217,7 @@ fn clear_ahead_follows_relative_straight_lines() {
         let (mut w, _) = world_with_rover(centre, (0.0, 0.1), -100.0);
         w.add_sphere(Vec2::new(centre.0 + dx, centre.1), r_s)
             .expect("sphere");
-        w.grains.vel[0] = Vec2::new(u.0, 0.1 + u.1);
+        w.grains_mut().vel[0] = Vec2::new(u.0, 0.1 + u.1);
         clear_ahead(&*w, SWEPT, HORIZON)
     };
     // Inside the swept circle now (even though the rover's face is 25 mm away): not clear.
@@ -236,7 +236,7 @@ fn clear_ahead_follows_relative_straight_lines() {
         let (mut w, _) = world_with_rover(centre, (0.0, 0.1), 0.0);
         w.add_sphere(Vec2::new(centre.0 - d, centre.1 + miss), r_s)
             .expect("sphere");
-        w.grains.vel[0] = Vec2::new(2.0, 0.1);
+        w.grains_mut().vel[0] = Vec2::new(2.0, 0.1);
         clear_ahead(&*w, SWEPT, HORIZON)
     };
     assert!(pass(1.2 * reach));

@@ -136,7 +136,11 @@ fn assert_same_state(what: &str, run: &Run, world: &scenario::PatchWorld) {
         .collect();
     assert_eq!(
         (steps, particles, target_state.len()),
-        (world.steps(), world.grains.len() as u64, world.grains.len()),
+        (
+            world.steps(),
+            world.grains().len() as u64,
+            world.grains().len()
+        ),
         "{what}: step or sphere counts differ between target and host"
     );
     assert!(

@@ -87,7 +87,7 @@ fn host_onboard() -> Vec<Rec> {
     let d = world.digest();
     emit(
         "world",
-        &[(d >> 32) as u32, d as u32, world.grains.len() as u32],
+        &[(d >> 32) as u32, d as u32, world.grains().len() as u32],
     );
     out
 }

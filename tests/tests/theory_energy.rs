@@ -47,7 +47,7 @@ fn run<Rl: Real>(gravity: f64, steps: u64) -> (f64, f64, u64) {
                 Rl::from_f64(r * rng.range(0.9, 1.1)),
             )
             .unwrap() as usize;
-        w.grains.vel[i] = Vec2::new(
+        w.grains_mut().vel[i] = Vec2::new(
             Rl::from_f64(rng.range(-0.2, 0.2)),
             Rl::from_f64(rng.range(-0.2, 0.2)),
         );

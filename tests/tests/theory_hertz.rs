@@ -45,8 +45,8 @@ fn head_on<R: Real>(
         R::from_f64(r),
     )
     .unwrap();
-    w.grains.vel[0] = Vec2::new(R::from_f64(0.5 * v), R::ZERO);
-    w.grains.vel[1] = Vec2::new(R::from_f64(-0.5 * v), R::ZERO);
+    w.grains_mut().vel[0] = Vec2::new(R::from_f64(0.5 * v), R::ZERO);
+    w.grains_mut().vel[1] = Vec2::new(R::from_f64(-0.5 * v), R::ZERO);
     let m = sphere_mass(r, mat.density);
     let pred = hertz_prediction(0.5 * m, 0.5 * r, e_star(&mat, &mat), v);
     let imp = record_impact(w, 0, Target::Sphere(1), 1_000_000).expect("impact completes");

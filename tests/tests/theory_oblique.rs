@@ -76,7 +76,7 @@ fn impact(w: &mut W, mat: Material, psi1: f64) -> Outcome {
         R,
     )
     .unwrap();
-    w.grains.vel[0] = hop_core::Vec2::new(vt, -VN);
+    w.grains_mut().vel[0] = hop_core::Vec2::new(vt, -VN);
     let imp = record_impact(w, 0, Target::Floor, 1_000_000).expect("impact");
     let [v0, v1] = imp.v_i;
     let [w0, w1] = imp.w_i;

@@ -56,8 +56,8 @@ fn sphere_sphere<Rl: Real>(
         Rl::from_f64(R),
     )
     .unwrap();
-    w.grains.vel[0] = Vec2::new(Rl::from_f64(0.5 * v), Rl::ZERO);
-    w.grains.vel[1] = Vec2::new(Rl::from_f64(-0.5 * v), Rl::ZERO);
+    w.grains_mut().vel[0] = Vec2::new(Rl::from_f64(0.5 * v), Rl::ZERO);
+    w.grains_mut().vel[1] = Vec2::new(Rl::from_f64(-0.5 * v), Rl::ZERO);
     let imp = record_impact(w, 0, Target::Sphere(1), 2_000_000).expect("impact");
     (imp.v_j[1][0] - imp.v_i[1][0]) / (imp.v_i[0][0] - imp.v_j[0][0])
 }
@@ -71,7 +71,7 @@ fn sphere_wall(w: &mut W, e: f64, model: DampingModel, v: f64, ts: TimeStep) -> 
     let dt = w.dt();
     w.add_sphere(Vec2::new(0.5 * size, R + 3.0 * v * dt + 1e-4 * R), R)
         .unwrap();
-    w.grains.vel[0] = Vec2::new(0.0, -v);
+    w.grains_mut().vel[0] = Vec2::new(0.0, -v);
     let imp = record_impact(w, 0, Target::Floor, 2_000_000).expect("impact");
     -imp.v_i[1][1] / imp.v_i[0][1]
 }

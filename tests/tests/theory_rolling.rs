@@ -46,8 +46,8 @@ fn roll<Rl: Real>(mu_r: f64, v0: f64) -> (f64, f64, f64, f64) {
         Rl::from_f64(r),
     )
     .unwrap();
-    w.grains.vel[0] = Vec2::new(Rl::from_f64(v0), Rl::ZERO);
-    w.grains.omega[0] = Rl::from_f64(-v0 / r);
+    w.grains_mut().vel[0] = Vec2::new(Rl::from_f64(v0), Rl::ZERO);
+    w.grains_mut().omega[0] = Rl::from_f64(-v0 / r);
     let a = mu_r * g / 1.4;
     let t_pred = v0 / a;
     let s_pred = v0 * v0 / (2.0 * a);
@@ -55,11 +55,11 @@ fn roll<Rl: Real>(mu_r: f64, v0: f64) -> (f64, f64, f64, f64) {
     let max_steps = (3.0 * t_pred / dt) as u64;
     for _ in 0..max_steps {
         w.step().unwrap();
-        let v = w.grains.vel[0].x.to_f64();
+        let v = w.grains().vel[0].x.to_f64();
         if v <= 0.0 {
             // first stop: the velocity has reached zero
             let t = w.time().to_f64();
-            let x = w.grains.pos[0].x.to_f64();
+            let x = w.grains().pos[0].x.to_f64();
             return (t, x - x0, t_pred, s_pred);
         }
     }

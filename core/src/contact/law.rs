@@ -148,7 +148,14 @@ mod tests {
             ..g
         };
         let a = resolve(&g, 1e-6, &k, &law, &mut ContactHistory::default(), 1e-6);
-        let b = resolve(&gs, 1e-6, &swapped, &law, &mut ContactHistory::default(), 1e-6);
+        let b = resolve(
+            &gs,
+            1e-6,
+            &swapped,
+            &law,
+            &mut ContactHistory::default(),
+            1e-6,
+        );
         assert!(
             crate::math::norm(&(a.force_on_i + b.force_on_i))
                 < 1e-15 * crate::math::norm(&a.force_on_i).max(1.0)

@@ -17,7 +17,7 @@ pub fn clear_ahead<R: Real, const N: usize, const K: usize, const C: usize>(
     horizon: R,
 ) -> bool {
     let r = &world.rover;
-    let g = &world.grains;
+    let g = &world.grains();
     for (((p, v), rad), a) in g
         .pos
         .iter()

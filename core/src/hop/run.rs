@@ -73,7 +73,7 @@ pub fn place_rover_on_bed<R: Real, const N: usize, const K: usize, const C: usiz
 ) -> Result<R, ParamError> {
     let xc = R::HALF * world.width();
     let half = body.half_inner + body.corner_radius;
-    let g = &world.grains;
+    let g = &world.grains();
     let mut surface = R::ZERO;
     for ((p, r), a) in g.pos.iter().zip(&g.radius).zip(&g.active).take(g.len()) {
         if *a && (p.x - xc).abs() < half + *r {

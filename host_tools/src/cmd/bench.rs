@@ -46,7 +46,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     for _ in 0..200 {
         world.step().map_err(|e| anyhow!("{e}"))?;
     }
-    let n = world.grains.active_count() as f64;
+    let n = world.grains().active_count() as f64;
     let t = Instant::now();
     let cpu0 = thread_cpu_seconds();
     for _ in 0..a.steps {

@@ -278,7 +278,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         "ejected_spheres": report.ejected,
         "max_contacts_of_one_sphere": max_slots,
         "contact_pool_peak": world.contact_pool_peak(),
-        "live_contacts": { "at_torquer_start": rec.contacts_start, "peak": rec.contacts_peak, "spheres": world.grains.len() },
+        "live_contacts": { "at_torquer_start": rec.contacts_start, "peak": rec.contacts_peak, "spheres": world.grains().len() },
         "surface_under_rover": relief.map(|r| serde_json::json!({
             "lowest_m": r.lowest, "highest_m": r.highest, "mean_m": r.mean,
             "relief_m": r.relief(), "columns": r.columns,
@@ -364,13 +364,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         report.steps, report.simulated_time, wall, max_slots,
     );
     if s.ground == Ground::Sand {
-        let n = world.grains.len().max(1) as f64;
+        let n = world.grains().len().max(1) as f64;
         text += &format!(
             "  live contacts: {} at torquer start, at most {} during the hop ({:.2} per sphere of {}); contact pool: at most {} entries in use, the target world of bed `{}` holds {} ({} per sphere)\n",
             rec.contacts_start,
             rec.contacts_peak,
             rec.contacts_peak as f64 / n,
-            world.grains.len(),
+            world.grains().len(),
             world.contact_pool_peak(),
             s.bed,
             crate::evaluator::target_pool(s.bed),

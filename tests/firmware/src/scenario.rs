@@ -53,7 +53,7 @@ pub const STATE_WORDS: usize = 5;
 /// The raw f32 bits of sphere `i`'s dynamic state: x, y, vx, vy, ω (a sphere's rotation
 /// angle is not stored: no force depends on it).
 pub fn sphere_bits(world: &PatchWorld, i: usize) -> Option<[u32; STATE_WORDS]> {
-    let g = &world.grains;
+    let g = &world.grains();
     let (p, v, w) = (g.pos.get(i)?, g.vel.get(i)?, g.omega.get(i)?);
     Some([p.x, p.y, v.x, v.y, *w].map(f32::to_bits))
 }

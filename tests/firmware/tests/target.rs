@@ -101,7 +101,7 @@ fn free_fall_matches_kinematics() -> Result<(), &'static str> {
     }
     let t = (n as f64) * f64::from(w.dt());
     let drop = 0.5 * 9.81 * t * t;
-    let (y, vy) = (f64::from(w.grains.pos[0].y), f64::from(w.grains.vel[0].y));
+    let (y, vy) = (f64::from(w.grains().pos[0].y), f64::from(w.grains().vel[0].y));
     // Velocity Verlet is exact for constant acceleration; allow f32 rounding: 0.1 % of the drop.
     check(
         libm::fabs((f64::from(y0) - y) - drop) < 1.0e-3 * drop,
@@ -112,7 +112,7 @@ fn free_fall_matches_kinematics() -> Result<(), &'static str> {
         "fall speed within 0.1 %",
     )?;
     check(
-        w.grains.vel[0].x == 0.0 && w.grains.omega[0] == 0.0,
+        w.grains().vel[0].x == 0.0 && w.grains().omega[0] == 0.0,
         "no sideways motion or spin",
     )
 }
@@ -125,14 +125,14 @@ fn head_on_collision_rebounds_and_separates() -> Result<(), &'static str> {
     w.add_sphere(Vec2::new(0.012, 0.01), 1.0e-3)
         .map_err(|_| "add")?;
     let v = 0.1f32;
-    w.grains.vel[0].x = v;
-    w.grains.vel[1].x = -v;
+    w.grains_mut().vel[0].x = v;
+    w.grains_mut().vel[1].x = -v;
     let mut touched = false;
     for _ in 0..20_000 {
         w.step().map_err(|_| "step")?;
         touched |= w.contact_count() > 0;
     }
-    let (v0, v1) = (w.grains.vel[0].x, w.grains.vel[1].x);
+    let (v0, v1) = (w.grains().vel[0].x, w.grains().vel[1].x);
     check(touched, "the spheres met")?;
     check(
         w.contact_count() == 0,

@@ -89,7 +89,7 @@ fn host_hop(within_s: Option<f64>) -> Vec<Rec> {
         ("hop".to_string(), scenario::hop_words(&report).to_vec()),
         (
             "world".to_string(),
-            vec![(d >> 32) as u32, d as u32, world.grains.len() as u32],
+            vec![(d >> 32) as u32, d as u32, world.grains().len() as u32],
         ),
     ]
 }

@@ -63,14 +63,14 @@ fn main() -> ! {
     let d = world.digest();
     rec(
         "world",
-        &[(d >> 32) as u32, d as u32, world.grains.len() as u32],
+        &[(d >> 32) as u32, d as u32, world.grains().len() as u32],
     );
     defmt::println!(
         "RESULT name=graded mode={=str} insns={=u64} steps={=u64} spheres={=usize} stack={=usize} outcome={=str}",
         if whole { "whole" } else { "segment" },
         insns,
         report.steps,
-        world.grains.len(),
+        world.grains().len(),
         stack::high_water(),
         report.outcome.name()
     );

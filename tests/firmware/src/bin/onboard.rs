@@ -100,7 +100,7 @@ fn main() -> ! {
         &[
             (world.digest() >> 32) as u32,
             world.digest() as u32,
-            world.grains.len() as u32,
+            world.grains().len() as u32,
         ],
     );
     defmt::println!("patch hop: {}", report);
@@ -109,7 +109,7 @@ fn main() -> ! {
         decode_insns,
         hop_insns,
         report.steps,
-        world.grains.len(),
+        world.grains().len(),
         stack::high_water(),
         report.outcome.name()
     );

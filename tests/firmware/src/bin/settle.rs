@@ -47,7 +47,7 @@ fn main() -> ! {
         }
     };
     let steps = world.steps();
-    let particles = world.grains.len() as u64;
+    let particles = world.grains().len() as u64;
     let (settle_steps, relax_steps) =
         report.map_or((steps, 0), |r| (r.settle_steps, r.relax_steps));
     defmt::println!(
@@ -74,7 +74,7 @@ fn main() -> ! {
             r.energy_threshold
         );
     }
-    for i in 0..world.grains.len() {
+    for i in 0..world.grains().len() {
         if let Some(b) = scenario::sphere_bits(world, i) {
             defmt::println!(
                 "STATE {=usize} {=u32} {=u32} {=u32} {=u32} {=u32}",
