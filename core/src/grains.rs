@@ -131,12 +131,20 @@ impl<R: Real, const N: usize> Grains<R, N> {
     /// (the integrator's kicks need both); (0, 0) for an index beyond the store.
     #[inline]
     pub fn inverse_mass_and_inertia(&self, i: usize) -> (R, R) {
+        let (_, inv_mass, inv_inertia) = self.mass_properties(i);
+        (inv_mass, inv_inertia)
+    }
+
+    /// (mass, 1 / mass, 1 / moment of inertia) of sphere `i`, from one computation of its
+    /// mass; zeros for an index beyond the store.
+    #[inline]
+    pub fn mass_properties(&self, i: usize) -> (R, R, R) {
         match self.radius.get(i) {
             Some(r) if i < self.len() => {
                 let m = self.mass(i);
-                (R::ONE / m, R::ONE / moment_of_inertia(m, *r))
+                (m, R::ONE / m, R::ONE / moment_of_inertia(m, *r))
             }
-            _ => (R::ZERO, R::ZERO),
+            _ => (R::ZERO, R::ZERO, R::ZERO),
         }
     }
 

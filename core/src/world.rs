@@ -652,8 +652,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             self.rebuild_neighbours()?;
         }
         self.evaluate_forces()?;
-        self.kick();
-        self.check_state()?;
+        self.kick_and_check()?;
         self.step += 1;
         Ok(StepReport {
             contacts: self.contacts.live() as u32,
@@ -671,29 +670,33 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         Ok(())
     }
 
-    /// First half of velocity Verlet: v += a Δt/2, x += v Δt; retire spheres above the top.
-    /// Returns the spheres retired and a bound on how far any sphere moved (m).
+    /// First half of velocity Verlet, v += a Δt/2 and x += v Δt, retiring spheres above
+    /// the top; in the same pass each sphere's force starts again from its weight and its
+    /// torque from zero (the first term of the coming force evaluation). Returns the
+    /// spheres retired and a bound on how far any sphere moved (m).
     #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
     fn kick_drift(&mut self) -> (u32, R) {
         let dt = self.p.dt;
         let h = R::HALF * dt;
+        let weight = Vec2::new(R::ZERO, -self.p.gravity);
         let g = &mut self.grains;
         let mut ejected = 0;
         let mut v_max_sq = R::ZERO;
         for i in 0..g.len() {
-            if !g.active[i] {
-                continue;
+            let (mass, inv_mass, inv_inertia) = g.mass_properties(i);
+            if g.active[i] {
+                g.vel[i] += g.force[i] * (inv_mass * h);
+                g.omega[i] += g.torque[i] * inv_inertia * h;
+                let v = g.vel[i];
+                v_max_sq = v_max_sq.max(v.dot(&v));
+                g.pos[i] += v * dt;
+                if g.pos[i].y - g.radius[i] > self.p.height {
+                    g.active[i] = false;
+                    ejected += 1;
+                }
             }
-            let (inv_mass, inv_inertia) = g.inverse_mass_and_inertia(i);
-            g.vel[i] += g.force[i] * (inv_mass * h);
-            g.omega[i] += g.torque[i] * inv_inertia * h;
-            let v = g.vel[i];
-            v_max_sq = v_max_sq.max(v.dot(&v));
-            g.pos[i] += v * dt;
-            if g.pos[i].y - g.radius[i] > self.p.height {
-                g.active[i] = false;
-                ejected += 1;
-            }
+            g.force[i] = weight * mass;
+            g.torque[i] = R::ZERO;
         }
         if ejected > 0 {
             for i in 0..g.len() {
@@ -716,29 +719,18 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         (ejected, v_max_sq.sqrt() * dt + self.p.position_rounding)
     }
 
-    /// Second half of velocity Verlet: v += a Δt/2 with the new forces.
+    /// Second half of velocity Verlet, v += a Δt/2 with the new forces, and the blow-up
+    /// checks of each body right after its kick (the rover first, then the spheres in
+    /// index order): a non-finite state, a speed above the runaway bound, a sphere
+    /// through the floor or a side wall.
     #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
-    fn kick(&mut self) {
+    fn kick_and_check(&mut self) -> Result<(), StepError> {
         let h = R::HALF * self.p.dt;
-        let g = &mut self.grains;
-        for i in 0..g.len() {
-            if g.active[i] {
-                let (inv_mass, inv_inertia) = g.inverse_mass_and_inertia(i);
-                g.vel[i] += g.force[i] * (inv_mass * h);
-                g.omega[i] += g.torque[i] * inv_inertia * h;
-            }
-        }
+        let max_speed_sq = self.p.max_speed_sq;
         let r = &mut self.rover;
         if r.enabled {
             r.vel += r.force * (h / r.mass);
             r.omega += r.torque * h / r.inertia;
-        }
-    }
-
-    #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
-    fn check_state(&self) -> Result<(), StepError> {
-        let r = &self.rover;
-        if r.enabled {
             let rover = u32::MAX;
             if !(r.pos.x.is_finite()
                 && r.pos.y.is_finite()
@@ -749,15 +741,19 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 return Err(StepError::NonFinite { body: rover });
             }
             let rim = r.omega * r.bound_radius;
-            if r.vel.dot(&r.vel) + rim * rim > self.p.max_speed_sq {
+            if r.vel.dot(&r.vel) + rim * rim > max_speed_sq {
                 return Err(StepError::Runaway { body: rover });
             }
         }
-        let g = &self.grains;
+        let width = self.p.width;
+        let g = &mut self.grains;
         for i in 0..g.len() {
             if !g.active[i] {
                 continue;
             }
+            let (inv_mass, inv_inertia) = g.inverse_mass_and_inertia(i);
+            g.vel[i] += g.force[i] * (inv_mass * h);
+            g.omega[i] += g.torque[i] * inv_inertia * h;
             let (p, v, w) = (g.pos[i], g.vel[i], g.omega[i]);
             if !(p.x.is_finite()
                 && p.y.is_finite()
@@ -767,18 +763,19 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             {
                 return Err(StepError::NonFinite { body: i as u32 });
             }
-            if v.dot(&v) > self.p.max_speed_sq {
+            if v.dot(&v) > max_speed_sq {
                 return Err(StepError::Runaway { body: i as u32 });
             }
             let r = g.radius[i];
-            if p.y < -r || p.x < -r || p.x > self.p.width + r {
+            if p.y < -r || p.x < -r || p.x > width + r {
                 return Err(StepError::Penetration { body: i as u32 });
             }
         }
         Ok(())
     }
 
-    /// Gravity plus every contact, in canonical order: for each sphere i, its touching
+    /// Every contact on top of the weights set by [`Self::kick_drift`], in canonical
+    /// order: for each sphere i, its touching
     /// partners j > i in the order of a scan of the 3 × 3 cells around it (cells in row
     /// order, indices increasing), then floor, left wall, right wall, then the rover; last
     /// the rover's corners on the walls.
@@ -790,13 +787,6 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let n = self.grains.len();
         let dt = self.p.dt;
         let gvec = Vec2::new(R::ZERO, -self.p.gravity);
-        {
-            let g = &mut self.grains;
-            for i in 0..n {
-                g.force[i] = gvec * g.mass(i);
-                g.torque[i] = R::ZERO;
-            }
-        }
         let mut elastic = R::ZERO;
         let rover_on = self.rover.enabled;
         let rover_shape = self.rover.shape();
