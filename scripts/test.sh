@@ -19,6 +19,8 @@ step "clippy of the firmware crate (thumbv7em-none-eabihf)"
 (cd tests/firmware && env -u RUSTFLAGS cargo clippy --all-targets -- -D warnings)
 step "cargo doc (hop-core, warnings denied)"
 RUSTDOCFLAGS="-D warnings" cargo doc -p hop-core --no-deps -q
+step "core/fuzz/Cargo.lock is current (the fuzz workspace; no nightly needed)"
+cargo metadata --locked --format-version 1 --manifest-path core/fuzz/Cargo.toml >/dev/null
 step "cargo test --workspace (QEMU required), in two lanes"
 # `cargo test` runs its test binaries one after another, and the on-target ones spend
 # minutes in one thread (QEMU runs, beds rebuilt for fixture checks). Built once, the
