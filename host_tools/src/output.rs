@@ -9,7 +9,6 @@ use crate::sweep::aggregate::CellStats;
 use crate::table_file::{self, SweepTable};
 use anyhow::Context;
 use serde::Serialize;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// File names inside an output folder.
@@ -47,7 +46,8 @@ pub struct RunFacts {
 }
 
 /// Writes `table.bin`, `table.csv` and `provenance.json` into `dir`. Each file is written
-/// to a temporary name and renamed, so a reader never sees half a file.
+/// through [`crate::outfile::write_file`] (an exclusive, uniquely named temporary file,
+/// fsynced and renamed), so a reader never sees half a file and no link is followed.
 pub fn write_outputs(dir: &Path, table: &SweepTable, facts: &RunFacts) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     write_atomic(&dir.join(TABLE_BIN), &table_file::encode(table)?)?;
@@ -71,13 +71,7 @@ pub fn written(table: &SweepTable, dir: &Path) -> String {
 }
 
 fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let tmp = path.with_extension("tmp");
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
-    f.write_all(bytes)
-        .and_then(|()| f.sync_all())
-        .with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    crate::outfile::write_file(path, bytes)
 }
 
 fn num(v: f64) -> String {

@@ -113,18 +113,18 @@ pub fn render(fig: &Figure, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     };
     let png = dir.join(format!("{}.png", fig.stem));
     let svg = dir.join(format!("{}.svg", fig.stem));
-    {
-        let root = BitMapBackend::new(&png, (width, HEIGHT)).into_drawing_area();
+    crate::outfile::write_with(&png, |tmp| {
+        let root = BitMapBackend::new(tmp, (width, HEIGHT)).into_drawing_area();
         draw(&root, fig).with_context(|| format!("drawing {}", png.display()))?;
         root.present()
-            .map_err(|e| anyhow!("writing {}: {e}", png.display()))?;
-    }
-    {
-        let root = SVGBackend::new(&svg, (width, HEIGHT)).into_drawing_area();
+            .map_err(|e| anyhow!("writing {}: {e}", png.display()))
+    })?;
+    crate::outfile::write_with(&svg, |tmp| {
+        let root = SVGBackend::new(tmp, (width, HEIGHT)).into_drawing_area();
         draw(&root, fig).with_context(|| format!("drawing {}", svg.display()))?;
         root.present()
-            .map_err(|e| anyhow!("writing {}: {e}", svg.display()))?;
-    }
+            .map_err(|e| anyhow!("writing {}: {e}", svg.display()))
+    })?;
     Ok(vec![png, svg])
 }
 

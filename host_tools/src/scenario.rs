@@ -62,6 +62,36 @@ pub struct BedCache {
     locks: Mutex<HashMap<u64, Arc<Mutex<()>>>>,
 }
 
+/// Checks a bed cache folder before any bed is built: it must be a folder, or not exist
+/// yet under a folder (it is created when the first bed is saved).
+pub fn check_cache_dir(dir: &Path) -> anyhow::Result<()> {
+    for p in dir.ancestors().filter(|p| !p.as_os_str().is_empty()) {
+        match std::fs::metadata(p) {
+            Ok(m) if m.is_dir() => return Ok(()),
+            Ok(_) if p == dir => anyhow::bail!(
+                "--bed-cache {} is a file, not a folder (it holds the settled beds)",
+                dir.display()
+            ),
+            Ok(_) => anyhow::bail!(
+                "--bed-cache {}: {} is a file, not a folder",
+                dir.display(),
+                p.display()
+            ),
+            // Missing, or under a file (`NotADirectory`): look further up.
+            Err(e)
+                if e.kind() == std::io::ErrorKind::NotFound
+                    || e.kind() == std::io::ErrorKind::NotADirectory =>
+            {
+                continue;
+            }
+            Err(e) => {
+                return Err(e).with_context(|| format!("--bed-cache {}", dir.display()));
+            }
+        }
+    }
+    Ok(())
+}
+
 impl BedCache {
     /// A cache in `dir` (created on first use).
     pub fn new(dir: impl Into<PathBuf>) -> Self {
@@ -126,13 +156,11 @@ impl BedCache {
         let n = bed::save(&*world, &cfg, &mut buf).map_err(|e| anyhow!("saving the bed: {e}"))?;
         std::fs::create_dir_all(&self.dir)
             .with_context(|| format!("creating {}", self.dir.display()))?;
-        let tmp = file.with_extension(format!("tmp{}", std::process::id()));
-        std::fs::write(&tmp, buf.get(..n).unwrap_or(&[]))?;
-        std::fs::rename(&tmp, &file)?;
+        crate::outfile::write_file(&file, buf.get(..n).unwrap_or(&[]))?;
         let meta = serde_json::json!({ "engine": engine_version(), "params": serde_json::from_str::<serde_json::Value>(&json)?, "report": report });
-        std::fs::write(
-            file.with_extension("json"),
-            serde_json::to_string_pretty(&meta)?,
+        crate::outfile::write_file(
+            &file.with_extension("json"),
+            serde_json::to_string_pretty(&meta)?.as_bytes(),
         )?;
         Ok((world, Some(report)))
     }

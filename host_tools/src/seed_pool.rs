@@ -77,6 +77,22 @@ pub fn read_sweep_table(path: &Path) -> anyhow::Result<SweepTable> {
     })
 }
 
+/// The last seed of a sweep's range, `seed_base + seeds - 1`; refused when that overflows
+/// u64 (or there are no seeds).
+pub fn last_seed(p: &SweepParams) -> anyhow::Result<u64> {
+    u64::from(p.seeds)
+        .checked_sub(1)
+        .and_then(|n| p.seed_base.checked_add(n))
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "seeds {}.. + {}: the seed range overflows u64 (the last seed is {})",
+                p.seed_base,
+                p.seeds,
+                u64::MAX
+            )
+        })
+}
+
 /// One table from tables of the same grid, bed and scenario whose seed ranges join
 /// without overlap (e.g. seeds 0–1 and 2–3): each cell pooled over all their seeds, so
 /// that the result is the table of seeds `first .. first + total`. The parts' order does
@@ -90,7 +106,18 @@ pub fn pool_tables(mut parts: Vec<SweepTable>) -> anyhow::Result<SweepTable> {
         .ok_or_else(|| anyhow::anyhow!("no table to pool"))?;
     for pair in parts.windows(2) {
         let [a, b] = pair else { continue };
-        let next = a.params.seed_base + u64::from(a.params.seeds);
+        let next = a
+            .params
+            .seed_base
+            .checked_add(u64::from(a.params.seeds))
+            .ok_or_else(|| {
+                anyhow::anyhow!(
+                    "tables to pool: the seed range of one ({} seeds from {}) ends at the \
+                     last u64 seed, so no range can follow it (the seed range overflows u64)",
+                    a.params.seeds,
+                    a.params.seed_base
+                )
+            })?;
         if b.params.seed_base != next {
             anyhow::bail!(
                 "tables to pool must hold joining seed ranges: one ends before seed {next}, \
@@ -125,7 +152,10 @@ pub fn pool_tables(mut parts: Vec<SweepTable>) -> anyhow::Result<SweepTable> {
             crate::sweep::aggregate::pool(&cell).ok_or_else(|| anyhow::anyhow!("empty pool"))
         })
         .collect::<anyhow::Result<_>>()?;
-    pooled.params.seeds = parts.iter().map(|t| t.params.seeds).sum();
+    pooled.params.seeds = parts
+        .iter()
+        .try_fold(0u32, |n, t| n.checked_add(t.params.seeds))
+        .ok_or_else(|| anyhow::anyhow!("too many seeds to pool"))?;
     pooled.provenance.seeds_per_cell = u8::try_from(pooled.params.seeds).map_err(|_| {
         anyhow::anyhow!(
             "{} seeds per cell: the table format holds at most 255",

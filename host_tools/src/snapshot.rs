@@ -46,10 +46,16 @@ impl Snapshot {
 }
 
 /// Draw `snap` to a PNG at `path`, with `caption` under it.
+/// The file is written through [`crate::outfile::write_with`].
 pub fn draw_snapshot(snap: &Snapshot, path: &Path, caption: &str) -> anyhow::Result<()> {
+    crate::outfile::write_with(path, |tmp| draw_into(snap, tmp, path, caption))
+}
+
+/// Draws into the file `tmp`; messages name `path`.
+fn draw_into(snap: &Snapshot, tmp: &Path, path: &Path, caption: &str) -> anyhow::Result<()> {
     crate::plot::register_fonts();
     let (w, h) = (1200u32, 720u32);
-    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
     let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing {}: {e}", path.display());
     root.fill(&WHITE).map_err(e)?;
     let (cx, cy) = snap

@@ -69,9 +69,14 @@ pub struct Args {
     /// No progress display.
     #[arg(long, short)]
     pub quiet: bool,
-    /// Output folder.
+    /// Output folder. A folder holding another sweep's finished table is refused unless
+    /// --force; a folder another build-table or merge is writing to (its lock file
+    /// `.hopdem.lock` is held) is refused.
     #[arg(long, default_value = "out/table")]
     pub out: PathBuf,
+    /// Replace another sweep's finished table in --out.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `build-table`.
@@ -86,6 +91,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         seeds: args.seeds,
         seed_base: args.seed_base,
         bed: args.bed.clone(),
+        axes_from: None,
     };
     let params = resolve_params(file.as_ref(), &flags)?;
     if args.threads == Some(0) {
@@ -128,6 +134,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         stop: stop.clone(),
         command: std::env::args().collect(),
+        force: args.force,
     };
     let report = run_sweep(&params, evaluator.as_ref(), &args.out, &opts)?;
     eprintln!(

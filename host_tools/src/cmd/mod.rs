@@ -28,6 +28,7 @@ pub struct Cli {
 pub enum Command {
     /// Sweep hop simulations over ω, μ, μ_r and g and write a lookup table
     /// (resumable, shardable).
+    #[command(allow_negative_numbers = true)]
     BuildTable(build_table::Args),
     /// Join the folders of a sharded sweep into the table a single run gives.
     Merge(merge::Args),
@@ -38,14 +39,48 @@ pub enum Command {
     /// Draw the study's figures (PNG and SVG) from a table.
     Plot(plot::Args),
     /// Time the engine on a settled bed, one thread (particle-steps per second).
+    #[command(allow_negative_numbers = true)]
     Bench(bench::Args),
     /// Simulate one hop on sand or rigid ground: summary, trajectory, plots, snapshots.
+    #[command(allow_negative_numbers = true)]
     Simulate(simulate::Args),
     /// Plan a hop with the onboard planner: pick ω for a desired distance.
+    #[command(allow_negative_numbers = true)]
     Plan(plan::Args),
     /// Compare candidate reduced patches with the full bed over a table grid
     /// (resumable; writes a table and a figure).
+    #[command(allow_negative_numbers = true)]
     PatchStudy(patch_study::Args),
+}
+
+/// An error and its causes on one line, `outer: cause: …`. A cause whose text the line
+/// already holds is left out: errors that print their source themselves (`cannot read
+/// X: No such file or directory (os error 2)`) would otherwise show it twice.
+pub fn error_line(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    // One line: a multi-line message would look like several errors.
+    line.replace('\n', " ")
+}
+
+/// Checks of `bench`'s arguments made before it builds a bed.
+fn check_bench(a: &bench::Args) -> anyhow::Result<()> {
+    if a.steps == 0 {
+        anyhow::bail!("--steps must be at least 1 (the steps to time), got 0");
+    }
+    if let Some(dir) = &a.bed_cache {
+        crate::scenario::check_cache_dir(dir)?;
+    }
+    Ok(())
 }
 
 /// Runs a parsed command line.
@@ -58,7 +93,10 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plot(a) => plot::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Simulate(a) => simulate::run(a),
-        Command::Bench(a) => bench::run(a),
+        Command::Bench(a) => {
+            check_bench(&a)?;
+            bench::run(a)
+        }
         Command::PatchStudy(a) => patch_study::run(a),
     }
 }

@@ -175,6 +175,19 @@ pub const DEFAULT_CANDIDATES: [&str; 3] =
 /// besides its world).
 pub const DEFAULT_WORLD_BUDGET_KIB: f64 = 224.0;
 
+/// The largest `world_budget_kib` taken (1 GiB: far above any target's RAM).
+pub const MAX_WORLD_BUDGET_KIB: f64 = 1_048_576.0;
+
+/// A study-file number that must be finite, > 0 and ≤ `max`.
+fn check_tolerance(key: &str, v: Option<f64>, max: f64, range: &str) -> anyhow::Result<()> {
+    match v {
+        Some(x) if !(x.is_finite() && x > 0.0 && x <= max) => {
+            anyhow::bail!("{key} = {x} (study file) is out of range: it must be {range}")
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Runs `patch-study`.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let file: StudyFile = match &a.study {
@@ -193,6 +206,39 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .parse()
         .map_err(anyhow::Error::msg)?;
     let seeds = a.seeds.or(file.seeds).unwrap_or(2);
+    // Counts and tolerances are checked before anything is computed, naming where each
+    // came from.
+    let seeds_from = if a.seeds.is_some() {
+        "--seeds"
+    } else {
+        "seeds"
+    };
+    if seeds == 0 {
+        anyhow::bail!("{seeds_from} must be at least 1, got 0");
+    }
+    if let Some(n) = a.reference_seeds.or(file.reference_seeds)
+        && n == 0
+    {
+        let from = if a.reference_seeds.is_some() {
+            "--reference-seeds"
+        } else {
+            "reference_seeds (study file)"
+        };
+        anyhow::bail!("{from} must be at least 1, got 0");
+    }
+    check_tolerance(
+        "theta_tol_deg",
+        file.theta_tol_deg,
+        90.0,
+        "degrees, in (0, 90]",
+    )?;
+    check_tolerance("speed_tol", file.speed_tol, 10.0, "relative, in (0, 10]")?;
+    check_tolerance(
+        "world_budget_kib",
+        file.world_budget_kib,
+        MAX_WORLD_BUDGET_KIB,
+        "KiB, in (0, 1048576]",
+    )?;
     let names: Vec<(String, Option<u32>)> = if !a.candidates.is_empty() {
         a.candidates.iter().map(|s| (s.clone(), None)).collect()
     } else {
@@ -255,12 +301,20 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 seeds: Some(seeds),
                 seed_base: None,
                 bed: Some(bed.to_string()),
+                axes_from: Some("study file".into()),
             },
         )
     };
     for bed in std::iter::once(reference).chain(candidates.iter().copied()) {
         // Fail on a bad bed before hours of computing.
         study::footprint(bed)?;
+    }
+    // Every sweep's parameters (axes, seeds) are checked before the first run.
+    sweep_for(reference, reference_seeds)
+        .map_err(|e| anyhow::anyhow!("the reference ({reference_seeds} seeds): {e:#}"))?;
+    for bed in &candidates {
+        sweep_for(*bed, seeds_of.get(bed).copied().unwrap_or(seeds))
+            .map_err(|e| anyhow::anyhow!("candidate {bed}: {e:#}"))?;
     }
 
     // Finished reference tables are checked before anything is computed.
@@ -450,8 +504,12 @@ fn collect(
         }
         let their_seeds = p.seeds as usize;
         for (run, r) in j.results {
-            let (cell, seed) = (run / their_seeds, p.seed_base + (run % their_seeds) as u64);
-            if (params.seed_base..params.seed_base + seeds).contains(&seed) {
+            // Both headers passed `SweepParams::validate`: their seed ranges fit in u64.
+            let (cell, seed) = (
+                run / their_seeds,
+                p.seed_base.saturating_add((run % their_seeds) as u64),
+            );
+            if (params.seed_base..params.seed_base.saturating_add(seeds)).contains(&seed) {
                 let ours = cell * seeds as usize + (seed - params.seed_base) as usize;
                 results.entry(ours).or_insert(r);
             }
@@ -659,8 +717,8 @@ fn write_report(
             backticked(missing, ", ")
         ));
     }
-    std::fs::write(out.join("study.md"), md)?;
-    std::fs::write(out.join("study.csv"), study::csv(rows))?;
+    crate::outfile::write_file(&out.join("study.md"), md.as_bytes())?;
+    crate::outfile::write_file(&out.join("study.csv"), study::csv(rows).as_bytes())?;
     let json = serde_json::json!({
         "engine": crate::scenario::engine_version(),
         "git": crate::GIT_DESCRIBE,
@@ -675,9 +733,9 @@ fn write_report(
         "closest_fitting": closest,
         "incomplete": missing.iter().map(|b| b.to_string()).collect::<Vec<_>>(),
     });
-    std::fs::write(
-        out.join("study.json"),
-        serde_json::to_string_pretty(&json)? + "\n",
+    crate::outfile::write_file(
+        &out.join("study.json"),
+        (serde_json::to_string_pretty(&json)? + "\n").as_bytes(),
     )?;
     render(&figure(rows, criteria, &reference.to_string()), out)?;
     Ok(())

@@ -30,10 +30,10 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     pub mu: f64,
     /// Standard deviation of the μ estimate (gives the range spread).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub mu_sigma: f64,
     /// Rolling friction μ_r (default: the table's middle value).
-    #[arg(long = "mu-r")]
+    #[arg(long = "mu-r", allow_hyphen_values = true)]
     pub mu_r: Option<f64>,
     /// Local gravity g, m/s².
     #[arg(long, allow_hyphen_values = true)]
@@ -152,6 +152,16 @@ fn positive_f32(name: &str, v: f64) -> anyhow::Result<f32> {
     let x = v as f32;
     if x.is_finite() && x > 0.0 {
         Ok(x)
+    } else if v.is_finite() && v > 0.0 && x.is_infinite() {
+        anyhow::bail!(
+            "{name} {v} is out of range: it overflows f32 (the largest value is {:e})",
+            f32::MAX
+        )
+    } else if v.is_finite() && v > 0.0 {
+        anyhow::bail!(
+            "{name} {v} is out of range: it is too small for f32 (the smallest positive value is {:e})",
+            f32::from_bits(1)
+        )
     } else {
         anyhow::bail!("{name} must be a positive number, not {v}")
     }

@@ -16,9 +16,14 @@ pub struct Args {
     /// The tables (`table.bin`, each with its `provenance.json`).
     #[arg(required = true, value_name = "TABLE.bin")]
     pub tables: Vec<PathBuf>,
-    /// Output folder.
+    /// Output folder. Refused if it is (or contains) one of the tables or holds another
+    /// sweep's table or journal, unless --force.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into --out even if it holds an input or another sweep's results (another
+    /// sweep's journal there is moved to journal.jsonl.replaced).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Runs `pool-tables`.
@@ -30,6 +35,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(|p| crate::seed_pool::read_sweep_table(p))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let table = crate::seed_pool::pool_tables(parts)?;
+    let last_seed = crate::seed_pool::last_seed(&table.params)?;
+    crate::outfile::check_out_not_input(&args.out, &args.tables, args.force)?;
+    let _lock = crate::outfile::OutLock::acquire(&args.out)?;
+    crate::outfile::check_out_sweep(&args.out, &table.params_hash, args.force, true)?;
     let facts = RunFacts {
         produced_by: "pool-tables".into(),
         command: std::env::args().collect(),
@@ -45,7 +54,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "pooled {} tables into seeds {}–{} ({} per cell): {}",
         args.tables.len(),
         table.params.seed_base,
-        table.params.seed_base + u64::from(table.params.seeds) - 1,
+        last_seed,
         table.params.seeds,
         output::written(&table, &args.out)
     );

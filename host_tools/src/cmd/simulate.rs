@@ -20,16 +20,16 @@ pub struct Args {
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
     /// Sand friction μ (sand–sand and sand–rover) [default: 0.5].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub mu: Option<f64>,
     /// Rolling friction μ_r [default: 0.2].
-    #[arg(long = "mu-r")]
+    #[arg(long = "mu-r", allow_hyphen_values = true)]
     pub mu_r: Option<f64>,
     /// Torquer speed ω in rad/s; its sign sets the hop direction [default: 1000].
     #[arg(long, allow_hyphen_values = true)]
     pub omega: Option<f64>,
     /// Scenario gravity g in m/s² [default: 1e-4].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub g: Option<f64>,
     /// Bed: `patch` (2 400 spheres, 0.16 m), `paper` (16 081 spheres, 0.40 m), `onboard`
     /// (the firmware's patch), `graded` (the firmware's graded patch) or
@@ -44,7 +44,7 @@ pub struct Args {
     #[arg(long)]
     pub seed: Option<u64>,
     /// Give up (outcome `timeout`) this long after the torquer starts, in s [default: 2].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub max_time: Option<f64>,
     /// Folder for cached settled beds [default: $HOPDEM_CACHE or .hopdem-cache/beds].
     #[arg(long)]
@@ -116,13 +116,24 @@ impl Scenario {
             max_time: a.max_time.or(f.max_time).unwrap_or(2.0),
             rest_time: f.rest_time.unwrap_or(0.005),
         };
+        // Named as the user gave them: the flag, or the scenario file's key.
+        let name = |flag: &'static str, given: bool, key: &'static str| {
+            if given {
+                flag.to_string()
+            } else {
+                format!("{key} (scenario file)")
+            }
+        };
         for (name, v) in [
-            ("mu", s.mu),
-            ("mu-r", s.mu_r),
-            ("omega", s.omega),
-            ("g", s.g),
-            ("max-time", s.max_time),
-            ("rest-time", s.rest_time),
+            (name("--mu", a.mu.is_some(), "mu"), s.mu),
+            (name("--mu-r", a.mu_r.is_some(), "mu_r"), s.mu_r),
+            (name("--omega", a.omega.is_some(), "omega"), s.omega),
+            (name("--g", a.g.is_some(), "g"), s.g),
+            (
+                name("--max-time", a.max_time.is_some(), "max_time"),
+                s.max_time,
+            ),
+            (name("", false, "rest_time"), s.rest_time),
         ] {
             if !v.is_finite() {
                 bail!("{name} must be a finite number, got {v}");
@@ -130,7 +141,8 @@ impl Scenario {
         }
         if s.g < 0.0 {
             bail!(
-                "invalid scenario: gravity must be finite and >= 0, got {}",
+                "invalid scenario: {} (gravity) must be finite and >= 0, got {}",
+                name("--g", a.g.is_some(), "g"),
                 s.g
             );
         }
@@ -155,6 +167,9 @@ struct Recorder {
 /// Runs `simulate`.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let s = Scenario::resolve(&a)?;
+    if let Some(dir) = &a.bed_cache {
+        crate::scenario::check_cache_dir(dir)?;
+    }
     let bed = bed_params(s.bed, s.mu, s.mu_r, s.seed);
     let mut hop = hop_params(s.mu, s.mu_r, s.omega);
     hop.max_time = s.max_time;
@@ -377,13 +392,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             s.bed.spec().contact_slots
         );
     }
-    std::fs::write(
-        a.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
+    crate::outfile::write_file(
+        &a.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    std::fs::write(a.out.join("summary.txt"), &text)?;
+    crate::outfile::write_file(&a.out.join("summary.txt"), text.as_bytes())?;
 
-    let mut csv = std::io::BufWriter::new(std::fs::File::create(a.out.join("trajectory.csv"))?);
+    let mut csv: Vec<u8> = Vec::new();
     writeln!(
         csv,
         "# hopdem simulate: {}",
@@ -400,7 +415,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             r.time, r.x, r.y, r.angle, r.vx, r.vy, r.omega, r.contacts, r.contact_force, r.sinkage
         )?;
     }
-    csv.flush()?;
+    crate::outfile::write_file(&a.out.join("trajectory.csv"), &csv)?;
 
     let caption = format!(
         "{} | μ={} μ_r={} ω={} rad/s g={} m/s² | bed {} seed {} | {} | slab d/a={:.4}",

@@ -3,6 +3,9 @@
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
+/// The most values an axis may have (hop-core's table format).
+pub const MAX_AXIS_LEN: usize = hop_core::table::MAX_AXIS_LEN;
+
 /// Which physical quantity an axis sweeps. The order of the variants is the table's axis
 /// order (ω varies slowest in the cell index, g fastest).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -134,6 +137,30 @@ pub enum AxisError {
         /// What is wrong.
         why: &'static str,
     },
+    /// A value the table's f32 cannot hold (it would become infinite, or lose all but a
+    /// few bits as an f32 subnormal or zero).
+    #[error(
+        "{axis} axis: value {value} is out of range for the table's f32 values (|v| at most {max:e}, and 0 or at least {min:e})",
+        max = f32::MAX,
+        min = f32::MIN_POSITIVE
+    )]
+    NotF32 {
+        /// The axis.
+        axis: AxisKind,
+        /// The value.
+        value: f64,
+    },
+    /// More values than a table axis holds.
+    #[error(
+        "{axis} axis: {count} values, more than the {max} a table axis holds",
+        max = MAX_AXIS_LEN
+    )]
+    TooLong {
+        /// The axis.
+        axis: AxisKind,
+        /// The number of values asked for (as text: it may not fit any integer type).
+        count: String,
+    },
     /// A value outside the quantity's physical domain.
     #[error("{axis} axis: value {value} is out of range (must be {need})")]
     OutOfDomain {
@@ -161,6 +188,12 @@ impl Axis {
         if values.is_empty() {
             return Err(AxisError::Empty { axis: kind });
         }
+        if values.len() > MAX_AXIS_LEN {
+            return Err(AxisError::TooLong {
+                axis: kind,
+                count: values.len().to_string(),
+            });
+        }
         for &v in &values {
             if !v.is_finite() {
                 return Err(AxisError::NotFinite {
@@ -169,6 +202,13 @@ impl Axis {
                 });
             }
             kind.check_domain(v)?;
+            let m = v.abs();
+            if m > f64::from(f32::MAX) || (m != 0.0 && m < f64::from(f32::MIN_POSITIVE)) {
+                return Err(AxisError::NotF32 {
+                    axis: kind,
+                    value: v,
+                });
+            }
         }
         for w in values.windows(2) {
             let (prev, next) = (w[0], w[1]);
@@ -214,7 +254,15 @@ fn parse_values(kind: AxisKind, text: &str) -> Result<Vec<f64>, AxisError> {
     if text.contains(':') {
         return parse_range(kind, text);
     }
-    let mut out = Vec::new();
+    // Counted before anything is allocated.
+    let count = text.split(',').count();
+    if count > MAX_AXIS_LEN {
+        return Err(AxisError::TooLong {
+            axis: kind,
+            count: count.to_string(),
+        });
+    }
+    let mut out = Vec::with_capacity(count);
     for tok in text.split(',') {
         let tok = tok.trim();
         if tok.is_empty() {
@@ -248,7 +296,20 @@ fn parse_range(kind: AxisKind, spec: &str) -> Result<Vec<f64>, AxisError> {
     };
     let a = parse_number(kind, a)?;
     let b = parse_number(kind, b)?;
-    let n: usize = n.parse().map_err(|_| bad("N is not a whole number"))?;
+    if n.is_empty() || !n.bytes().all(|c| c.is_ascii_digit()) {
+        return Err(bad("N is not a whole number"));
+    }
+    // N is checked against the axis limit before any value is made (a number too large
+    // for any integer type is too many, too).
+    let n: usize = match n.parse::<usize>() {
+        Ok(n) if n <= MAX_AXIS_LEN => n,
+        _ => {
+            return Err(AxisError::TooLong {
+                axis: kind,
+                count: n.trim_start_matches('0').to_string(),
+            });
+        }
+    };
     if !a.is_finite() || !b.is_finite() {
         return Err(bad("A and B must be finite"));
     }
@@ -328,5 +389,34 @@ mod tests {
             Err(OutOfDomain { .. })
         ));
         assert!(Axis::parse(AxisKind::MuR, "0,0.1").is_ok());
+    }
+
+    #[test]
+    fn range_count_checked_before_allocation() {
+        use AxisError::*;
+        let k = AxisKind::Omega;
+        // These would ask for 2^64 - 1 and 10^9 values (a capacity overflow panic, and
+        // 15.6 GB for a minute, before this check).
+        for n in [
+            "18446744073709551615",
+            "1000000000",
+            "99999999999999999999999",
+            "33",
+        ] {
+            let e = Axis::parse(k, &format!("1:2:{n}")).unwrap_err();
+            assert!(
+                matches!(&e, TooLong { count, .. } if count == n),
+                "{n}: {e:?}"
+            );
+            assert!(e.to_string().contains("more than the 32"), "{e}");
+        }
+        assert_eq!(Axis::parse(k, "1:2:32").unwrap().len(), 32);
+        let list = vec!["1"; 33].join(",");
+        assert!(matches!(Axis::parse(k, &list), Err(TooLong { .. })));
+        assert!(matches!(
+            AxisSpec::List((1..=33).map(f64::from).collect()).resolve(k),
+            Err(TooLong { .. })
+        ));
+        assert!(matches!(Axis::parse(k, "1:2:-3"), Err(BadRange { .. })));
     }
 }

@@ -4,6 +4,7 @@ use super::aggregate::{CellStats, aggregate};
 use super::journal::{JOURNAL_FILE, JournalHeader, JournalWriter, read_journal};
 use super::params::{Shard, SweepParams};
 use super::run::{Evaluator, Grid, RunResult};
+use crate::outfile::{OutLock, check_out_not_input, check_out_sweep};
 use crate::output::{self, RunFacts};
 use crate::table_file::SweepTable;
 use anyhow::{Context, bail};
@@ -41,6 +42,8 @@ pub struct RunOptions {
     pub stop: Arc<AtomicBool>,
     /// The command line, for provenance.
     pub command: Vec<String>,
+    /// Replace the finished table of another sweep in the output folder (`--force`).
+    pub force: bool,
 }
 
 impl Default for RunOptions {
@@ -52,6 +55,7 @@ impl Default for RunOptions {
             progress: Progress::Hidden,
             stop: Arc::new(AtomicBool::new(false)),
             command: Vec::new(),
+            force: false,
         }
     }
 }
@@ -97,8 +101,6 @@ pub fn run_sweep(
 ) -> anyhow::Result<SweepReport> {
     let started = Instant::now();
     params.validate()?;
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
     let header = JournalHeader::new(
         params,
         evaluator.provenance(),
@@ -106,6 +108,10 @@ pub fn run_sweep(
         opts.shard,
     )
     .context("cannot describe the sweep")?;
+    // Held until the sweep returns: a second writer into this folder is refused.
+    let _lock = OutLock::acquire(dir)?;
+    // Another sweep's journal is refused by JournalWriter::open; its finished table here.
+    check_out_sweep(dir, &header.params_hash, opts.force, false)?;
     let (journal, loaded) = JournalWriter::open(dir, &header)?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
@@ -243,8 +249,21 @@ pub fn assemble(
 }
 
 /// Joins the journals of shard folders (or any folders of the same sweep) into the table
-/// a single run gives, and writes it to `out`.
+/// a single run gives, and writes it to `out`. Refused: a journal with a line that fails
+/// its checksum, an `out` that is or contains a shard folder, or that holds another
+/// sweep's table or journal (see [`merge_with`] for `--force`).
 pub fn merge(dirs: &[PathBuf], out: &Path, command: Vec<String>) -> anyhow::Result<SweepTable> {
+    merge_with(dirs, out, command, false)
+}
+
+/// [`merge`]; with `force`, an `out` that is an input or holds another sweep's results is
+/// written anyway (another sweep's journal there is moved aside).
+pub fn merge_with(
+    dirs: &[PathBuf],
+    out: &Path,
+    command: Vec<String>,
+    force: bool,
+) -> anyhow::Result<SweepTable> {
     let started = Instant::now();
     if dirs.is_empty() {
         bail!("merge needs at least one shard folder");
@@ -293,6 +312,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path, command: Vec<String>) -> anyhow::Resu
                 dir.display()
             );
         }
+        if let Some(first) = loaded.bad_checksums.first() {
+            bail!(
+                "{} holds {} line(s) that fail their checksum (edited or damaged), the first: {}; \
+                 refusing to merge it: rerun that shard's build-table command to recompute them",
+                path.display(),
+                loaded.bad_checksums.len(),
+                first.trim_end_matches("; that run will be recomputed")
+            );
+        }
         for w in &loaded.warnings {
             eprintln!("warning: {w}");
         }
@@ -329,6 +357,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path, command: Vec<String>) -> anyhow::Resu
         },
         &results,
     )?;
+    check_out_not_input(out, dirs, force)?;
+    let _lock = OutLock::acquire(out)?;
+    check_out_sweep(out, &table.params_hash, force, true)?;
     let facts = RunFacts {
         produced_by: "merge".into(),
         command,

@@ -10,13 +10,20 @@
 //!   else is lost. A half-written last line (the process was killed mid-write) is such a
 //!   line.
 //! * A journal that cannot be read, or whose header is unreadable, is an error.
+//! * Every line (header and runs) ends with a CRC-32 of its canonical bytes:
+//!   `{…,"crc":"89abcdef"}`, where the canonical bytes are the line with the `,"crc":…`
+//!   member removed (the JSON object as serialized). A run line that parses but whose
+//!   checksum is wrong or missing is a *damaged* line: on resume it is reported and its
+//!   run recomputed; `merge` refuses the journal, naming the file and line. Journals
+//!   written before checksums existed (their header has no `crc`) are read as *legacy*:
+//!   their lines without a checksum are accepted, but a line that has one must verify.
 
 use super::params::{Shard, SweepParams};
 use super::run::{Grid, Provenance, RunResult, RunSpec};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
-use std::io::Write;
+use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -126,6 +133,81 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
+/// The CRC-32 of journal lines (ISO-HDLC, as zlib's `crc32`).
+const LINE_CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISO_HDLC);
+
+/// The `,"crc":"` member that ends a checksummed line, before 8 hex digits and `"}`.
+const CRC_TAG: &str = ",\"crc\":\"";
+
+/// Length of `,"crc":"xxxxxxxx"}`.
+const CRC_SUFFIX_LEN: usize = CRC_TAG.len() + 8 + 2;
+
+/// A journal line with its checksum: `canonical` (one JSON object, `{…}`) with a
+/// `"crc"` member of the CRC-32 of `canonical`'s bytes added at its end.
+pub fn seal_line(canonical: &str) -> String {
+    let crc = LINE_CRC.checksum(canonical.as_bytes());
+    match canonical.strip_suffix('}') {
+        Some(body) if body.len() > 1 => format!("{body}{CRC_TAG}{crc:08x}\"}}"),
+        Some(body) => format!("{body}\"crc\":\"{crc:08x}\"}}"),
+        None => canonical.to_string(),
+    }
+}
+
+/// What a line's checksum says.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum LineCheck {
+    /// The line ends with a `crc` member that matches its canonical bytes.
+    Verified,
+    /// The line has no `crc` member.
+    NoChecksum,
+    /// The line has a `crc` member that does not match (or is malformed).
+    Mismatch(String),
+}
+
+/// Checks the checksum of one journal line (without its newline).
+pub fn verify_line(line: &str) -> LineCheck {
+    let n = line.len();
+    if n >= CRC_SUFFIX_LEN + 1 && line.ends_with("\"}") {
+        let tag = n - CRC_SUFFIX_LEN;
+        if line.get(tag..tag + CRC_TAG.len()) == Some(CRC_TAG) {
+            let hex = line.get(tag + CRC_TAG.len()..n - 2).unwrap_or_default();
+            let body = line.get(..tag).unwrap_or_default();
+            let computed = LINE_CRC.checksum(format!("{body}}}").as_bytes());
+            return match u32::from_str_radix(hex, 16) {
+                Ok(found) if found == computed && hex.len() == 8 => LineCheck::Verified,
+                Ok(_) => LineCheck::Mismatch(format!(
+                    "checksum {hex} does not match the line (its bytes give {computed:08x})"
+                )),
+                Err(_) => LineCheck::Mismatch(format!("malformed checksum `{hex}`")),
+            };
+        }
+    }
+    if line.contains("\"crc\":") {
+        LineCheck::Mismatch("malformed checksum member".to_string())
+    } else {
+        LineCheck::NoChecksum
+    }
+}
+
+/// The parameter hash named by the header of the journal at `path` (`Ok(None)`: no
+/// journal or an empty one). Reads the first line only.
+pub fn read_header_hash(path: &Path) -> Result<Option<String>, String> {
+    let f = match File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(e.to_string()),
+    };
+    let mut first = String::new();
+    std::io::BufReader::new(f)
+        .read_line(&mut first)
+        .map_err(|e| e.to_string())?;
+    if first.trim().is_empty() {
+        return Ok(None);
+    }
+    let h: JournalHeader = serde_json::from_str(first.trim_end()).map_err(|e| e.to_string())?;
+    Ok(Some(h.params_hash))
+}
+
 /// Errors that stop a sweep before it runs.
 #[derive(Debug, thiserror::Error)]
 pub enum JournalError {
@@ -192,6 +274,11 @@ pub struct LoadedJournal {
     pub warnings: Vec<String>,
     /// Whether the file's last byte is not a newline (a half-written line).
     pub ends_mid_line: bool,
+    /// One message per run line that parses but fails its checksum (edited or damaged):
+    /// also in `warnings` (resume recomputes the run); `merge` refuses the journal.
+    pub bad_checksums: Vec<String>,
+    /// Whether the journal predates line checksums (its header has none).
+    pub legacy: bool,
 }
 
 /// Reads a journal. A missing file gives `Ok(None)`. The header is parsed but not compared
@@ -212,6 +299,8 @@ pub fn read_journal(path: &Path) -> Result<Option<LoadedJournal>, JournalError> 
         results: BTreeMap::new(),
         warnings: Vec::new(),
         ends_mid_line: bytes.last().is_some_and(|&b| b != b'\n'),
+        bad_checksums: Vec::new(),
+        legacy: false,
     };
     if bytes.is_empty() {
         return Ok(Some(loaded));
@@ -220,7 +309,14 @@ pub fn read_journal(path: &Path) -> Result<Option<LoadedJournal>, JournalError> 
     let first = lines.next().unwrap_or_default();
     let header: JournalHeader = std::str::from_utf8(first)
         .map_err(|e| e.to_string())
-        .and_then(|t| serde_json::from_str(t).map_err(|e| e.to_string()))
+        .and_then(|t| {
+            match verify_line(t) {
+                LineCheck::Verified => {}
+                LineCheck::NoChecksum => loaded.legacy = true,
+                LineCheck::Mismatch(why) => return Err(format!("line 1: {why}")),
+            }
+            serde_json::from_str(t).map_err(|e| e.to_string())
+        })
         .map_err(|why| JournalError::BadHeader {
             path: path.to_path_buf(),
             why,
@@ -244,15 +340,34 @@ pub fn read_journal(path: &Path) -> Result<Option<LoadedJournal>, JournalError> 
         if line.iter().all(u8::is_ascii_whitespace) {
             continue;
         }
-        let parsed: Result<RunLine, String> = std::str::from_utf8(line)
-            .map_err(|e| e.to_string())
-            .and_then(|t| serde_json::from_str(t).map_err(|e| e.to_string()));
+        let text = std::str::from_utf8(line).map_err(|e| e.to_string());
+        let check = match &text {
+            Ok(t) => verify_line(t),
+            Err(_) => LineCheck::NoChecksum,
+        };
+        let parsed: Result<RunLine, String> =
+            text.and_then(|t| serde_json::from_str(t).map_err(|e| e.to_string()));
         let warn = |why: String| {
             format!(
                 "{}:{lineno}: {why}; that run will be recomputed",
                 path.display()
             )
         };
+        // A line that parses without its checksum (in a checksummed journal), or with a
+        // wrong one, was edited or damaged; a line that does not parse is a torn write.
+        let damaged = match (&check, &parsed) {
+            (LineCheck::Mismatch(why), _) => Some(why.clone()),
+            (LineCheck::NoChecksum, Ok(_)) if !loaded.legacy => {
+                Some("the line has no checksum".to_string())
+            }
+            _ => None,
+        };
+        if let Some(why) = damaged {
+            let msg = warn(format!("line {lineno} fails its checksum ({why})"));
+            loaded.bad_checksums.push(msg.clone());
+            loaded.warnings.push(msg);
+            continue;
+        }
         let rl = match parsed {
             Ok(rl) => rl,
             Err(e) => {
@@ -308,11 +423,12 @@ impl JournalWriter {
             path: path.clone(),
             source,
         };
-        let mut file = OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&path)
-            .map_err(werr)?;
+        let mut opts = OpenOptions::new();
+        opts.create(true).append(true);
+        // Never append through a link planted at the journal's name.
+        #[cfg(unix)]
+        std::os::unix::fs::OpenOptionsExt::custom_flags(&mut opts, libc::O_NOFOLLOW);
+        let mut file = opts.open(&path).map_err(werr)?;
         let loaded = match existing {
             Some(loaded) if loaded.header.is_some() => {
                 let found = loaded
@@ -342,7 +458,8 @@ impl JournalWriter {
             }
             // Missing or empty file: a fresh journal.
             _ => {
-                let mut line = serde_json::to_string(header).map_err(|e| werr(e.into()))?;
+                let mut line =
+                    seal_line(&serde_json::to_string(header).map_err(|e| werr(e.into()))?);
                 line.push('\n');
                 file.write_all(line.as_bytes()).map_err(werr)?;
                 LoadedJournal {
@@ -350,6 +467,8 @@ impl JournalWriter {
                     results: BTreeMap::new(),
                     warnings: Vec::new(),
                     ends_mid_line: false,
+                    bad_checksums: Vec::new(),
+                    legacy: false,
                 }
             }
         };
@@ -373,7 +492,7 @@ impl JournalWriter {
             path: self.path.clone(),
             source,
         };
-        let mut text = serde_json::to_string(&line).map_err(|e| werr(e.into()))?;
+        let mut text = seal_line(&serde_json::to_string(&line).map_err(|e| werr(e.into()))?);
         text.push('\n');
         let mut f = self.file.lock().unwrap_or_else(|p| p.into_inner());
         f.write_all(text.as_bytes()).map_err(werr)?;

@@ -13,6 +13,6 @@ pub mod params;
 pub mod run;
 
 pub use axis::{Axis, AxisError, AxisKind};
-pub use exec::{Progress, RunOptions, SweepReport, SweepStatus, merge, run_sweep};
+pub use exec::{Progress, RunOptions, SweepReport, SweepStatus, merge, merge_with, run_sweep};
 pub use params::{BedPreset, Preset, Shard, SweepParams};
 pub use run::{Evaluator, FailKind, HopOutcome, RunResult, RunSpec};

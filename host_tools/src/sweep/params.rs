@@ -142,6 +142,16 @@ impl SweepParams {
         if self.seeds > u32::from(u8::MAX) {
             return Err(ParamError::TooManySeeds(self.seeds));
         }
+        if self
+            .seed_base
+            .checked_add(u64::from(self.seeds) - 1)
+            .is_none()
+        {
+            return Err(ParamError::SeedOverflow {
+                base: self.seed_base,
+                seeds: self.seeds,
+            });
+        }
         for a in self.axes() {
             Axis::new(a.kind, a.values.clone())?;
         }
@@ -166,6 +176,17 @@ pub enum ParamError {
     /// `--seeds 0`.
     #[error("--seeds must be at least 1")]
     NoSeeds,
+    /// `--seed-base` + `--seeds` past the last u64.
+    #[error(
+        "--seed-base {base} with --seeds {seeds}: the seed range overflows u64 (the last seed would be past {max}); use a smaller --seed-base",
+        max = u64::MAX
+    )]
+    SeedOverflow {
+        /// The first seed.
+        base: u64,
+        /// Seeds per cell.
+        seeds: u32,
+    },
     /// More seeds than the table format records.
     #[error("--seeds {0} is too many (at most 255)")]
     TooManySeeds(u32),
@@ -257,6 +278,9 @@ pub struct ParamOverrides {
     pub seed_base: Option<u64>,
     /// `--bed`.
     pub bed: Option<String>,
+    /// Where the axes came from, for messages: `None` for the command line (an error
+    /// names the flag, `--mu: …`), else e.g. `"study file"` (`mu (study file): …`).
+    pub axes_from: Option<String>,
 }
 
 /// Resolves preset → sweep file → flags into checked parameters.
@@ -279,7 +303,10 @@ pub fn resolve_params(
             (AxisKind::G, &f.g),
         ] {
             if let Some(spec) = spec {
-                p.set_axis(spec.resolve(kind)?);
+                p.set_axis(
+                    spec.resolve(kind)
+                        .map_err(|e| anyhow::anyhow!("{kind} (sweep file): {e}"))?,
+                );
             }
         }
         if let Some(s) = f.seeds {
@@ -299,7 +326,11 @@ pub fn resolve_params(
         (AxisKind::G, &flags.g),
     ] {
         if let Some(t) = text {
-            p.set_axis(Axis::parse(kind, t)?);
+            let axis = Axis::parse(kind, t).map_err(|e| match &flags.axes_from {
+                None => anyhow::anyhow!("{}: {e}", kind.flag()),
+                Some(from) => anyhow::anyhow!("{kind} ({from}): {e}"),
+            })?;
+            p.set_axis(axis);
         }
     }
     if let Some(s) = flags.seeds {

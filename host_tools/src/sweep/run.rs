@@ -260,7 +260,8 @@ impl<'a> Grid<'a> {
             mu: p.mu.values[index[1]],
             mu_r: p.mu_r.values[index[2]],
             g_m_s2: p.g.values[index[3]],
-            seed: p.seed_base + u64::from(seed_index),
+            // `SweepParams::validate` refuses a seed range past u64::MAX.
+            seed: p.seed_base.saturating_add(u64::from(seed_index)),
             bed: p.bed,
         }
     }
