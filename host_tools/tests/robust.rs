@@ -465,7 +465,11 @@ fn second_writer_is_refused_naming_the_lock_holder() {
     .unwrap();
     let o = host_tools(&["merge", s(&shard), "--out", s(&out)]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains(&format!("lock")), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains(&format!("of process {dead}, which is no longer running")),
+        "{}",
+        stderr(&o)
+    );
     assert!(!out.join(host_tools::outfile::LOCK_FILE).exists());
     // And by the library's sweep.
     std::fs::write(

@@ -167,7 +167,7 @@ pub enum LineCheck {
 /// Checks the checksum of one journal line (without its newline).
 pub fn verify_line(line: &str) -> LineCheck {
     let n = line.len();
-    if n >= CRC_SUFFIX_LEN + 1 && line.ends_with("\"}") {
+    if n > CRC_SUFFIX_LEN && line.ends_with("\"}") {
         let tag = n - CRC_SUFFIX_LEN;
         if line.get(tag..tag + CRC_TAG.len()) == Some(CRC_TAG) {
             let hex = line.get(tag + CRC_TAG.len()..n - 2).unwrap_or_default();
