@@ -154,12 +154,12 @@ fn positive_f32(name: &str, v: f64) -> anyhow::Result<f32> {
         Ok(x)
     } else if v.is_finite() && v > 0.0 && x.is_infinite() {
         anyhow::bail!(
-            "{name} {v} is out of range: it overflows f32 (the largest value is {:e})",
+            "{name} {v:e} is out of range: it overflows f32 (the largest value is {:e})",
             f32::MAX
         )
     } else if v.is_finite() && v > 0.0 {
         anyhow::bail!(
-            "{name} {v} is out of range: it is too small for f32 (the smallest positive value is {:e})",
+            "{name} {v:e} is out of range: it is too small for f32 (the smallest positive value is {:e})",
             f32::from_bits(1)
         )
     } else {

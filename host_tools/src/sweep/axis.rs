@@ -140,7 +140,7 @@ pub enum AxisError {
     /// A value the table's f32 cannot hold (it would become infinite, or lose all but a
     /// few bits as an f32 subnormal or zero).
     #[error(
-        "{axis} axis: value {value} is out of range for the table's f32 values (|v| at most {max:e}, and 0 or at least {min:e})",
+        "{axis} axis: value {value:e} is out of range for the table's f32 values (|v| at most {max:e}, and 0 or at least {min:e})",
         max = f32::MAX,
         min = f32::MIN_POSITIVE
     )]
