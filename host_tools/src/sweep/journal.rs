@@ -182,6 +182,15 @@ pub fn verify_line(line: &str) -> LineCheck {
             };
         }
     }
+    // `{"crc":"…"}`: the seal of the empty object `{}`.
+    if line.len() == CRC_SUFFIX_LEN && line.starts_with("{\"crc\":\"") && line.ends_with("\"}") {
+        let hex = line.get(8..16).unwrap_or_default();
+        let computed = LINE_CRC.checksum(b"{}");
+        return match u32::from_str_radix(hex, 16) {
+            Ok(found) if found == computed => LineCheck::Verified,
+            _ => LineCheck::Mismatch(format!("checksum `{hex}` does not match the line")),
+        };
+    }
     if line.contains("\"crc\":") {
         LineCheck::Mismatch("malformed checksum member".to_string())
     } else {
@@ -502,5 +511,38 @@ impl JournalWriter {
     /// The journal's path.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sealed_lines_verify_and_any_change_is_caught() {
+        let canonical = r#"{"run":3,"result":{"hop":{"theta_rad":0.5209,"speed_m_s":0.1}}}"#;
+        let line = seal_line(canonical);
+        assert!(line.starts_with(&canonical[..canonical.len() - 1]));
+        assert_eq!(verify_line(&line), LineCheck::Verified);
+        assert_eq!(verify_line(canonical), LineCheck::NoChecksum);
+        // One digit of θ, or of the checksum itself.
+        let forged = line.replace("0.5209", "0.5219");
+        assert!(matches!(verify_line(&forged), LineCheck::Mismatch(_)));
+        let n = line.len();
+        let mut bad_crc = line.clone();
+        let c = if &line[n - 3..n - 2] == "0" { "1" } else { "0" };
+        bad_crc.replace_range(n - 3..n - 2, c);
+        assert!(matches!(verify_line(&bad_crc), LineCheck::Mismatch(_)));
+        // Malformed or misplaced checksums, and text that is not ASCII, never panic.
+        for l in [
+            r#"{"crc":"zz"}"#,
+            r#"{"a":1,"crc":"0000000g"}"#,
+            "{\"a\":\"é\",\"crc\":\"ééé\"}",
+            "é\"}",
+            "",
+        ] {
+            let _ = verify_line(l);
+        }
+        assert_eq!(verify_line(&seal_line("{}")), LineCheck::Verified);
     }
 }
