@@ -822,3 +822,62 @@ fn bad_numeric_flags_are_refused_cleanly() {
         assert!(!beds.exists(), "{args:?} created {}", beds.display());
     }
 }
+
+/// `kill -9` of `merge` or `pool-tables` at any moment leaves the output folder without
+/// a table or with the whole, right one: never half a file, never the lock of a live
+/// holder (the next run takes the dead one's over).
+#[cfg(unix)]
+#[test]
+fn merge_and_pool_tables_killed_at_any_moment_leave_no_half_table() {
+    let (a, b) = two_seed_tables("kill9");
+    let pooled = tmp("kill9-pooled");
+    let o = host_tools(&[
+        "pool-tables",
+        s(&a.join("table.bin")),
+        s(&b.join("table.bin")),
+        "--out",
+        s(&pooled),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let pooled_table = read(&pooled.join("table.bin"));
+    let merged_table = read(&a.join("table.bin"));
+    for (i, delay_us) in [0u64, 300, 1000, 2000, 4000, 8000, 15000, 30000]
+        .into_iter()
+        .enumerate()
+    {
+        for (what, expect) in [("merge", &merged_table), ("pool-tables", &pooled_table)] {
+            let out = tmp(&format!("kill9-{what}-{i}"));
+            let args: Vec<String> = if what == "merge" {
+                vec!["merge".into(), s(&a).into(), "--out".into(), s(&out).into()]
+            } else {
+                vec![
+                    "pool-tables".into(),
+                    s(&a.join("table.bin")).into(),
+                    s(&b.join("table.bin")).into(),
+                    "--out".into(),
+                    s(&out).into(),
+                ]
+            };
+            let mut child = Command::new(bin())
+                .args(&args)
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .unwrap();
+            std::thread::sleep(Duration::from_micros(delay_us));
+            let _ = child.kill();
+            child.wait().unwrap();
+            if out.join("table.bin").exists() {
+                assert_eq!(
+                    &read(&out.join("table.bin")),
+                    expect,
+                    "{what} {delay_us} µs"
+                );
+            }
+            // Rerunning completes it.
+            let o = host_tools(&args.iter().map(String::as_str).collect::<Vec<_>>());
+            assert!(o.status.success(), "{what} {delay_us} µs: {}", stderr(&o));
+            assert_eq!(&read(&out.join("table.bin")), expect);
+            assert!(!out.join(host_tools::outfile::LOCK_FILE).exists());
+        }
+    }
+}
