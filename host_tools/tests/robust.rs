@@ -881,3 +881,57 @@ fn merge_and_pool_tables_killed_at_any_moment_leave_no_half_table() {
         }
     }
 }
+
+/// Two `build-table`s into one folder at once: the second is refused with the first's
+/// pid while the first runs.
+#[cfg(unix)]
+#[test]
+fn concurrent_build_tables_into_one_folder_second_is_refused() {
+    let out = tmp("concurrent").join("out");
+    let args = [
+        "build-table",
+        "-q",
+        "--threads",
+        "1",
+        "--omega",
+        "1000",
+        "--mu",
+        "0.5",
+        "--mu-r",
+        "0.2",
+        "--g",
+        "1e-4",
+        "--seeds",
+        "1",
+        "--bed",
+        "spheres=200,width=0.06",
+        "--out",
+        s(&out),
+    ];
+    let mut first = Command::new(bin())
+        .args(args)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let lock = out.join(host_tools::outfile::LOCK_FILE);
+    let t = Instant::now();
+    let pid = first.id().to_string();
+    while std::fs::read_to_string(&lock)
+        .ok()
+        .as_deref()
+        .map(str::trim)
+        != Some(pid.as_str())
+    {
+        if t.elapsed() > Duration::from_secs(60) || first.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    if first.try_wait().unwrap().is_none() {
+        refused(&args, &["in use by process", &pid]);
+    } else {
+        eprintln!("the first build-table finished before the second started; nothing to check");
+    }
+    let _ = first.kill();
+    first.wait().unwrap();
+}
