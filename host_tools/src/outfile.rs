@@ -54,9 +54,14 @@ pub fn write_with(
         .extension()
         .map(|e| format!(".{}", e.to_string_lossy()))
         .unwrap_or_default();
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(&suffix)
+    let mut builder = tempfile::Builder::new();
+    let prefix = format!(".{name}.");
+    builder.prefix(&prefix).suffix(&suffix);
+    // An output file gets the usual mode (0666 less the umask), not a temporary file's
+    // 0600: tables are shared.
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let tmp = builder
         .tempfile_in(dir)
         .with_context(|| format!("cannot write {}", path.display()))?;
     fill(tmp.path()).with_context(|| format!("cannot write {}", path.display()))?;
@@ -326,6 +331,28 @@ mod tests {
                 .file_type()
                 .is_symlink()
         );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn written_files_get_the_usual_mode() {
+        use std::os::unix::fs::PermissionsExt;
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("t.csv");
+        write_file(&p, b"x").unwrap();
+        let mode = std::fs::metadata(&p).unwrap().permissions().mode() & 0o777;
+        // The process's umask, read without changing it (Linux).
+        let Some(mask) = std::fs::read_to_string("/proc/self/status")
+            .ok()
+            .and_then(|t| {
+                t.lines()
+                    .find_map(|l| l.strip_prefix("Umask:").map(|m| m.trim().to_string()))
+            })
+            .and_then(|m| u32::from_str_radix(&m, 8).ok())
+        else {
+            return;
+        };
+        assert_eq!(mode, 0o666 & !mask, "{mode:o}");
     }
 
     #[test]
