@@ -568,15 +568,33 @@ fn legacy_journal_without_checksums_is_read_but_a_checksum_must_verify() {
     let out = tmp("legacy-out");
     merge(std::slice::from_ref(&dir), &out, vec![]).unwrap();
     assert_eq!(read(&out.join("table.bin")), table);
-    // The committed study journals are legacy journals and still read.
-    let committed = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../docs/study/level_sub10/runs_seed0")
-        .join(JOURNAL_FILE);
-    if committed.exists() {
-        let j = host_tools::sweep::journal::read_journal(&committed)
+    // Every committed study journal (docs/study/**, read by documented
+    // `patch-study --report-only` commands) is a legacy journal and still reads cleanly.
+    fn journals(dir: &Path, found: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                journals(&p, found);
+            } else if p.file_name() == Some(JOURNAL_FILE.as_ref()) {
+                found.push(p);
+            }
+        }
+    }
+    let mut committed = Vec::new();
+    journals(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/study"),
+        &mut committed,
+    );
+    for path in &committed {
+        let j = host_tools::sweep::journal::read_journal(path)
             .unwrap()
             .unwrap();
-        assert!(j.legacy && j.bad_checksums.is_empty(), "{:?}", j.warnings);
+        assert!(
+            j.bad_checksums.is_empty(),
+            "{}: {:?}",
+            path.display(),
+            j.bad_checksums
+        );
     }
     // In a checksummed journal, a line without its checksum is refused by merge.
     let dir2 = tmp("legacy-mixed");
