@@ -1,15 +1,17 @@
 //! Release look-ahead (DESIGN §2.5 item 3, issue 3).
 //!
 //! (a) A rover that leaves contact while spinning so that a corner must strike again is
-//!     not released at that first separation: `clear_ahead` is false there, the run goes
+//!     not released at that first separation: the release test is not clear there, the run goes
 //!     on, the corner strikes again (`strikes >= 2`) and the reported release (the last
 //!     contact) is after the re-strike.
 //! (b) A rover thrown clear is released at the moment its contact ended: the reported
 //!     `release_time` is the first contact-free step (last contact + one step) seen by
 //!     the observer, and the launch state is that step's state.
-//! (c) `clear_ahead` itself: straight-line relative motion of spheres over the horizon.
+//! (c) `release_verdict` itself: the exact rounded square, turning at its spin, against
+//!     spheres on straight lines relative to it over the whole ascent in the box, and
+//!     each of the test's stated assumptions (hop_core::hop::release).
 
-use hop_core::hop::release::clear_ahead;
+use hop_core::hop::release::{Verdict, release_verdict};
 use hop_core::hop::run::run_placed_hop;
 use hop_core::hop::{HopParams, HopReport, HopResult, HopSample, RigidGround, run_rigid_hop};
 use hop_core::rover::{RoverParams, rover_slab};
@@ -20,9 +22,8 @@ type Small = World<f64, 128, 8, 512>;
 const MU: f64 = 0.5;
 const SIDE: f64 = 0.05;
 const RC: f64 = 1.0e-3;
-/// Swept radius a/√2 + r_c and horizon, as the engine uses them.
-const SWEPT: f64 = SIDE * std::f64::consts::FRAC_1_SQRT_2 + RC;
-const HORIZON: f64 = 0.01;
+/// Radius of the rover's circumscribed circle, (a/2 − r_c)√2 + r_c.
+const R_B: f64 = (SIDE / 2.0 - RC) * std::f64::consts::SQRT_2 + RC;
 
 /// An empty rigid-ground world (0.6 m × 0.3 m, floor y = 0, g = 1e-4) with the rover at
 /// `pos`, `angle`, given velocity and spin.
@@ -53,7 +54,8 @@ fn world_with_rover(pos: (f64, f64), vel: (f64, f64), omega: f64) -> (Box<Small>
 
 struct Trace {
     samples: Vec<HopSample>,
-    /// Time of the first contact → no-contact transition and `clear_ahead` there.
+    /// Time of the first contact → no-contact transition and whether the release test
+    /// was clear there.
     first_separation: Option<(f64, bool)>,
 }
 
@@ -65,7 +67,7 @@ fn run_traced(w: &mut Small, hop: &HopParams, surface: f64) -> (HopReport, Trace
     let r = run_placed_hop(w, hop, surface, &mut |s, world| {
         let was = t.samples.last().map(|p: &HopSample| p.contacts > 0);
         if was == Some(true) && s.contacts == 0 && t.first_separation.is_none() {
-            t.first_separation = Some((s.time, clear_ahead(world, SWEPT, HORIZON)));
+            t.first_separation = Some((s.time, release_verdict(world).is_clear()));
         }
         t.samples.push(*s);
     })
@@ -147,7 +149,7 @@ fn a_spinning_rover_that_must_strike_again_is_not_released_spheres() {
         r.outcome
     );
     let (t_sep, clear) = t.first_separation.expect("the rover separates");
-    assert!(!clear, "clear_ahead true at the first separation");
+    assert!(!clear, "release test clear at the first separation");
     assert!(strikes.len() >= 2 && strikes[1] > t_sep, "no re-strike");
     let h = hop_of(&r);
     assert!(h.strikes >= 2);
@@ -158,8 +160,8 @@ fn a_spinning_rover_that_must_strike_again_is_not_released_spheres() {
 #[test]
 fn a_rover_thrown_clear_is_released_when_contact_ended() {
     // No spin, 2 µm into the floor, thrown up at 0.5 m/s: the contact ends within a few
-    // steps, and the rover is released (once the swept circle clears the floor, ≈ 22 ms
-    // later) with the state of the first contact-free step.
+    // steps, and the rover is released (once its circumscribed circle clears the floor,
+    // ≈ 19 ms later) with the state of the first contact-free step.
     let half = SIDE / 2.0;
     let (mut w, hop) = world_with_rover((0.3, half - 2.0e-6), (0.1, 0.5), 0.0);
     let dt = w.dt();
@@ -173,9 +175,9 @@ fn a_rover_thrown_clear_is_released_when_contact_ended() {
         (h.vy - 0.5).abs() < 0.01 && (h.vx - 0.1).abs() < 0.01,
         "{h:?}"
     );
-    // It is reported promptly: the check runs every 8 steps once the swept circle clears
-    // the floor, (a/√2 + r_c − a/2) / v_y ≈ 22 ms after the throw.
-    let expected = (SWEPT - half) / 0.5;
+    // It is reported promptly: the check runs every 8 steps once the circle clears the
+    // floor, (R_b − a/2) / v_y ≈ 19 ms after the throw.
+    let expected = (R_B - half) / 0.5;
     assert!(
         r.simulated_time < expected + 20.0 * dt,
         "{} vs {expected}",
@@ -206,48 +208,83 @@ fn a_rigid_ground_hop_is_released_when_contact_ended() {
     }
 }
 
-#[test]
-fn clear_ahead_follows_relative_straight_lines() {
-    // Rover high in the box (floor and walls far), moving up at 0.1 m/s; one sphere.
-    // Relative to the rover it moves on a straight line over the horizon (10 ms).
-    let r_s = 6.3e-4;
-    let reach = SWEPT + r_s;
+/// The rover high in an empty box (floor and walls far), moving up at 0.1 m/s with spin
+/// `omega`, and one sphere of radius `R_S` at `offset` from its centre with velocity
+/// `u` relative to it.
+fn verdict(offset: (f64, f64), u: (f64, f64), omega: f64) -> Verdict {
     let centre = (0.3, 0.15);
-    let case = |dx: f64, u: (f64, f64)| {
-        let (mut w, _) = world_with_rover(centre, (0.0, 0.1), -100.0);
-        w.add_sphere(Vec2::new(centre.0 + dx, centre.1), r_s)
-            .expect("sphere");
-        w.grains_mut().vel[0] = Vec2::new(u.0, 0.1 + u.1);
-        clear_ahead(&*w, SWEPT, HORIZON)
-    };
-    // Inside the swept circle now (even though the rover's face is 25 mm away): not clear.
-    assert!(!case(0.9 * reach, (0.0, 0.0)));
-    // Outside, at rest relative to the rover: clear.
-    assert!(case(1.1 * reach, (0.0, 0.0)));
-    // Outside by 5 mm, approaching at 1 m/s: enters within 5 ms < horizon: not clear.
-    assert!(!case(reach + 5.0e-3, (-1.0, 0.0)));
-    // Same, receding: clear.
-    assert!(case(reach + 5.0e-3, (1.0, 0.0)));
-    // Outside by 15 mm, approaching at 1 m/s: would enter after 15 ms > horizon: clear.
-    assert!(case(reach + 15.0e-3, (-1.0, 0.0)));
-    // Passing by: closest approach 1.2 reach, inside the horizon: clear; 0.8 reach: not.
-    let d = reach + 3.0e-3;
-    let pass = |miss: f64| {
-        let (mut w, _) = world_with_rover(centre, (0.0, 0.1), 0.0);
-        w.add_sphere(Vec2::new(centre.0 - d, centre.1 + miss), r_s)
-            .expect("sphere");
-        w.grains_mut().vel[0] = Vec2::new(2.0, 0.1);
-        clear_ahead(&*w, SWEPT, HORIZON)
-    };
-    assert!(pass(1.2 * reach));
-    assert!(!pass(0.8 * reach));
-    // Floor: centre below a/√2 + r_c above the floor is never clear, even with nothing
-    // else in the world.
-    let (w, _) = world_with_rover((0.3, SWEPT * 0.99), (0.0, 1.0), 0.0);
-    assert!(!clear_ahead(&*w, SWEPT, HORIZON));
-    let (w, _) = world_with_rover((0.3, SWEPT * 1.01), (0.0, 1.0), 0.0);
-    assert!(clear_ahead(&*w, SWEPT, HORIZON));
-    // Wall: moving towards the right wall (x = 0.6) that it would reach within the horizon.
-    let (w, _) = world_with_rover((0.6 - SWEPT - 2.0e-3, 0.15), (0.5, 0.0), 0.0);
-    assert!(!clear_ahead(&*w, SWEPT, HORIZON));
+    let (mut w, _) = world_with_rover(centre, (0.0, 0.1), omega);
+    w.add_sphere(Vec2::new(centre.0 + offset.0, centre.1 + offset.1), R_S)
+        .expect("sphere");
+    w.grains_mut().vel[0] = Vec2::new(u.0, 0.1 + u.1);
+    release_verdict(&*w)
+}
+
+const R_S: f64 = 6.3e-4;
+
+#[test]
+fn release_verdict_follows_relative_straight_lines_over_the_whole_ascent() {
+    let (r_out, r_in) = (R_B + R_S, SIDE / 2.0 + R_S);
+    // Inside the inscribed reach now: a contact.
+    assert_eq!(verdict((0.95 * r_in, 0.0), (0.0, 0.0), 0.0), Verdict::Contact);
+    // Outside the circumscribed reach, at rest relative to the rover: clear.
+    assert_eq!(verdict((1.05 * r_out, 0.0), (0.0, 0.0), -100.0), Verdict::Clear);
+    // Approaching from 50 mm outside at 1 m/s: the whole ascent is looked at (no
+    // horizon), so it will be hit; receding, clear.
+    assert_eq!(verdict((r_out + 0.05, 0.0), (-1.0, 0.0), -100.0), Verdict::Contact);
+    assert_eq!(verdict((r_out + 0.005, 0.0), (1.0, 0.0), -100.0), Verdict::Clear);
+    // Passing by: closest approach 1.2 r_out clear; inside the inscribed reach, a contact.
+    let d = r_out + 3.0e-3;
+    assert_eq!(verdict((-d, 1.2 * r_out), (2.0, 0.0), -100.0), Verdict::Clear);
+    assert_eq!(verdict((-d, 0.8 * r_in), (2.0, 0.0), -100.0), Verdict::Contact);
+}
+
+#[test]
+fn release_verdict_uses_the_exact_turning_shape() {
+    // A sphere 2 mm below the bottom face, at rest relative to the rover: inside the
+    // circumscribed circle (the swept-circle test would wait), outside the shape.
+    let below = (0.0, -(SIDE / 2.0 + R_S + 2.0e-3));
+    // Not turning: the face never reaches it.
+    assert_eq!(verdict(below, (0.0, 0.0), 0.0), Verdict::Clear);
+    // Turning at 100 rad/s: the next corner sweeps through it.
+    assert_eq!(verdict(below, (0.0, 0.0), -100.0), Verdict::Contact);
+    // Leaving fast enough (1 m/s straight down, 2 mm clear): out of the corners' reach
+    // (≈ 10 mm deeper) within 10 ms, before the corner 1/8 turn away comes by
+    // (π/4 / 50 rad/s ≈ 16 ms): clear. Slower (0.1 m/s): the corner catches it.
+    assert_eq!(verdict(below, (0.0, -1.0), -50.0), Verdict::Clear);
+    assert_eq!(verdict(below, (0.0, -0.1), -50.0), Verdict::Contact);
+}
+
+#[test]
+fn release_verdict_states_its_assumptions() {
+    // 1. Ballistic rover: while the torquer still runs the spin will change, so a sphere
+    //    between the inscribed and circumscribed reach is not proved clear.
+    let centre = (0.3, 0.15);
+    let (mut w, hop) = world_with_rover(centre, (0.0, 0.1), 0.0);
+    w.add_sphere(Vec2::new(centre.0, centre.1 - (SIDE / 2.0 + R_S + 2.0e-3)), R_S)
+        .expect("sphere");
+    w.grains_mut().vel[0] = Vec2::new(0.0, 0.1);
+    assert_eq!(release_verdict(&*w), Verdict::Clear);
+    w.start_torquer(&hop.torquer).expect("torquer");
+    assert_eq!(release_verdict(&*w), Verdict::Unproven);
+    // 2. A sphere held in the bed falls less than on its ballistic line: a margin of
+    //    ½ g T² is added. At g = 1e-4 and a rise of ≈ 0.19 m to the box top at 0.1 m/s
+    //    (T ≈ 1.9 s) it is ≈ 0.18 mm: a sphere that clears the circle by 0.1 mm directly
+    //    above is not clear, one that clears it by 0.3 mm is.
+    let above = (0.0, R_B + R_S + 1.0e-4);
+    assert_eq!(verdict(above, (0.0, 0.0), -100.0), Verdict::Contact);
+    let above = (0.0, R_B + R_S + 3.0e-4);
+    assert_eq!(verdict(above, (0.0, 0.0), -100.0), Verdict::Clear);
+    // The ascent ends at the apex: a rover rising at 0.1 m/s under g = 1e-4 would rise
+    // 50 m, so the box top (0.3 m) ends it; the floor is checked with the circle.
+    let (w, _) = world_with_rover((0.3, R_B * 0.99), (0.0, 1.0), 0.0);
+    assert_eq!(release_verdict(&*w), Verdict::Contact);
+    let (w, _) = world_with_rover((0.3, R_B * 1.01), (0.0, 1.0), 0.0);
+    assert_eq!(release_verdict(&*w), Verdict::Clear);
+    // Walls: moving towards the right wall (x = 0.6) that it reaches on its way up.
+    let (w, _) = world_with_rover((0.6 - R_B - 2.0e-3, 0.15), (0.5, 0.1), 0.0);
+    assert_eq!(release_verdict(&*w), Verdict::Contact);
+    // Not moving up: not released.
+    let (w, _) = world_with_rover((0.3, 0.15), (0.0, -0.1), 0.0);
+    assert_eq!(release_verdict(&*w), Verdict::Contact);
 }
