@@ -131,6 +131,7 @@ fn nan_anywhere_is_refused() {
     // Timings.
     for f in [
         |h: &mut HopParams| h.max_time = f64::NAN,
+        |h: &mut HopParams| h.horizon = f64::NAN,
         |h: &mut HopParams| h.rest_time = f64::NAN,
         |h: &mut HopParams| h.stuck_speed = f64::NAN,
         |h: &mut HopParams| h.max_time = 0.0,

@@ -24,6 +24,8 @@ const SIDE: f64 = 0.05;
 const RC: f64 = 1.0e-3;
 /// Radius of the rover's circumscribed circle, (a/2 − r_c)√2 + r_c.
 const R_B: f64 = (SIDE / 2.0 - RC) * std::f64::consts::SQRT_2 + RC;
+/// The release test's look-ahead window, as `HopParams::study` sets it.
+const HORIZON: f64 = 0.01;
 
 /// An empty rigid-ground world (0.6 m × 0.3 m, floor y = 0, g = 1e-4) with the rover at
 /// `pos`, `angle`, given velocity and spin.
@@ -67,7 +69,7 @@ fn run_traced(w: &mut Small, hop: &HopParams, surface: f64) -> (HopReport, Trace
     let r = run_placed_hop(w, hop, surface, &mut |s, world| {
         let was = t.samples.last().map(|p: &HopSample| p.contacts > 0);
         if was == Some(true) && s.contacts == 0 && t.first_separation.is_none() {
-            t.first_separation = Some((s.time, release_verdict(world).is_clear()));
+            t.first_separation = Some((s.time, release_verdict(world, HORIZON).is_clear()));
         }
         t.samples.push(*s);
     })
@@ -212,31 +214,63 @@ fn a_rigid_ground_hop_is_released_when_contact_ended() {
 /// `omega`, and one sphere of radius `R_S` at `offset` from its centre with velocity
 /// `u` relative to it.
 fn verdict(offset: (f64, f64), u: (f64, f64), omega: f64) -> Verdict {
+    verdict_within(offset, u, omega, HORIZON)
+}
+
+fn verdict_within(offset: (f64, f64), u: (f64, f64), omega: f64, horizon: f64) -> Verdict {
     let centre = (0.3, 0.15);
     let (mut w, _) = world_with_rover(centre, (0.0, 0.1), omega);
     w.add_sphere(Vec2::new(centre.0 + offset.0, centre.1 + offset.1), R_S)
         .expect("sphere");
     w.grains_mut().vel[0] = Vec2::new(u.0, 0.1 + u.1);
-    release_verdict(&*w)
+    release_verdict(&*w, horizon)
 }
 
 const R_S: f64 = 6.3e-4;
 
 #[test]
-fn release_verdict_follows_relative_straight_lines_over_the_whole_ascent() {
+fn release_verdict_follows_relative_straight_lines_over_its_window() {
     let (r_out, r_in) = (R_B + R_S, SIDE / 2.0 + R_S);
     // Inside the inscribed reach now: a contact.
-    assert_eq!(verdict((0.95 * r_in, 0.0), (0.0, 0.0), 0.0), Verdict::Contact);
+    assert_eq!(
+        verdict((0.95 * r_in, 0.0), (0.0, 0.0), 0.0),
+        Verdict::Contact
+    );
     // Outside the circumscribed reach, at rest relative to the rover: clear.
-    assert_eq!(verdict((1.05 * r_out, 0.0), (0.0, 0.0), -100.0), Verdict::Clear);
-    // Approaching from 50 mm outside at 1 m/s: the whole ascent is looked at (no
-    // horizon), so it will be hit; receding, clear.
-    assert_eq!(verdict((r_out + 0.05, 0.0), (-1.0, 0.0), -100.0), Verdict::Contact);
-    assert_eq!(verdict((r_out + 0.005, 0.0), (1.0, 0.0), -100.0), Verdict::Clear);
-    // Passing by: closest approach 1.2 r_out clear; inside the inscribed reach, a contact.
+    assert_eq!(
+        verdict((1.05 * r_out, 0.0), (0.0, 0.0), -100.0),
+        Verdict::Clear
+    );
+    // Approaching from 5 mm outside at 1 m/s: hit within the 10 ms window; from 15 mm,
+    // only after it (in flight, not the launch): clear; receding, clear.
+    assert_eq!(
+        verdict((r_out + 0.005, 0.0), (-1.0, 0.0), -100.0),
+        Verdict::Contact
+    );
+    assert_eq!(
+        verdict((r_out + 0.015, 0.0), (-1.0, 0.0), -100.0),
+        Verdict::Clear
+    );
+    assert_eq!(
+        verdict((r_out + 0.005, 0.0), (1.0, 0.0), -100.0),
+        Verdict::Clear
+    );
+    // With a window as long as the whole ascent in the box, the far one is a contact.
+    assert_eq!(
+        verdict_within((r_out + 0.05, 0.0), (-1.0, 0.0), -100.0, 10.0),
+        Verdict::Contact
+    );
+    // Passing by at 5 m/s (closest after 8 ms): 1.2 r_out clear; inside the inscribed
+    // reach, a contact.
     let d = r_out + 3.0e-3;
-    assert_eq!(verdict((-d, 1.2 * r_out), (2.0, 0.0), -100.0), Verdict::Clear);
-    assert_eq!(verdict((-d, 0.8 * r_in), (2.0, 0.0), -100.0), Verdict::Contact);
+    assert_eq!(
+        verdict((-d, 1.2 * r_out), (5.0, 0.0), -100.0),
+        Verdict::Clear
+    );
+    assert_eq!(
+        verdict((-d, 0.8 * r_in), (5.0, 0.0), -100.0),
+        Verdict::Contact
+    );
 }
 
 #[test]
@@ -250,7 +284,8 @@ fn release_verdict_uses_the_exact_turning_shape() {
     assert_eq!(verdict(below, (0.0, 0.0), -100.0), Verdict::Contact);
     // Leaving fast enough (1 m/s straight down, 2 mm clear): out of the corners' reach
     // (≈ 10 mm deeper) within 10 ms, before the corner 1/8 turn away comes by
-    // (π/4 / 50 rad/s ≈ 16 ms): clear. Slower (0.1 m/s): the corner catches it.
+    // (π/4 / 50 rad/s ≈ 16 ms): clear. Slower (0.1 m/s): the corner catches it within
+    // the window.
     assert_eq!(verdict(below, (0.0, -1.0), -50.0), Verdict::Clear);
     assert_eq!(verdict(below, (0.0, -0.1), -50.0), Verdict::Contact);
 }
@@ -261,30 +296,45 @@ fn release_verdict_states_its_assumptions() {
     //    between the inscribed and circumscribed reach is not proved clear.
     let centre = (0.3, 0.15);
     let (mut w, hop) = world_with_rover(centre, (0.0, 0.1), 0.0);
-    w.add_sphere(Vec2::new(centre.0, centre.1 - (SIDE / 2.0 + R_S + 2.0e-3)), R_S)
-        .expect("sphere");
+    w.add_sphere(
+        Vec2::new(centre.0, centre.1 - (SIDE / 2.0 + R_S + 2.0e-3)),
+        R_S,
+    )
+    .expect("sphere");
     w.grains_mut().vel[0] = Vec2::new(0.0, 0.1);
-    assert_eq!(release_verdict(&*w), Verdict::Clear);
+    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Clear);
     w.start_torquer(&hop.torquer).expect("torquer");
-    assert_eq!(release_verdict(&*w), Verdict::Unproven);
+    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Unproven);
     // 2. A sphere held in the bed falls less than on its ballistic line: a margin of
-    //    ½ g T² is added. At g = 1e-4 and a rise of ≈ 0.19 m to the box top at 0.1 m/s
-    //    (T ≈ 1.9 s) it is ≈ 0.18 mm: a sphere that clears the circle by 0.1 mm directly
-    //    above is not clear, one that clears it by 0.3 mm is.
+    //    ½ g T² is added. With a window as long as the ascent to the box top (a rise of
+    //    ≈ 0.19 m at 0.1 m/s under g = 1e-4, T ≈ 1.9 s) it is ≈ 0.18 mm: a sphere that
+    //    clears the circle by 0.1 mm directly above is not clear, one that clears it by
+    //    0.3 mm is. (In the default 10 ms window the margin is 5 nm.)
     let above = (0.0, R_B + R_S + 1.0e-4);
-    assert_eq!(verdict(above, (0.0, 0.0), -100.0), Verdict::Contact);
+    assert_eq!(
+        verdict_within(above, (0.0, 0.0), -100.0, 10.0),
+        Verdict::Contact
+    );
     let above = (0.0, R_B + R_S + 3.0e-4);
-    assert_eq!(verdict(above, (0.0, 0.0), -100.0), Verdict::Clear);
-    // The ascent ends at the apex: a rover rising at 0.1 m/s under g = 1e-4 would rise
-    // 50 m, so the box top (0.3 m) ends it; the floor is checked with the circle.
+    assert_eq!(
+        verdict_within(above, (0.0, 0.0), -100.0, 10.0),
+        Verdict::Clear
+    );
+    // The floor is checked with the circle.
     let (w, _) = world_with_rover((0.3, R_B * 0.99), (0.0, 1.0), 0.0);
-    assert_eq!(release_verdict(&*w), Verdict::Contact);
+    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Contact);
     let (w, _) = world_with_rover((0.3, R_B * 1.01), (0.0, 1.0), 0.0);
-    assert_eq!(release_verdict(&*w), Verdict::Clear);
-    // Walls: moving towards the right wall (x = 0.6) that it reaches on its way up.
+    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Clear);
+    // Walls: moving towards the right wall (x = 0.6) that it reaches within the window.
     let (w, _) = world_with_rover((0.6 - R_B - 2.0e-3, 0.15), (0.5, 0.1), 0.0);
-    assert_eq!(release_verdict(&*w), Verdict::Contact);
+    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Contact);
     // Not moving up: not released.
     let (w, _) = world_with_rover((0.3, 0.15), (0.0, -0.1), 0.0);
-    assert_eq!(release_verdict(&*w), Verdict::Contact);
+    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Contact);
+    // The window ends at the apex: rising at 1 mm/s under g = 1e-4 (apex after 10 s,
+    // 5 mm up), a sphere resting 10 mm above the circle is clear however long the window.
+    let (mut w, _) = world_with_rover((0.3, 0.15), (0.0, 1.0e-3), 0.0);
+    w.add_sphere(Vec2::new(0.3, 0.15 + R_B + R_S + 0.01), R_S)
+        .expect("sphere");
+    assert_eq!(release_verdict(&*w, 100.0), Verdict::Clear);
 }

@@ -1,13 +1,20 @@
 //! The release test (DESIGN §2.5 item 3): once the rover is free of contact and moving
 //! up, can it touch anything again on its way up?
 //!
-//! **What is proved.** Over the rover's remaining ascent inside the box, t ∈ [0, T], no
-//! sphere comes within r + r_c of the rover's inner square (the exact rounded-square
-//! shape, turning at its present spin), the rover's circumscribed circle stays clear of
-//! the floor and side walls, and T ends when the rover is above every sphere the world can
-//! hold (its lowest possible point above the domain top + 2 r_max: a sphere above the top
-//! is retired as ejecta) or at its apex, whichever is first (after the apex it is
-//! landing, not launching).
+//! **What is proved.** Over the look-ahead window t ∈ [0, T], no sphere comes within
+//! r + r_c of the rover's inner square (the exact rounded-square shape, turning at its
+//! present spin), and the rover's circumscribed circle stays clear of the floor and side
+//! walls. T is the hop's `horizon` (10 ms by default), cut short when the rover is above
+//! every sphere the world can hold (its lowest possible point above the domain top +
+//! 2 r_max: a sphere above the top is retired as ejecta) or reaches its apex (after the
+//! apex it is landing, not launching).
+//!
+//! **Why a window and not the whole ascent.** Looked at over the whole ascent in the box,
+//! the test also waits for spheres the rover meets long after it left the sand: on the
+//! 2 400-sphere patch (μ 0.5, ω 1000 rad/s, seed 0) the rover leaves at 58 ms and flies
+//! clear, then 0.3 s later and 7 cm above the bed it runs into ejecta that bounced off
+//! the near side wall, and the hop it reports turns from θ = 37.6° to −2.4°. Those are
+//! in-flight collisions in a walled box, not the launch (docs/NOTES.md, "Release").
 //!
 //! **Assumptions** (each tested in `tests/tests/hop_release.rs`):
 //! 1. After its last contact the rover moves ballistically: x(t) = x₀ + v t + ½ g t²,
@@ -60,9 +67,10 @@ impl Verdict {
     }
 }
 
-/// Test the rover of `world` for release (module doc).
+/// Test the rover of `world` for release over the next `horizon` seconds (module doc).
 pub fn release_verdict<R: Real, const N: usize, const K: usize, const C: usize>(
     world: &World<R, N, K, C>,
+    horizon: R,
 ) -> Verdict {
     let r = &world.rover;
     let g = world.gravity();
@@ -71,7 +79,7 @@ pub fn release_verdict<R: Real, const N: usize, const K: usize, const C: usize>(
     if !(v.y > R::ZERO) {
         return Verdict::Contact;
     }
-    // End of the ascent inside the box: above every sphere, or the apex.
+    // End of the window: the horizon, above every sphere, or the apex.
     let top = world.height() + R::TWO * world.largest_radius() + rb;
     let rise = top - r.pos.y;
     let t_apex = if g > R::ZERO { v.y / g } else { R::MAX };
@@ -87,8 +95,8 @@ pub fn release_verdict<R: Real, const N: usize, const K: usize, const C: usize>(
     } else {
         rise / v.y
     };
-    let t_end = t_top.min(t_apex);
-    if t_end >= R::MAX {
+    let t_end = t_top.min(t_apex).min(horizon);
+    if !(t_end < R::MAX) {
         return Verdict::Unproven;
     }
     // The circle clears the floor (rising: lowest at t = 0) and the walls (x is linear).
@@ -179,10 +187,7 @@ fn sphere_verdict<R: Real>(
     // The time interval the line spends inside the circle of radius r_out.
     let (t0, t1) = if uu > R::ZERO {
         let half = ((r_out * r_out - c2) / uu).sqrt();
-        (
-            (t_close - half).max(R::ZERO),
-            (t_close + half).min(t_end),
-        )
+        ((t_close - half).max(R::ZERO), (t_close + half).min(t_end))
     } else {
         (R::ZERO, t_end)
     };

@@ -19,6 +19,10 @@ pub struct HopParams {
     pub rest_time: f64,
     /// End as `timeout` if not released this long after the torquer started (s).
     pub max_time: f64,
+    /// Look-ahead window of the release test (s): the rover is released once no sphere,
+    /// wall or floor can touch it within this time ([`super::release`]). A contact
+    /// later than this is in flight, not part of the launch.
+    pub horizon: f64,
     /// After spin-up, a rover in contact slower than this (centre and rim, m/s) is `stuck`.
     pub stuck_speed: f64,
 }
@@ -31,6 +35,7 @@ impl HopParams {
             torquer: TorquerParams::study(omega),
             rest_time: 0.005,
             max_time: 2.0,
+            horizon: 0.01,
             stuck_speed: 1.0e-4,
         }
     }
@@ -42,7 +47,12 @@ impl HopParams {
     pub fn validate(&self) -> Result<(), ParamError> {
         self.rover.validate()?;
         self.torquer.validate()?;
-        for t in [self.rest_time, self.max_time, self.stuck_speed] {
+        for t in [
+            self.rest_time,
+            self.max_time,
+            self.horizon,
+            self.stuck_speed,
+        ] {
             if !(t.is_finite() && t >= 0.0) {
                 return Err(ParamError::Threshold);
             }
@@ -115,6 +125,7 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
     let angle0 = world.rover.angle.to_f64();
     let spin_steps = world.rover.torquer_steps;
     let max_steps = libm::ceil(hop.max_time / dt) as u64;
+    let horizon: R = lit(hop.horizon);
     let impulse_full = hop.torquer.angular_impulse();
 
     let mut in_contact = world.rover.contacts > 0;
@@ -169,7 +180,7 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
         if let Some((kl, l)) = launch
             && l.vel.y > R::ZERO
             && k.is_multiple_of(8)
-            && release_verdict(world).is_clear()
+            && release_verdict(world, horizon).is_clear()
         {
             let (vx, vy) = (l.vel.x.to_f64(), l.vel.y.to_f64());
             let speed = libm::sqrt(vx * vx + vy * vy);
