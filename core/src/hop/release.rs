@@ -96,7 +96,7 @@ pub fn release_verdict<R: Real, const N: usize, const K: usize, const C: usize>(
         rise / v.y
     };
     let t_end = t_top.min(t_apex).min(horizon);
-    if t_end.is_nan() || t_end >= R::MAX {
+    if !t_end.is_finite() || t_end >= R::MAX {
         return Verdict::Unproven;
     }
     // The circle clears the floor (rising: lowest at t = 0) and the walls (x is linear).
