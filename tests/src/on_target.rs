@@ -13,10 +13,12 @@ use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
-/// Wall-clock limit of one QEMU run: it catches a hang or a fault loop. The longest run, the
-/// rover cycle (7.9·10¹⁰ instructions), takes ≈ 3 min on an idle core and took over 5 min
-/// on a 2-core machine busy with a study, so the limit is twice that.
-pub const QEMU_TIMEOUT: Duration = Duration::from_secs(600);
+/// Wall-clock safety net of one QEMU run, for an emulator that stops executing at all.
+/// It never decides a test: every run is bounded by its instruction budget (the
+/// `insns_max` argument of [`run_qemu`]), which the firmware enforces under `-icount`,
+/// so a loaded machine gives the same pass or fail as an idle one. Two hours is far
+/// beyond the longest run (the whole graded hop, minutes).
+pub const QEMU_SAFETY_NET: Duration = Duration::from_secs(7200);
 /// The linker's RAM region (tests/firmware/memory.x).
 pub const RAM_BYTES: u64 = 256 * 1024;
 /// The linker's FLASH region.
@@ -174,20 +176,24 @@ where
         .unwrap_or_else(|e| panic!("field {key}: {e:?}"))
 }
 
-/// Boots `elf` under QEMU (semihosting, `-icount shift=0`) and decodes its defmt output.
-///
-/// # Panics
-/// If QEMU cannot run, does not exit within [`QEMU_TIMEOUT`], is killed by a signal, or the
-/// defmt stream is malformed.
-pub fn run_qemu(elf: &Path, args: &[&str]) -> Run {
-    run_qemu_within(elf, args, QEMU_TIMEOUT)
-}
+/// Exit code of a firmware run that used up its instruction budget
+/// (`hop_firmware::EXIT_BUDGET`).
+pub const EXIT_BUDGET: i32 = 4;
 
-/// [`run_qemu`] with another time limit (for benchmark runs longer than [`QEMU_TIMEOUT`]).
+/// Boots `elf` under QEMU (semihosting, `-icount shift=0`) with `args` and the
+/// instruction budget `insns_max` (passed as `insns_max=N`; the firmware exits with
+/// [`EXIT_BUDGET`] once it has run about that many instructions, rounded up to 6.7·10⁸),
+/// and decodes its defmt output.
 ///
 /// # Panics
-/// As [`run_qemu`], with `timeout` for its time limit.
-pub fn run_qemu_within(elf: &Path, args: &[&str], timeout: Duration) -> Run {
+/// If QEMU cannot run, is still running after [`QEMU_SAFETY_NET`], is killed by a signal,
+/// or the defmt stream is malformed.
+pub fn run_qemu(elf: &Path, args: &[&str], insns_max: u64) -> Run {
+    let budget = format!("insns_max={insns_max}");
+    let mut all: Vec<&str> = args.to_vec();
+    all.push(&budget);
+    let args = &all[..];
+    let timeout = QEMU_SAFETY_NET;
     let t0 = Instant::now();
     let mut cmd = Command::new("qemu-system-arm");
     cmd.args([
@@ -225,7 +231,7 @@ pub fn run_qemu_within(elf: &Path, args: &[&str], timeout: Duration) -> Run {
             let _ = child.kill();
             let _ = child.wait();
             panic!(
-                "{} did not exit within {timeout:?} (hang or fault loop)",
+                "{} still running after {timeout:?}: the emulator stopped executing",
                 elf.display()
             );
         }
@@ -240,6 +246,12 @@ pub fn run_qemu_within(elf: &Path, args: &[&str], timeout: Duration) -> Run {
     let code = status
         .code()
         .unwrap_or_else(|| panic!("qemu killed by a signal: {status}"));
+    if code == EXIT_BUDGET {
+        eprintln!(
+            "{}: used up its instruction budget of {insns_max} (exit {EXIT_BUDGET})",
+            elf.display()
+        );
+    }
     Run {
         code,
         lines,

@@ -21,6 +21,18 @@ use hop_tests::on_target::{
     show, ulps,
 };
 use std::sync::OnceLock;
+
+// Instruction budgets of the runs (the firmware stops a run that exceeds its budget, under
+// `-icount`, so a busy machine gives the same pass or fail): about three times what each
+// run takes (BENCHMARKS.md).
+/// The libm/arithmetic digest (well under 10⁸).
+const MATHCHECK_INSNS: u64 = 1_000_000_000;
+/// The on-target test harness (small beds and a few hundred steps per test).
+const TARGET_TESTS_INSNS: u64 = 100_000_000_000;
+/// The full 256-sphere patch settle (1.96·10¹⁰).
+const SETTLE_INSNS: u64 = 60_000_000_000;
+/// The 3 000-step settle prefix (1.3·10⁹).
+const PREFIX_INSNS: u64 = 4_000_000_000;
 use std::time::Instant;
 
 /// Builds the firmware bins and harness=false tests once per test process (the other tests
@@ -35,7 +47,7 @@ fn qemu_libm_and_arithmetic_bits_match_host() {
     if !have_qemu() {
         return;
     }
-    let run = run_qemu(firmware().elf("mathcheck"), &[]);
+    let run = run_qemu(firmware().elf("mathcheck"), &[], MATHCHECK_INSNS);
     show("mathcheck", &run);
     assert_eq!(run.code, 0, "mathcheck exit code");
     let fields = run.result();
@@ -52,7 +64,7 @@ fn qemu_on_target_tests_pass() {
     if !have_qemu() {
         return;
     }
-    let run = run_qemu(firmware().elf("target"), &[]);
+    let run = run_qemu(firmware().elf("target"), &[], TARGET_TESTS_INSNS);
     show("on-target tests", &run);
     assert_eq!(run.code, 0, "on-target test harness failed");
     let last = run.lines.last().map(String::as_str).unwrap_or("");
@@ -61,7 +73,7 @@ fn qemu_on_target_tests_pass() {
         "closing line: {last:?}"
     );
     // Filters reach the firmware through semihosting argv.
-    let filtered = run_qemu(firmware().elf("target"), &["sqrt"]);
+    let filtered = run_qemu(firmware().elf("target"), &["sqrt"], TARGET_TESTS_INSNS);
     assert_eq!(filtered.code, 0);
     let last = filtered.lines.last().map(String::as_str).unwrap_or("");
     assert!(
@@ -76,7 +88,7 @@ const PREFIX_STEPS: u64 = 3000;
 /// The full settle on target (one boot, shared by the tests).
 fn settle_run() -> &'static Run {
     static RUN: OnceLock<Run> = OnceLock::new();
-    RUN.get_or_init(|| run_qemu(firmware().elf("settle"), &[]))
+    RUN.get_or_init(|| run_qemu(firmware().elf("settle"), &[], SETTLE_INSNS))
 }
 
 /// The per-sphere `STATE` lines: sphere index → raw f32 bits.
@@ -201,8 +213,11 @@ fn qemu_instruction_count_is_deterministic() {
     let elf = firmware().elf("settle");
     let arg = format!("steps={PREFIX_STEPS}");
     let (a, b) = std::thread::scope(|s| {
-        let second = s.spawn(|| run_qemu(elf, &[&arg]));
-        (run_qemu(elf, &[&arg]), second.join().expect("second boot"))
+        let second = s.spawn(|| run_qemu(elf, &[&arg], PREFIX_INSNS));
+        (
+            run_qemu(elf, &[&arg], PREFIX_INSNS),
+            second.join().expect("second boot"),
+        )
     });
     assert_eq!(a.code, 0, "{:#?}", a.lines);
     let fa = a.result();

@@ -34,6 +34,14 @@ use hop_tests::on_target::{
     firmware_dir, have_qemu, run_qemu, show, target_records,
 };
 use std::sync::OnceLock;
+
+// Instruction budgets (the firmware stops a run beyond its budget under `-icount`, so a
+// busy machine gives the same pass or fail): about three times what each takes
+// (BENCHMARKS.md).
+/// Table, planner and one reduced-patch hop (≈ 7·10⁹).
+const ONBOARD_INSNS: u64 = 30_000_000_000;
+/// Four hops of the rover cycle on the reduced patch (≈ 8·10¹⁰).
+const CYCLE_INSNS: u64 = 250_000_000_000;
 use std::time::Instant;
 
 /// Builds the `onboard` and `rover_cycle` firmware once per test process (the other tests
@@ -252,7 +260,10 @@ fn qemu_onboard_planner_and_patch_hop_match_host() {
             let r = host_onboard();
             (r, t0.elapsed())
         });
-        (run_qemu(elf, &[]), h.join().expect("host thread"))
+        (
+            run_qemu(elf, &[], ONBOARD_INSNS),
+            h.join().expect("host thread"),
+        )
     });
     show("onboard", &run);
     assert_eq!(run.code, 0, "onboard firmware exit code (2 = engine error)");
@@ -289,7 +300,10 @@ fn qemu_cycle_of_hops_learns_the_hidden_mu() {
     let elf = firmware().elf("rover_cycle");
     let (run, (host, mus)) = std::thread::scope(|s| {
         let h = s.spawn(host_cycle);
-        (run_qemu(elf, &[]), h.join().expect("host thread"))
+        (
+            run_qemu(elf, &[], CYCLE_INSNS),
+            h.join().expect("host thread"),
+        )
     });
     show("rover_cycle", &run);
     assert_eq!(run.code, 0, "rover_cycle exit code (2 = engine error)");

@@ -57,7 +57,8 @@ pub fn run(tests: &[Test]) -> ! {
     if let Ok(args) = &args {
         // argv[0] is the ELF path.
         for arg in args.skip(1).flatten() {
-            if n_filters < filters.len() && !arg.is_empty() && !arg.starts_with('-') {
+            let budget = arg.starts_with("insns_max=");
+            if n_filters < filters.len() && !arg.is_empty() && !arg.starts_with('-') && !budget {
                 filters[n_filters] = arg;
                 n_filters += 1;
             }

@@ -63,6 +63,8 @@ pub const EXIT_ENGINE_ERROR: i32 = 2;
 pub const EXIT_HARDFAULT: i32 = 3;
 /// Exit code for a panic (the same as libtest's).
 pub const EXIT_PANIC: i32 = 101;
+/// Exit code for a run that used up its instruction budget ([`icount::budget_arg`]).
+pub const EXIT_BUDGET: i32 = 4;
 
 /// Ends the QEMU run with `code` as the emulator's exit status.
 pub fn exit(code: i32) -> ! {
@@ -100,11 +102,41 @@ pub mod icount {
     /// Guest instructions per SysTick tick under `-icount shift=0`.
     pub const INSNS_PER_TICK: u64 = 40;
     const RELOAD: u32 = 0x00FF_FFFF;
+    /// Guest instructions per SysTick wrap (the granularity of the budget).
+    pub const INSNS_PER_WRAP: u64 = (RELOAD as u64 + 1) * INSNS_PER_TICK;
     static WRAPS: AtomicU32 = AtomicU32::new(0);
+    /// The run ends with [`crate::EXIT_BUDGET`] at this many wraps (0: no budget).
+    static BUDGET_WRAPS: AtomicU32 = AtomicU32::new(0);
 
     #[cortex_m_rt::exception]
     fn SysTick() {
-        WRAPS.fetch_add(1, Ordering::Relaxed);
+        let wraps = WRAPS.fetch_add(1, Ordering::Relaxed) + 1;
+        let budget = BUDGET_WRAPS.load(Ordering::Relaxed);
+        if budget != 0 && wraps >= budget {
+            defmt::error!(
+                "instruction budget used up: {=u64} instructions",
+                u64::from(wraps) * INSNS_PER_WRAP
+            );
+            crate::exit(crate::EXIT_BUDGET)
+        }
+    }
+
+    /// The instruction budget given on the semihosting command line as `insns_max=N`
+    /// (the host's tests always give one), if any.
+    pub fn budget_arg() -> Option<u64> {
+        let args = semihosting::experimental::env::args::<256>().ok()?;
+        args.skip(1)
+            .flatten()
+            .find_map(|a| a.strip_prefix("insns_max=")?.parse().ok())
+    }
+
+    /// End the run with [`crate::EXIT_BUDGET`] once about `insns` guest instructions
+    /// have run since the counter started (rounded up to whole SysTick wraps,
+    /// [`INSNS_PER_WRAP`]): under `-icount` the same count on every machine, however
+    /// loaded, so a run that loops or slows down fails the same way everywhere.
+    pub fn set_budget(insns: u64) {
+        let wraps = insns.div_ceil(INSNS_PER_WRAP).clamp(1, u64::from(u32::MAX));
+        BUDGET_WRAPS.store(wraps as u32, Ordering::Relaxed);
     }
 
     /// A running SysTick tick counter. [`Counter::start`] resets it to zero.
@@ -113,8 +145,12 @@ pub mod icount {
     }
 
     impl Counter {
-        /// Configures SysTick (core clock, full 24-bit reload, wrap interrupt) and starts at 0.
+        /// Configures SysTick (core clock, full 24-bit reload, wrap interrupt) and starts at
+        /// 0, with the instruction budget of the command line ([`budget_arg`]) if any.
         pub fn start(mut syst: SYST) -> Self {
+            if let Some(insns) = budget_arg() {
+                set_budget(insns);
+            }
             syst.disable_counter();
             syst.disable_interrupt();
             syst.set_clock_source(SystClkSource::Core);

@@ -101,7 +101,10 @@ fn free_fall_matches_kinematics() -> Result<(), &'static str> {
     }
     let t = (n as f64) * f64::from(w.dt());
     let drop = 0.5 * 9.81 * t * t;
-    let (y, vy) = (f64::from(w.grains().pos[0].y), f64::from(w.grains().vel[0].y));
+    let (y, vy) = (
+        f64::from(w.grains().pos[0].y),
+        f64::from(w.grains().vel[0].y),
+    );
     // Velocity Verlet is exact for constant acceleration; allow f32 rounding: 0.1 % of the drop.
     check(
         libm::fabs((f64::from(y0) - y) - drop) < 1.0e-3 * drop,
@@ -235,5 +238,9 @@ static TESTS: &[Test] = &[
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
+    // The instruction budget of the command line bounds the whole run (the counter is
+    // kept alive for it).
+    let _counter =
+        cortex_m::Peripherals::take().map(|cp| hop_firmware::icount::Counter::start(cp.SYST));
     run(TESTS)
 }

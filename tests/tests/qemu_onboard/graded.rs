@@ -20,10 +20,10 @@ use hop_core::bed::{self, build_bed};
 use hop_core::onboard::{self, GradedPatchWorld};
 use hop_tests::on_target::{
     Firmware, Rec, assert_same_records, build_firmware, check_memory_budget, counts, field,
-    firmware_dir, have_qemu, run_qemu_within, show, target_records,
+    firmware_dir, have_qemu, run_qemu, show, target_records,
 };
 use std::sync::OnceLock;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 fn graded_firmware() -> &'static Firmware {
     static FW: OnceLock<Firmware> = OnceLock::new();
@@ -116,7 +116,7 @@ fn qemu_graded_fixture_is_reproducible() {
 
 /// Runs the graded firmware (`whole`: the whole hop) beside the host's f32 run of the same
 /// hop, checks them bit for bit and prints the instruction counts.
-fn graded_matches_host(whole: bool, timeout: Duration) {
+fn graded_matches_host(whole: bool, insns_max: u64) {
     let elf = graded_firmware().elf("graded");
     let (args, within): (&[&str], _) = if whole {
         (&["whole"], None)
@@ -126,7 +126,7 @@ fn graded_matches_host(whole: bool, timeout: Duration) {
     let (run, host) = std::thread::scope(|s| {
         let h = s.spawn(move || host_hop(within));
         (
-            run_qemu_within(elf, args, timeout),
+            run_qemu(elf, args, insns_max),
             h.join().expect("host thread"),
         )
     });
@@ -156,7 +156,8 @@ fn qemu_graded_segment_matches_host() {
     if !have_qemu() {
         return;
     }
-    graded_matches_host(false, hop_tests::on_target::QEMU_TIMEOUT);
+    // Measured: 1.2·10¹⁰ instructions (BENCHMARKS.md); three times that.
+    graded_matches_host(false, 36_000_000_000);
 }
 
 /// The whole hop on target: a benchmark (BENCHMARKS.md), not part of the test suite.
@@ -166,7 +167,8 @@ fn qemu_graded_whole_hop_matches_host() {
     if !have_qemu() {
         return;
     }
-    graded_matches_host(true, Duration::from_secs(4 * 3600));
+    // Measured: about 1.3·10¹¹ instructions (BENCHMARKS.md); three times that.
+    graded_matches_host(true, 400_000_000_000);
 }
 
 #[test]
