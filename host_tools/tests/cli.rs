@@ -273,3 +273,62 @@ fn plan_arguments() {
         "--mu must be a positive number",
     );
 }
+
+/// `export-bed` writes the bed's active spheres as a LAMMPS `read_data` file (atom style
+/// sphere: id type diameter density x y z, then velocities with ω about z) and the same
+/// spheres as a CSV, each stating the parameters that made it.
+#[test]
+fn export_bed_writes_lammps_data_and_csv_of_the_same_spheres() {
+    let dir = tmp("export_bed");
+    let data = dir.join("bed.data");
+    let o = host_tools(&[
+        "export-bed",
+        "--bed",
+        "spheres=120,width=0.03,coarse=3",
+        "--bed-cache",
+        dir.join("beds").to_str().unwrap(),
+        "--out",
+        data.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&data).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(
+        lines[0].starts_with("hopdem export-bed: bed spheres=120"),
+        "{}",
+        lines[0]
+    );
+    let atoms: usize = text
+        .lines()
+        .find_map(|l| l.strip_suffix(" atoms"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(atoms > 0 && atoms <= 120);
+    let section = |name: &str| {
+        let start = lines.iter().position(|l| l.starts_with(name)).unwrap() + 2;
+        lines[start..start + atoms].to_vec()
+    };
+    let spheres = section("Atoms # sphere");
+    let vels = section("Velocities");
+    let csv = std::fs::read_to_string(data.with_extension("csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(2).collect();
+    assert!(csv.starts_with("# hopdem export-bed: bed spheres=120"));
+    assert_eq!(rows.len(), atoms);
+    for ((s, v), row) in spheres.iter().zip(&vels).zip(&rows) {
+        let s: Vec<f64> = s.split(' ').map(|x| x.parse().unwrap()).collect();
+        let v: Vec<f64> = v.split(' ').map(|x| x.parse().unwrap()).collect();
+        let c: Vec<f64> = row.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(s.len(), 7);
+        assert_eq!(v.len(), 7);
+        // id, diameter = 2 r, density, x, y and ω agree between the files; z = 0.
+        assert_eq!((s[0], v[0]), (c[0], c[0]));
+        assert_eq!(s[2], 2.0 * c[2]);
+        assert_eq!((s[3], s[4], s[5], s[6]), (c[3], c[4], c[5], 0.0));
+        assert_eq!((v[1], v[2], v[6]), (c[6], c[7], c[8]));
+        assert!(
+            s[4] > 0.0 && s[4] < 0.03 && s[5] > 0.0,
+            "inside the box: {s:?}"
+        );
+    }
+}

@@ -204,6 +204,30 @@ fn qemu_settle_digest_is_bit_identical_to_host_f32() {
     );
 }
 
+/// A run that needs more than its budget ends with exit 4 after the budget, not when a
+/// clock runs out: the full settle (1.96·10¹⁰ instructions) under a budget of one SysTick
+/// wrap (6.7·10⁸).
+#[test]
+fn qemu_instruction_budget_ends_a_longer_run() {
+    if !have_qemu() {
+        return;
+    }
+    let run = run_qemu(firmware().elf("settle"), &[], 1);
+    assert_eq!(
+        run.code,
+        hop_tests::on_target::EXIT_BUDGET,
+        "{:#?}",
+        run.lines
+    );
+    assert!(
+        run.lines
+            .iter()
+            .any(|l| l.contains("instruction budget used up: 671088640 instructions")),
+        "{:#?}",
+        run.lines
+    );
+}
+
 #[test]
 fn qemu_instruction_count_is_deterministic() {
     if !have_qemu() {

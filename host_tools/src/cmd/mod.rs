@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 pub mod bench;
 pub mod build_table;
+pub mod export_bed;
 pub mod inspect;
 pub mod merge;
 pub mod patch_study;
@@ -41,6 +42,9 @@ pub enum Command {
     /// Time the engine on a settled bed, one thread (particle-steps per second).
     #[command(allow_negative_numbers = true)]
     Bench(bench::Args),
+    /// Write a settled bed as a LAMMPS `read_data` file (atom style sphere, 2-D) and a CSV.
+    #[command(allow_negative_numbers = true)]
+    ExportBed(export_bed::Args),
     /// Simulate one hop on sand or rigid ground: summary, trajectory, plots, snapshots.
     #[command(allow_negative_numbers = true)]
     Simulate(simulate::Args),
@@ -98,5 +102,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             bench::run(a)
         }
         Command::PatchStudy(a) => patch_study::run(a),
+        Command::ExportBed(a) => export_bed::run(a),
     }
 }
