@@ -526,15 +526,6 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.p.height
     }
 
-    /// Largest radius a sphere of this world can have, of any species (m).
-    pub fn largest_radius(&self) -> R {
-        if self.p.coarse_grain > R::ONE {
-            self.p.max_radius * self.p.coarse_grain
-        } else {
-            self.p.max_radius
-        }
-    }
-
     /// Steps taken since configuration.
     pub fn steps(&self) -> u64 {
         self.step

@@ -115,7 +115,7 @@ impl Evaluator for DemEvaluator {
             "engine": engine_version(),
             "rover": { "side_m": hop.rover.side, "mass_kg": hop.rover.mass, "corner_radius_m": hop.rover.corner_radius, "skin": "sand material" },
             "torquer": { "wheel_inertia_kg_m2": hop.torquer.wheel_inertia, "spin_up_time_s": hop.torquer.spin_up_time },
-            "hop": { "rest_time_s": hop.rest_time, "max_time_s": hop.max_time, "horizon_s": hop.horizon, "release": "exact rover shape (hop_core::hop::release)", "stuck_speed_m_s": hop.stuck_speed },
+            "hop": { "rest_time_s": hop.rest_time, "max_time_s": hop.max_time, "horizon_s": hop.horizon, "stuck_speed_m_s": hop.stuck_speed },
             "sand": { "young_pa": bed.sand.young, "poisson": bed.sand.poisson, "density_kg_m3": bed.sand.density, "restitution": bed.sand.restitution,
                       "mean_radius_m": bed.mean_radius, "radius_spread": bed.radius_spread, "damping": format!("{:?}", bed.damping) },
             "bed": { "name": self.bed.to_string(), "spheres": bed.count, "width_m": bed.width, "coarse_grain": self.bed.spec().coarse_grain,

@@ -1,17 +1,15 @@
 //! Release look-ahead (DESIGN §2.5 item 3, issue 3).
 //!
 //! (a) A rover that leaves contact while spinning so that a corner must strike again is
-//!     not released at that first separation: the release test is not clear there, the run goes
+//!     not released at that first separation: `clear_ahead` is false there, the run goes
 //!     on, the corner strikes again (`strikes >= 2`) and the reported release (the last
 //!     contact) is after the re-strike.
 //! (b) A rover thrown clear is released at the moment its contact ended: the reported
 //!     `release_time` is the first contact-free step (last contact + one step) seen by
 //!     the observer, and the launch state is that step's state.
-//! (c) `release_verdict` itself: the exact rounded square, turning at its spin, against
-//!     spheres on straight lines relative to it over the whole ascent in the box, and
-//!     each of the test's stated assumptions (hop_core::hop::release).
+//! (c) `clear_ahead` itself: straight-line relative motion of spheres over the horizon.
 
-use hop_core::hop::release::{Verdict, release_verdict};
+use hop_core::hop::release::clear_ahead;
 use hop_core::hop::run::run_placed_hop;
 use hop_core::hop::{HopParams, HopReport, HopResult, HopSample, RigidGround, run_rigid_hop};
 use hop_core::rover::{RoverParams, rover_slab};
@@ -22,9 +20,8 @@ type Small = World<f64, 128, 8, 512>;
 const MU: f64 = 0.5;
 const SIDE: f64 = 0.05;
 const RC: f64 = 1.0e-3;
-/// Radius of the rover's circumscribed circle, (a/2 − r_c)√2 + r_c.
-const R_B: f64 = (SIDE / 2.0 - RC) * std::f64::consts::SQRT_2 + RC;
-/// The release test's look-ahead window, as `HopParams::study` sets it.
+/// Swept radius a/√2 + r_c and horizon, as the engine uses them.
+const SWEPT: f64 = SIDE * std::f64::consts::FRAC_1_SQRT_2 + RC;
 const HORIZON: f64 = 0.01;
 
 /// An empty rigid-ground world (0.6 m × 0.3 m, floor y = 0, g = 1e-4) with the rover at
@@ -56,8 +53,7 @@ fn world_with_rover(pos: (f64, f64), vel: (f64, f64), omega: f64) -> (Box<Small>
 
 struct Trace {
     samples: Vec<HopSample>,
-    /// Time of the first contact → no-contact transition and whether the release test
-    /// was clear there.
+    /// Time of the first contact → no-contact transition and `clear_ahead` there.
     first_separation: Option<(f64, bool)>,
 }
 
@@ -69,7 +65,7 @@ fn run_traced(w: &mut Small, hop: &HopParams, surface: f64) -> (HopReport, Trace
     let r = run_placed_hop(w, hop, surface, &mut |s, world| {
         let was = t.samples.last().map(|p: &HopSample| p.contacts > 0);
         if was == Some(true) && s.contacts == 0 && t.first_separation.is_none() {
-            t.first_separation = Some((s.time, release_verdict(world, HORIZON).is_clear()));
+            t.first_separation = Some((s.time, clear_ahead(world, SWEPT, HORIZON)));
         }
         t.samples.push(*s);
     })
@@ -151,7 +147,7 @@ fn a_spinning_rover_that_must_strike_again_is_not_released_spheres() {
         r.outcome
     );
     let (t_sep, clear) = t.first_separation.expect("the rover separates");
-    assert!(!clear, "release test clear at the first separation");
+    assert!(!clear, "clear_ahead true at the first separation");
     assert!(strikes.len() >= 2 && strikes[1] > t_sep, "no re-strike");
     let h = hop_of(&r);
     assert!(h.strikes >= 2);
@@ -162,8 +158,8 @@ fn a_spinning_rover_that_must_strike_again_is_not_released_spheres() {
 #[test]
 fn a_rover_thrown_clear_is_released_when_contact_ended() {
     // No spin, 2 µm into the floor, thrown up at 0.5 m/s: the contact ends within a few
-    // steps, and the rover is released (once its circumscribed circle clears the floor,
-    // ≈ 19 ms later) with the state of the first contact-free step.
+    // steps, and the rover is released (once the swept circle clears the floor, ≈ 22 ms
+    // later) with the state of the first contact-free step.
     let half = SIDE / 2.0;
     let (mut w, hop) = world_with_rover((0.3, half - 2.0e-6), (0.1, 0.5), 0.0);
     let dt = w.dt();
@@ -177,9 +173,9 @@ fn a_rover_thrown_clear_is_released_when_contact_ended() {
         (h.vy - 0.5).abs() < 0.01 && (h.vx - 0.1).abs() < 0.01,
         "{h:?}"
     );
-    // It is reported promptly: the check runs every 8 steps once the circle clears the
-    // floor, (R_b − a/2) / v_y ≈ 19 ms after the throw.
-    let expected = (R_B - half) / 0.5;
+    // It is reported promptly: the check runs every 8 steps once the swept circle clears
+    // the floor, (a/√2 + r_c − a/2) / v_y ≈ 22 ms after the throw.
+    let expected = (SWEPT - half) / 0.5;
     assert!(
         r.simulated_time < expected + 20.0 * dt,
         "{} vs {expected}",
@@ -210,131 +206,48 @@ fn a_rigid_ground_hop_is_released_when_contact_ended() {
     }
 }
 
-/// The rover high in an empty box (floor and walls far), moving up at 0.1 m/s with spin
-/// `omega`, and one sphere of radius `R_S` at `offset` from its centre with velocity
-/// `u` relative to it.
-fn verdict(offset: (f64, f64), u: (f64, f64), omega: f64) -> Verdict {
-    verdict_within(offset, u, omega, HORIZON)
-}
-
-fn verdict_within(offset: (f64, f64), u: (f64, f64), omega: f64, horizon: f64) -> Verdict {
+#[test]
+fn clear_ahead_follows_relative_straight_lines() {
+    // Rover high in the box (floor and walls far), moving up at 0.1 m/s; one sphere.
+    // Relative to the rover it moves on a straight line over the horizon (10 ms).
+    let r_s = 6.3e-4;
+    let reach = SWEPT + r_s;
     let centre = (0.3, 0.15);
-    let (mut w, _) = world_with_rover(centre, (0.0, 0.1), omega);
-    w.add_sphere(Vec2::new(centre.0 + offset.0, centre.1 + offset.1), R_S)
-        .expect("sphere");
-    w.grains_mut().vel[0] = Vec2::new(u.0, 0.1 + u.1);
-    release_verdict(&*w, horizon)
-}
-
-const R_S: f64 = 6.3e-4;
-
-#[test]
-fn release_verdict_follows_relative_straight_lines_over_its_window() {
-    let (r_out, r_in) = (R_B + R_S, SIDE / 2.0 + R_S);
-    // Inside the inscribed reach now: a contact.
-    assert_eq!(
-        verdict((0.95 * r_in, 0.0), (0.0, 0.0), 0.0),
-        Verdict::Contact
-    );
-    // Outside the circumscribed reach, at rest relative to the rover: clear.
-    assert_eq!(
-        verdict((1.05 * r_out, 0.0), (0.0, 0.0), -100.0),
-        Verdict::Clear
-    );
-    // Approaching from 5 mm outside at 1 m/s: hit within the 10 ms window; from 15 mm,
-    // only after it (in flight, not the launch): clear; receding, clear.
-    assert_eq!(
-        verdict((r_out + 0.005, 0.0), (-1.0, 0.0), -100.0),
-        Verdict::Contact
-    );
-    assert_eq!(
-        verdict((r_out + 0.015, 0.0), (-1.0, 0.0), -100.0),
-        Verdict::Clear
-    );
-    assert_eq!(
-        verdict((r_out + 0.005, 0.0), (1.0, 0.0), -100.0),
-        Verdict::Clear
-    );
-    // With a window as long as the whole ascent in the box, the far one is a contact.
-    assert_eq!(
-        verdict_within((r_out + 0.05, 0.0), (-1.0, 0.0), -100.0, 10.0),
-        Verdict::Contact
-    );
-    // Passing by at 5 m/s (closest after 8 ms): 1.2 r_out clear; inside the inscribed
-    // reach, a contact.
-    let d = r_out + 3.0e-3;
-    assert_eq!(
-        verdict((-d, 1.2 * r_out), (5.0, 0.0), -100.0),
-        Verdict::Clear
-    );
-    assert_eq!(
-        verdict((-d, 0.8 * r_in), (5.0, 0.0), -100.0),
-        Verdict::Contact
-    );
-}
-
-#[test]
-fn release_verdict_uses_the_exact_turning_shape() {
-    // A sphere 2 mm below the bottom face, at rest relative to the rover: inside the
-    // circumscribed circle (the swept-circle test would wait), outside the shape.
-    let below = (0.0, -(SIDE / 2.0 + R_S + 2.0e-3));
-    // Not turning: the face never reaches it.
-    assert_eq!(verdict(below, (0.0, 0.0), 0.0), Verdict::Clear);
-    // Turning at 100 rad/s: the next corner sweeps through it.
-    assert_eq!(verdict(below, (0.0, 0.0), -100.0), Verdict::Contact);
-    // Leaving fast enough (1 m/s straight down, 2 mm clear): out of the corners' reach
-    // (≈ 10 mm deeper) within 10 ms, before the corner 1/8 turn away comes by
-    // (π/4 / 50 rad/s ≈ 16 ms): clear. Slower (0.1 m/s): the corner catches it within
-    // the window.
-    assert_eq!(verdict(below, (0.0, -1.0), -50.0), Verdict::Clear);
-    assert_eq!(verdict(below, (0.0, -0.1), -50.0), Verdict::Contact);
-}
-
-#[test]
-fn release_verdict_states_its_assumptions() {
-    // 1. Ballistic rover: while the torquer still runs the spin will change, so a sphere
-    //    between the inscribed and circumscribed reach is not proved clear.
-    let centre = (0.3, 0.15);
-    let (mut w, hop) = world_with_rover(centre, (0.0, 0.1), 0.0);
-    w.add_sphere(
-        Vec2::new(centre.0, centre.1 - (SIDE / 2.0 + R_S + 2.0e-3)),
-        R_S,
-    )
-    .expect("sphere");
-    w.grains_mut().vel[0] = Vec2::new(0.0, 0.1);
-    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Clear);
-    w.start_torquer(&hop.torquer).expect("torquer");
-    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Unproven);
-    // 2. A sphere held in the bed falls less than on its ballistic line: a margin of
-    //    ½ g T² is added. With a window as long as the ascent to the box top (a rise of
-    //    ≈ 0.19 m at 0.1 m/s under g = 1e-4, T ≈ 1.9 s) it is ≈ 0.18 mm: a sphere that
-    //    clears the circle by 0.1 mm directly above is not clear, one that clears it by
-    //    0.3 mm is. (In the default 10 ms window the margin is 5 nm.)
-    let above = (0.0, R_B + R_S + 1.0e-4);
-    assert_eq!(
-        verdict_within(above, (0.0, 0.0), -100.0, 10.0),
-        Verdict::Contact
-    );
-    let above = (0.0, R_B + R_S + 3.0e-4);
-    assert_eq!(
-        verdict_within(above, (0.0, 0.0), -100.0, 10.0),
-        Verdict::Clear
-    );
-    // The floor is checked with the circle.
-    let (w, _) = world_with_rover((0.3, R_B * 0.99), (0.0, 1.0), 0.0);
-    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Contact);
-    let (w, _) = world_with_rover((0.3, R_B * 1.01), (0.0, 1.0), 0.0);
-    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Clear);
-    // Walls: moving towards the right wall (x = 0.6) that it reaches within the window.
-    let (w, _) = world_with_rover((0.6 - R_B - 2.0e-3, 0.15), (0.5, 0.1), 0.0);
-    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Contact);
-    // Not moving up: not released.
-    let (w, _) = world_with_rover((0.3, 0.15), (0.0, -0.1), 0.0);
-    assert_eq!(release_verdict(&*w, HORIZON), Verdict::Contact);
-    // The window ends at the apex: rising at 1 mm/s under g = 1e-4 (apex after 10 s,
-    // 5 mm up), a sphere resting 10 mm above the circle is clear however long the window.
-    let (mut w, _) = world_with_rover((0.3, 0.15), (0.0, 1.0e-3), 0.0);
-    w.add_sphere(Vec2::new(0.3, 0.15 + R_B + R_S + 0.01), R_S)
-        .expect("sphere");
-    assert_eq!(release_verdict(&*w, 100.0), Verdict::Clear);
+    let case = |dx: f64, u: (f64, f64)| {
+        let (mut w, _) = world_with_rover(centre, (0.0, 0.1), -100.0);
+        w.add_sphere(Vec2::new(centre.0 + dx, centre.1), r_s)
+            .expect("sphere");
+        w.grains_mut().vel[0] = Vec2::new(u.0, 0.1 + u.1);
+        clear_ahead(&*w, SWEPT, HORIZON)
+    };
+    // Inside the swept circle now (even though the rover's face is 25 mm away): not clear.
+    assert!(!case(0.9 * reach, (0.0, 0.0)));
+    // Outside, at rest relative to the rover: clear.
+    assert!(case(1.1 * reach, (0.0, 0.0)));
+    // Outside by 5 mm, approaching at 1 m/s: enters within 5 ms < horizon: not clear.
+    assert!(!case(reach + 5.0e-3, (-1.0, 0.0)));
+    // Same, receding: clear.
+    assert!(case(reach + 5.0e-3, (1.0, 0.0)));
+    // Outside by 15 mm, approaching at 1 m/s: would enter after 15 ms > horizon: clear.
+    assert!(case(reach + 15.0e-3, (-1.0, 0.0)));
+    // Passing by: closest approach 1.2 reach, inside the horizon: clear; 0.8 reach: not.
+    let d = reach + 3.0e-3;
+    let pass = |miss: f64| {
+        let (mut w, _) = world_with_rover(centre, (0.0, 0.1), 0.0);
+        w.add_sphere(Vec2::new(centre.0 - d, centre.1 + miss), r_s)
+            .expect("sphere");
+        w.grains_mut().vel[0] = Vec2::new(2.0, 0.1);
+        clear_ahead(&*w, SWEPT, HORIZON)
+    };
+    assert!(pass(1.2 * reach));
+    assert!(!pass(0.8 * reach));
+    // Floor: centre below a/√2 + r_c above the floor is never clear, even with nothing
+    // else in the world.
+    let (w, _) = world_with_rover((0.3, SWEPT * 0.99), (0.0, 1.0), 0.0);
+    assert!(!clear_ahead(&*w, SWEPT, HORIZON));
+    let (w, _) = world_with_rover((0.3, SWEPT * 1.01), (0.0, 1.0), 0.0);
+    assert!(clear_ahead(&*w, SWEPT, HORIZON));
+    // Wall: moving towards the right wall (x = 0.6) that it would reach within the horizon.
+    let (w, _) = world_with_rover((0.6 - SWEPT - 2.0e-3, 0.15), (0.5, 0.0), 0.0);
+    assert!(!clear_ahead(&*w, SWEPT, HORIZON));
 }

@@ -1,7 +1,7 @@
 //! The hop procedure on a settled bed (DESIGN §2.5).
 
 use super::outcome::{HopOutcome, HopReport, HopResult, HopSample, NoHop};
-use super::release::release_verdict;
+use super::release::clear_ahead;
 use crate::error::{ParamError, SetupError};
 use crate::math::{Real, Vec2, lit, norm};
 use crate::rover::{RoverBody, RoverParams, TorquerParams};
@@ -19,9 +19,7 @@ pub struct HopParams {
     pub rest_time: f64,
     /// End as `timeout` if not released this long after the torquer started (s).
     pub max_time: f64,
-    /// Look-ahead window of the release test (s): the rover is released once no sphere,
-    /// wall or floor can touch it within this time ([`super::release`]). A contact
-    /// later than this is in flight, not part of the launch.
+    /// Look-ahead horizon of the release test (s).
     pub horizon: f64,
     /// After spin-up, a rover in contact slower than this (centre and rim, m/s) is `stuck`.
     pub stuck_speed: f64,
@@ -125,6 +123,7 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
     let angle0 = world.rover.angle.to_f64();
     let spin_steps = world.rover.torquer_steps;
     let max_steps = libm::ceil(hop.max_time / dt) as u64;
+    let swept: R = lit(hop.rover.side * core::f64::consts::FRAC_1_SQRT_2 + hop.rover.corner_radius);
     let horizon: R = lit(hop.horizon);
     let impulse_full = hop.torquer.angular_impulse();
 
@@ -180,7 +179,7 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
         if let Some((kl, l)) = launch
             && l.vel.y > R::ZERO
             && k.is_multiple_of(8)
-            && release_verdict(world, horizon).is_clear()
+            && clear_ahead(world, swept, horizon)
         {
             let (vx, vy) = (l.vel.x.to_f64(), l.vel.y.to_f64());
             let speed = libm::sqrt(vx * vx + vy * vy);

@@ -278,7 +278,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let scenario_json = serde_json::json!({
         "scenario": s,
         "rover": hop.rover, "torquer": hop.torquer,
-        "hop": { "rest_time_s": hop.rest_time, "max_time_s": hop.max_time, "horizon_s": hop.horizon, "release": "exact rover shape (hop_core::hop::release)", "stuck_speed_m_s": hop.stuck_speed },
+        "hop": { "rest_time_s": hop.rest_time, "max_time_s": hop.max_time, "horizon_s": hop.horizon, "stuck_speed_m_s": hop.stuck_speed },
         "bed": if s.ground == Ground::Sand { serde_json::to_value(bed)? } else { serde_json::Value::Null },
         "engine": engine_version(),
         "git": crate::GIT_DESCRIBE,

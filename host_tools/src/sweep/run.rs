@@ -191,7 +191,7 @@ pub trait Evaluator: Sync {
     fn provenance(&self) -> Provenance;
 
     /// Anything else that determines the results and is not in [`Provenance`] (time-step
-    /// fraction, release rule, timeout, patch dimensions, …), as JSON. Recorded in
+    /// fraction, release horizon, timeout, patch dimensions, …), as JSON. Recorded in
     /// `provenance.json`; like the provenance it is part of the parameter hash, so a
     /// journal from a different engine or scenario is refused rather than mixed in.
     fn describe(&self) -> serde_json::Value;
