@@ -102,11 +102,7 @@ pub fn sphere_sphere<R: Real>(
 /// Contact between a sphere (centre `p`, radius `r`) and `wall` of a box of `width`.
 #[inline]
 pub fn sphere_wall<R: Real>(p: &Vec2<R>, r: R, wall: Wall, width: R) -> Option<ContactGeometry<R>> {
-    let overlap = r - wall.gap(p, width);
-    if overlap <= R::ZERO {
-        return None;
-    }
-    let normal = wall.normal();
+    let (normal, overlap) = disc_wall(p, r, wall, width)?;
     Some(ContactGeometry {
         normal,
         overlap,
@@ -126,11 +122,7 @@ pub fn corner_wall<R: Real>(
     wall: Wall,
     width: R,
 ) -> Option<ContactGeometry<R>> {
-    let overlap = r_c - wall.gap(corner, width);
-    if overlap <= R::ZERO {
-        return None;
-    }
-    let normal = wall.normal();
+    let (normal, overlap) = disc_wall(corner, r_c, wall, width)?;
     Some(ContactGeometry {
         normal,
         overlap,
@@ -138,6 +130,13 @@ pub fn corner_wall<R: Real>(
         lever_i: *corner - *centre - normal * (r_c - overlap),
         lever_j: Vec2::zeros(),
     })
+}
+
+/// The wall's normal and the overlap of a disc (centre `c`, radius `r`) with it, if any.
+#[inline]
+fn disc_wall<R: Real>(c: &Vec2<R>, r: R, wall: Wall, width: R) -> Option<(Vec2<R>, R)> {
+    let overlap = r - wall.gap(c, width);
+    (overlap > R::ZERO).then(|| (wall.normal(), overlap))
 }
 
 /// A square of half side `half_inner` swept by a disc of radius `corner_radius` (the

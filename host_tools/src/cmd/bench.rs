@@ -1,46 +1,29 @@
 //! `host-tools bench`: engine throughput on a settled bed, single thread (BENCHMARKS.md).
 
-use crate::scenario::{BedCache, bed_params};
-use crate::sweep::BedPreset;
 use anyhow::anyhow;
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 /// Arguments of `bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Bed: `patch`, `paper` (16 081 spheres), `onboard` or `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]` (see host_tools/README.md).
-    #[arg(long, default_value = "paper")]
-    pub bed: BedPreset,
-    /// Sand friction μ of the bed.
-    #[arg(long, default_value_t = 0.5)]
-    pub mu: f64,
-    /// Rolling friction μ_r of the bed.
-    #[arg(long = "mu-r", default_value_t = 0.2)]
-    pub mu_r: f64,
-    /// Bed seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// The bed to time.
+    #[command(flatten)]
+    pub settled: super::SettledBed,
     /// Steps to time (after 200 warm-up steps).
     #[arg(long, default_value_t = 2000)]
     pub steps: u64,
-    /// Folder for cached settled beds [default: $HOPDEM_CACHE or .hopdem-cache/beds].
-    #[arg(long)]
-    pub bed_cache: Option<PathBuf>,
 }
 
 /// Runs `bench`: prints particle-steps per second of `World::step` on one thread.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let cache = BedCache::new(a.bed_cache.clone().unwrap_or_else(BedCache::default_dir));
-    let params = bed_params(a.bed, a.mu, a.mu_r, a.seed);
     let t = Instant::now();
-    let (mut world, built) = cache.get(&params, &mut |_| {})?;
+    let (mut world, built) = a.settled.world()?;
     let prep = t.elapsed().as_secs_f64();
     if let Some(r) = built {
         println!(
             "bed {}: built in {prep:.1} s wall ({} settle + {} relax steps, area fraction {:.4})",
-            a.bed, r.settle_steps, r.relax_steps, r.stats.area_fraction
+            a.settled.bed, r.settle_steps, r.relax_steps, r.stats.area_fraction
         );
     }
     for _ in 0..200 {
@@ -63,9 +46,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     );
     println!(
         "World<f64> step, bed {} ({} spheres, μ = {}, {} contacts): {} steps in {wall:.2} s = {:.3e} particle-steps/s ({:.1} ns per particle-step, Δt = {:.3e} s, {:.2} ms simulated per wall s)",
-        a.bed,
+        a.settled.bed,
         n,
-        a.mu,
+        a.settled.mu,
         world.contact_count(),
         a.steps,
         rate,

@@ -2,8 +2,7 @@
 //! 2-D) and a CSV, so the same spheres can be run in LAMMPS or LIGGGHTS (BENCHMARKS.md,
 //! "Against LAMMPS").
 
-use crate::scenario::{BedCache, bed_params, engine_version};
-use crate::sweep::BedPreset;
+use crate::scenario::engine_version;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,41 +10,25 @@ use std::process::ExitCode;
 /// Arguments of `export-bed`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Bed: a preset (`patch`, `paper`, `onboard`, `graded`) or a custom `spheres=N,width=M,…` (host_tools/README.md).
-    #[arg(long, default_value = "paper")]
-    pub bed: BedPreset,
-    /// Sand friction μ of the bed.
-    #[arg(long, default_value_t = 0.5)]
-    pub mu: f64,
-    /// Rolling friction μ_r of the bed.
-    #[arg(long = "mu-r", default_value_t = 0.2)]
-    pub mu_r: f64,
-    /// Bed seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// The bed to export.
+    #[command(flatten)]
+    pub settled: super::SettledBed,
     /// The LAMMPS data file to write; the CSV goes beside it with the extension `.csv`.
     #[arg(long)]
     pub out: PathBuf,
-    /// Folder for cached settled beds [default: $HOPDEM_CACHE or .hopdem-cache/beds].
-    #[arg(long)]
-    pub bed_cache: Option<PathBuf>,
 }
 
 /// Runs `export-bed`: builds (or loads) the bed and writes both files.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    if let Some(dir) = &a.bed_cache {
-        crate::scenario::check_cache_dir(dir)?;
-    }
-    let cache = BedCache::new(a.bed_cache.clone().unwrap_or_else(BedCache::default_dir));
-    let params = bed_params(a.bed, a.mu, a.mu_r, a.seed);
-    let (world, _) = cache.get(&params, &mut |_| {})?;
+    let (world, _) = a.settled.world()?;
+    let b = &a.settled;
     let g = world.grains();
     let about = format!(
         "hopdem export-bed: bed {} mu {} mu_r {} seed {} ({}, git {}); SI units",
-        a.bed,
-        a.mu,
-        a.mu_r,
-        a.seed,
+        b.bed,
+        b.mu,
+        b.mu_r,
+        b.seed,
         engine_version(),
         env!("HOPDEM_GIT_DESCRIBE")
     );

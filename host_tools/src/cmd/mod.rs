@@ -57,6 +57,48 @@ pub enum Command {
     PatchStudy(patch_study::Args),
 }
 
+/// The settled bed a command runs on (`bench`, `export-bed`): built once, then taken
+/// from the bed cache.
+#[derive(Debug, clap::Args)]
+pub struct SettledBed {
+    /// Bed: a preset (`patch`, `paper` = 16 081 spheres, `onboard`, `graded`) or a custom `spheres=N,width=M,…` (host_tools/README.md).
+    #[arg(long, default_value = "paper")]
+    pub bed: crate::sweep::BedPreset,
+    /// Sand friction μ of the bed.
+    #[arg(long, default_value_t = 0.5)]
+    pub mu: f64,
+    /// Rolling friction μ_r of the bed.
+    #[arg(long = "mu-r", default_value_t = 0.2)]
+    pub mu_r: f64,
+    /// Bed seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Folder for cached settled beds [default: $HOPDEM_CACHE or .hopdem-cache/beds].
+    #[arg(long)]
+    pub bed_cache: Option<std::path::PathBuf>,
+}
+
+impl SettledBed {
+    /// The bed, built or loaded from the cache (a cache path that is a file is refused
+    /// before any bed is built), and the report of the build if it was built now.
+    pub fn world(
+        &self,
+    ) -> anyhow::Result<(
+        Box<crate::scenario::HostWorld>,
+        Option<hop_core::bed::BedReport>,
+    )> {
+        if let Some(dir) = &self.bed_cache {
+            crate::scenario::check_cache_dir(dir)?;
+        }
+        let dir = self
+            .bed_cache
+            .clone()
+            .unwrap_or_else(crate::scenario::BedCache::default_dir);
+        let params = crate::scenario::bed_params(self.bed, self.mu, self.mu_r, self.seed);
+        crate::scenario::BedCache::new(dir).get(&params, &mut |_| {})
+    }
+}
+
 /// An error and its causes on one line, `outer: cause: …`. A cause whose text the line
 /// already holds is left out: errors that print their source themselves (`cannot read
 /// X: No such file or directory (os error 2)`) would otherwise show it twice.
@@ -76,13 +118,11 @@ pub fn error_line(e: &anyhow::Error) -> String {
     line.replace('\n', " ")
 }
 
-/// Checks of `bench`'s arguments made before it builds a bed.
+/// Checks of `bench`'s arguments made before it builds a bed (the bed cache is checked
+/// by [`SettledBed::world`]).
 fn check_bench(a: &bench::Args) -> anyhow::Result<()> {
     if a.steps == 0 {
         anyhow::bail!("--steps must be at least 1 (the steps to time), got 0");
-    }
-    if let Some(dir) = &a.bed_cache {
-        crate::scenario::check_cache_dir(dir)?;
     }
     Ok(())
 }
