@@ -12,6 +12,11 @@
 //! anything moves spheres outside the step ([`crate::World::grains_mut`], loading,
 //! adding, mirroring).
 //!
+//! **Build.** The grid's cells are at least 2 r_max wide, so a pair within the cutoff
+//! r_i + r_j + s ≤ 2 r_max + s can lie two cells apart: the build scans the 5 × 5 cells
+//! around each sphere (a scan of the 3 × 3 only would leave out pairs that then close the
+//! skin: `tests/tests/neighbour_list.rs`).
+//!
 //! **Order.** Candidates are listed in the grid's scan order at build time (cells in row
 //! order around i, indices increasing within a cell). The world resolves the touching
 //! ones in the scan order of the *current* cells, so its sums accumulate exactly as a
@@ -147,9 +152,11 @@ impl<R: Real, const N: usize> NeighbourList<R, N> {
             if !*ai {
                 continue;
             }
+            // The cutoff r_i + r_j + s reaches past the adjacent cells (cells are ≥ 2 r_max
+            // wide, the skin s = 0.3 r_min is below one cell): scan two cells around i.
             let (cx, cy) = grid.cell_of(i);
-            for dy in -1..=1 {
-                for dx in -1..=1 {
+            for dy in -2..=2 {
+                for dx in -2..=2 {
                     for &j in grid.cell(cx + dx, cy + dy) {
                         let ju = j as usize;
                         if ju <= i {
