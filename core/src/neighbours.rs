@@ -13,9 +13,10 @@
 //! adding, mirroring).
 //!
 //! **Build.** The grid's cells are at least 2 r_max wide, so a pair within the cutoff
-//! r_i + r_j + s ≤ 2 r_max + s can lie two cells apart: the build scans the 5 × 5 cells
-//! around each sphere (a scan of the 3 × 3 only would leave out pairs that then close the
-//! skin: `tests/tests/neighbour_list.rs`).
+//! r_i + r_j + s ≤ 2 r_max + s can lie two cells apart: for a sphere closer than
+//! 2 r_max + s − (cell side) to an edge of its cell the build also scans the row or column
+//! of cells beyond the neighbouring one on that side (a scan of the 3 × 3 only leaves out
+//! pairs that then close the skin: `tests/tests/neighbour_list.rs`).
 //!
 //! **Order.** Candidates are listed in the grid's scan order at build time (cells in row
 //! order around i, indices increasing within a cell). The world resolves the touching
@@ -127,11 +128,16 @@ impl<R: Real, const N: usize> NeighbourList<R, N> {
         self.partners.as_flattened().get(s..e).unwrap_or(&[])
     }
 
-    /// Build the list for the active spheres among `pos[..n]` (radii `radius`) from
-    /// `grid`, freshly sorted at these positions, with cutoff r_i + r_j + `skin`.
+    /// Build the list for the active spheres among `pos[..n]` (radii `radius`, none above
+    /// `r_max`) from `grid`, freshly sorted at these positions, with cutoff
+    /// r_i + r_j + `skin`.
     ///
     /// # Errors
     /// [`Capacity::Neighbours`] when the pool is full (the list is then invalid).
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the grid's storage, borrowed field by field"
+    )]
     pub fn build<const C: usize>(
         &mut self,
         grid: &Grid<R, N, C>,
@@ -139,11 +145,17 @@ impl<R: Real, const N: usize> NeighbourList<R, N> {
         radius: &[R],
         active: &[bool],
         n: usize,
+        r_max: R,
         skin: R,
     ) -> Result<(), CapacityError> {
         self.valid = false;
         let n = n.min(N).min(pos.len()).min(radius.len()).min(active.len());
         let pool = self.partners.as_flattened_mut();
+        // A sphere within `ring` of a cell edge may have partners two cells away across it
+        // (the cutoff reaches 2 r_max + s, a cell is ≥ 2 r_max wide); 10⁻⁴ of a cell more,
+        // for the rounding of the cell bounds and radii accepted a hair above r_max.
+        let side = R::ONE / grid.inv_cell;
+        let ring = R::TWO * r_max + skin - side + side * R::from_f64(1.0e-4);
         let mut len = 0usize;
         for (i, ((pi, ri), ai)) in pos.iter().zip(radius).zip(active).take(n).enumerate() {
             if let Some(s) = self.start.get_mut(i) {
@@ -152,11 +164,18 @@ impl<R: Real, const N: usize> NeighbourList<R, N> {
             if !*ai {
                 continue;
             }
-            // The cutoff r_i + r_j + s reaches past the adjacent cells (cells are ≥ 2 r_max
-            // wide, the skin s = 0.3 r_min is below one cell): scan two cells around i.
             let (cx, cy) = grid.cell_of(i);
-            for dy in -2..=2 {
-                for dx in -2..=2 {
+            let (left, bottom) = (R::from_u32(cx as u32) * side, R::from_u32(cy as u32) * side);
+            let reach = |low: R, high: R| -> (i64, i64) {
+                (
+                    if low < ring { -2 } else { -1 },
+                    if high < ring { 2 } else { 1 },
+                )
+            };
+            let (x0, x1) = reach(pi.x - left, left + side - pi.x);
+            let (y0, y1) = reach(pi.y - bottom, bottom + side - pi.y);
+            for dy in y0..=y1 {
+                for dx in x0..=x1 {
                     for &j in grid.cell(cx + dx, cy + dy) {
                         let ju = j as usize;
                         if ju <= i {

@@ -526,6 +526,15 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.p.height
     }
 
+    /// Largest radius a sphere of this world can have, of any species (m).
+    pub fn largest_radius(&self) -> R {
+        if self.p.coarse_grain > R::ONE {
+            self.p.max_radius * self.p.coarse_grain
+        } else {
+            self.p.max_radius
+        }
+    }
+
     /// Steps taken since configuration.
     pub fn steps(&self) -> u64 {
         self.step
@@ -665,8 +674,16 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let g = &self.grains;
         let n = g.len();
         self.grid.rebuild(&g.pos, &g.active, n);
-        self.neighbours
-            .build(&self.grid, &g.pos, &g.radius, &g.active, n, self.p.skin)?;
+        let r_max = self.largest_radius();
+        self.neighbours.build(
+            &self.grid,
+            &g.pos,
+            &g.radius,
+            &g.active,
+            n,
+            r_max,
+            self.p.skin,
+        )?;
         Ok(())
     }
 
