@@ -953,3 +953,28 @@ fn concurrent_build_tables_into_one_folder_second_is_refused() {
     let _ = first.kill();
     first.wait().unwrap();
 }
+
+/// A rover that does not fit the bed is refused with the length actually compared: the
+/// circle it sweeps when it turns (2 × ((a/2 − r_c)√2 + r_c) = 0.0699 m), not its side.
+#[test]
+fn rover_wider_than_bed_names_the_length_it_compares() {
+    let dir = std::env::temp_dir().join("hopdem_rover_wider");
+    refused(
+        &[
+            "simulate",
+            "--bed",
+            "spheres=200,width=0.06",
+            "--mu",
+            "0.5",
+            "--omega",
+            "1000",
+            "--out",
+            s(&dir),
+        ],
+        &[
+            "sweeps a circle 0.0699 m across",
+            "side 0.05 m",
+            "bed (0.06 m)",
+        ],
+    );
+}

@@ -182,7 +182,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         // Core's rule (World::place_rover), checked here before minutes of bed settling.
         if 2.0 * hop.rover.bound_radius() > bed.width {
             bail!(
-                "invalid scenario: the rover ({} m) is wider than the bed ({} m)",
+                "invalid scenario: the rover, turning, sweeps a circle {:.4} m across (side {} m), \
+                 wider than the bed ({} m)",
+                2.0 * hop.rover.bound_radius(),
                 hop.rover.side,
                 bed.width
             );
