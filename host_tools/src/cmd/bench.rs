@@ -30,13 +30,23 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         world.step().map_err(|e| anyhow!("{e}"))?;
     }
     let n = world.grains().active_count() as f64;
+    let builds0 = world.neighbour_builds();
     let t = Instant::now();
     let cpu0 = thread_cpu_seconds();
     for _ in 0..a.steps {
         world.step().map_err(|e| anyhow!("{e}"))?;
     }
     let wall = t.elapsed().as_secs_f64();
-    let cpu = thread_cpu_seconds() - cpu0;
+    let cpu_end = thread_cpu_seconds();
+    println!(
+        "neighbour list: {} entries ({:.2} per sphere, capacity {}), rebuilt {} times in {} steps",
+        world.neighbour_entries(),
+        world.neighbour_entries() as f64 / n,
+        hop_core::neighbours::ENTRIES_PER_SPHERE,
+        world.neighbour_builds() - builds0,
+        a.steps
+    );
+    let cpu = cpu_end - cpu0;
     let rate = n * a.steps as f64 / wall;
     // On a shared machine the thread's CPU time is the fair measure; wall time is printed too.
     println!(
