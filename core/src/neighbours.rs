@@ -136,7 +136,7 @@ impl<R: Real, const N: usize> NeighbourList<R, N> {
     /// [`Capacity::Neighbours`] when the pool is full (the list is then invalid).
     #[allow(
         clippy::too_many_arguments,
-        reason = "the grid's storage, borrowed field by field"
+        reason = "the spheres' arrays, borrowed one by one beside the grid"
     )]
     pub fn build<const C: usize>(
         &mut self,

@@ -6,7 +6,6 @@ mod common;
 use common::{Synthetic, bin, read, tiny_params, tmp};
 use host_tools::seed_pool::{pool_tables, read_sweep_table};
 use host_tools::sweep::journal::JOURNAL_FILE;
-use host_tools::sweep::params::{ParamOverrides, resolve_params};
 use host_tools::sweep::{RunOptions, SweepParams, SweepStatus, merge, run_sweep};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -51,19 +50,7 @@ fn refused(args: &[&str], needles: &[&str]) -> String {
 }
 
 fn params_with(seed_base: u64, seeds: u32) -> SweepParams {
-    resolve_params(
-        None,
-        &ParamOverrides {
-            omega: Some("500,1000,2000".into()),
-            mu: Some("0.1:0.7:3".into()),
-            mu_r: Some("0.1,0.3".into()),
-            g: Some("1e-5,1e-3".into()),
-            seeds: Some(seeds),
-            seed_base: Some(seed_base),
-            ..Default::default()
-        },
-    )
-    .unwrap()
+    common::tiny_params_seeds(Some(seed_base), seeds)
 }
 
 fn sweep_into(dir: &Path, p: &SweepParams) {

@@ -81,6 +81,11 @@ impl Evaluator for Synthetic {
 
 /// A tiny sweep: 3 ω × 3 μ × 2 μ_r × 2 g, 3 seeds = 108 runs.
 pub fn tiny_params() -> SweepParams {
+    tiny_params_seeds(None, 3)
+}
+
+/// The tiny sweep's grid with `seeds` seeds from `seed_base` (the default if `None`).
+pub fn tiny_params_seeds(seed_base: Option<u64>, seeds: u32) -> SweepParams {
     resolve_params(
         None,
         &ParamOverrides {
@@ -88,7 +93,8 @@ pub fn tiny_params() -> SweepParams {
             mu: Some("0.1:0.7:3".into()),
             mu_r: Some("0.1,0.3".into()),
             g: Some("1e-5,1e-3".into()),
-            seeds: Some(3),
+            seeds: Some(seeds),
+            seed_base,
             ..Default::default()
         },
     )
