@@ -20,7 +20,7 @@ pub enum ParamError {
     Friction,
     /// Rolling-friction coefficient must be finite and ≥ 0.
     RollingFriction,
-    /// Rolling damping coefficient must be finite and ≥ 0.
+    /// Rolling damping ratio η_r not in [0, 1].
     RollingDamping,
     /// Sphere radius must be finite and > 0.
     Radius,
@@ -62,7 +62,7 @@ impl fmt::Display for ParamError {
             ParamError::Restitution => "restitution coefficient must lie in (0, 1]",
             ParamError::Friction => "friction coefficient must be finite and >= 0",
             ParamError::RollingFriction => "rolling friction coefficient must be finite and >= 0",
-            ParamError::RollingDamping => "rolling damping must be finite and >= 0",
+            ParamError::RollingDamping => "rolling damping ratio must be in [0, 1]",
             ParamError::Radius => "sphere radius must be finite and positive",
             ParamError::RadiusSpread => "radius spread must lie in [0, 0.5)",
             ParamError::TimeStep => "time step must be finite and positive",

@@ -148,6 +148,19 @@ impl<R: Real, const N: usize> Grains<R, N> {
         }
     }
 
+    /// Rolling inertia of sphere `i` about a contact on its surface, I + m r² = 7/5 m r²
+    /// ([`crate::contact::rolling::body_rolling_inertia`]; 0 beyond the store).
+    #[inline]
+    pub fn rolling_inertia(&self, i: usize) -> R {
+        match self.radius.get(i) {
+            Some(r) => {
+                let m = self.mass(i);
+                crate::contact::rolling::body_rolling_inertia(moment_of_inertia(m, *r), m, *r)
+            }
+            None => R::ZERO,
+        }
+    }
+
     /// Number of active (not retired) spheres.
     pub fn active_count(&self) -> usize {
         self.active.iter().take(self.len()).filter(|a| **a).count()

@@ -1,6 +1,12 @@
-//! Materials: the elastic and frictional properties of a solid (DESIGN §2.2, §2.7). How
-//! two materials combine in a contact is [`crate::contact::mix`].
+//! Materials: the elastic and frictional properties of a solid and the contact law's
+//! choices on its surface (DESIGN §2.2, §2.7). How two materials combine in a contact is
+//! [`crate::contact::mix`].
+//!
+//! A material is serialised as JSON only (self-describing, so fields left out read back
+//! as their defaults); the saved-bed format stores it field by field
+//! ([`crate::bed::file`]).
 
+use crate::contact::tangential::TangentialModel;
 use crate::error::ParamError;
 
 /// Elastic and frictional properties of a solid (a sand grain, a wall, the rover's skin).
@@ -20,6 +26,23 @@ pub struct Material {
     pub friction: f64,
     /// Rolling friction coefficient μ_r (EPSD model).
     pub rolling_friction: f64,
+    /// Viscous rolling damping ratio η_r ∈ [0, 1] (EPSD model; 0, the seed's: none).
+    /// Left out of the JSON form when 0, so that the seed's materials keep their form (and
+    /// the cache keys and parameter hashes made of it).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub rolling_damping: f64,
+    /// Form of the tangential spring of contacts on this surface (left out of the JSON
+    /// form when the seed's).
+    #[serde(default, skip_serializing_if = "is_history")]
+    pub tangential: TangentialModel,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+fn is_history(m: &TangentialModel) -> bool {
+    *m == TangentialModel::History
 }
 
 impl Material {
@@ -31,10 +54,13 @@ impl Material {
         restitution: 0.0,
         friction: 0.0,
         rolling_friction: 0.0,
+        rolling_damping: 0.0,
+        tangential: TangentialModel::History,
     };
 
     /// The sand of the study (DESIGN §2.7): E = 5e7 Pa, ν = 0.2, ρ = 2650 kg/m³, e = 0.5,
-    /// with friction μ and rolling friction μ_r given.
+    /// with friction μ and rolling friction μ_r given, no rolling damping and the seed's
+    /// tangential spring.
     pub const fn sand(friction: f64, rolling_friction: f64) -> Self {
         Material {
             young: 5.0e7,
@@ -43,6 +69,26 @@ impl Material {
             restitution: 0.5,
             friction,
             rolling_friction,
+            rolling_damping: 0.0,
+            tangential: TangentialModel::History,
+        }
+    }
+
+    /// This material with the contact law's choices of `law`.
+    #[must_use]
+    pub const fn with_law(self, law: LawChoice) -> Self {
+        Material {
+            rolling_damping: law.rolling_damping,
+            tangential: law.tangential,
+            ..self
+        }
+    }
+
+    /// The contact law's choices this material carries.
+    pub const fn law(&self) -> LawChoice {
+        LawChoice {
+            tangential: self.tangential,
+            rolling_damping: self.rolling_damping,
         }
     }
 
@@ -68,6 +114,9 @@ impl Material {
         }
         if !(self.rolling_friction.is_finite() && self.rolling_friction >= 0.0) {
             return Err(ParamError::RollingFriction);
+        }
+        if !(self.rolling_damping >= 0.0 && self.rolling_damping <= 1.0) {
+            return Err(ParamError::RollingDamping);
         }
         Ok(())
     }
@@ -102,6 +151,31 @@ impl Material {
     pub fn rayleigh_time(&self, r: f64) -> f64 {
         core::f64::consts::PI * r * libm::sqrt(self.density / self.shear_modulus())
             / (0.1631 * self.poisson + 0.8766)
+    }
+}
+
+/// The contact law's choices beyond the elastic and frictional constants: the form of the
+/// tangential spring and the rolling damping. Defaults are the seed's.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[derive(serde::Serialize, serde::Deserialize)]
+pub struct LawChoice {
+    /// Form of the tangential spring.
+    pub tangential: TangentialModel,
+    /// Viscous rolling damping ratio η_r.
+    pub rolling_damping: f64,
+}
+
+impl LawChoice {
+    /// The seed's law: `history` spring, no rolling damping.
+    pub const SEED: Self = LawChoice {
+        tangential: TangentialModel::History,
+        rolling_damping: 0.0,
+    };
+
+    /// True for the seed's law.
+    pub fn is_seed(&self) -> bool {
+        *self == Self::SEED
     }
 }
 
@@ -168,6 +242,20 @@ mod tests {
                     ..ok
                 },
                 ParamError::RollingFriction,
+            ),
+            (
+                Material {
+                    rolling_damping: 1.5,
+                    ..ok
+                },
+                ParamError::RollingDamping,
+            ),
+            (
+                Material {
+                    rolling_damping: f64::NAN,
+                    ..ok
+                },
+                ParamError::RollingDamping,
             ),
         ];
         for (m, e) in cases {

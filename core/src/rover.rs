@@ -192,6 +192,17 @@ impl<R: Real> RoverBody<R> {
         rot: (R::ZERO, R::ZERO),
     };
 
+    /// Rolling inertia of the slab about a contact at `lever` from its centre, I + M |l|²
+    /// ([`crate::contact::rolling::body_rolling_inertia`]).
+    #[inline]
+    pub fn rolling_inertia(&self, lever: &Vec2<R>) -> R {
+        crate::contact::rolling::body_rolling_inertia(
+            self.inertia,
+            self.mass,
+            crate::math::norm(lever),
+        )
+    }
+
     /// Kinetic energy of the slab (J).
     pub fn kinetic_energy(&self) -> R {
         R::HALF * (self.mass * self.vel.dot(&self.vel) + self.inertia * self.omega * self.omega)

@@ -10,6 +10,7 @@ use crate::contact::damping::DampingModel;
 use crate::contact::geometry::{
     ContactGeometry, Wall, corner_wall, sphere_rounded_square, sphere_sphere, sphere_wall,
 };
+use crate::contact::rolling::pair_rolling_inertia;
 use crate::contact::store::ContactStore;
 use crate::contact::store::MAX_PER_OWNER;
 use crate::contact::{ContactHistory, Kinematics, PairLaw, Partner, resolve};
@@ -857,7 +858,15 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     .contacts
                     .find_or_insert(i, Partner::Sphere(j as u32))?
                     .1;
-                let out = resolve(geom, mi * mj / (mi + mj), &kin, law, hist, dt);
+                let i_r = if law.rolling.is_damped() {
+                    pair_rolling_inertia(
+                        self.grains.rolling_inertia(i),
+                        Some(self.grains.rolling_inertia(j)),
+                    )
+                } else {
+                    R::ZERO
+                };
+                let out = resolve(geom, mi * mj / (mi + mj), i_r, &kin, law, hist, dt);
                 elastic += out.elastic_energy;
                 self.grains.force[i] += out.force_on_i;
                 self.grains.force[j] -= out.force_on_i;
@@ -880,7 +889,12 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     .contacts
                     .find_or_insert(i, Partner::Wall(wall.index()))?
                     .1;
-                let out = resolve(&geom, self.grains.mass(i), &kin, law, hist, dt);
+                let i_r = if law.rolling.is_damped() {
+                    pair_rolling_inertia(self.grains.rolling_inertia(i), None)
+                } else {
+                    R::ZERO
+                };
+                let out = resolve(&geom, self.grains.mass(i), i_r, &kin, law, hist, dt);
                 elastic += out.elastic_energy;
                 self.grains.force[i] += out.force_on_i;
                 self.grains.torque[i] += out.torque_on_i;
@@ -905,7 +919,15 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     let m = self.grains.mass(i);
                     let m_star = m * self.rover.mass / (m + self.rover.mass);
                     let hist = self.contacts.find_or_insert(i, Partner::Rover)?.1;
-                    let out = resolve(&geom, m_star, &kin, law, hist, dt);
+                    let i_r = if law.rolling.is_damped() {
+                        pair_rolling_inertia(
+                            self.grains.rolling_inertia(i),
+                            Some(self.rover.rolling_inertia(&geom.lever_j)),
+                        )
+                    } else {
+                        R::ZERO
+                    };
+                    let out = resolve(&geom, m_star, i_r, &kin, law, hist, dt);
                     elastic += out.elastic_energy;
                     self.grains.force[i] += out.force_on_i;
                     self.grains.torque[i] += out.torque_on_i;
@@ -968,7 +990,12 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     *hist = ContactHistory::NEW;
                 }
                 live |= bit;
-                let out = resolve(&geom, r.mass, &kin, &r.wall_law, hist, dt);
+                let i_r = if r.wall_law.rolling.is_damped() {
+                    pair_rolling_inertia(r.rolling_inertia(&geom.lever_i), None)
+                } else {
+                    R::ZERO
+                };
+                let out = resolve(&geom, r.mass, i_r, &kin, &r.wall_law, hist, dt);
                 force += out.force_on_i;
                 torque += out.torque_on_i;
                 elastic += out.elastic_energy;

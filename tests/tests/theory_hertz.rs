@@ -141,6 +141,7 @@ fn chung_ooi_test_1_glass_spheres() {
         restitution: 1.0,
         friction: 0.0,
         rolling_friction: 0.0,
+        ..Material::ZERO
     };
     let r = 0.010;
     let m = sphere_mass(r, glass.density);

@@ -61,12 +61,14 @@ pub struct ContactOutput<R: Real> {
 }
 
 /// Resolve one contact of geometry `g` between bodies of effective mass `m_star`
-/// (1/m* = 1/m_i + 1/m_j; a wall has m = ∞) for a step of length `dt`, updating its
-/// history.
+/// (1/m* = 1/m_i + 1/m_j; a wall has m = ∞) and rolling inertia `rolling_inertia`
+/// ([`super::rolling::pair_rolling_inertia`]; read only if the law has rolling damping)
+/// for a step of length `dt`, updating its history.
 #[inline]
 pub fn resolve<R: Real>(
     g: &ContactGeometry<R>,
     m_star: R,
+    rolling_inertia: R,
     k: &Kinematics<R>,
     law: &PairLaw<R>,
     history: &mut ContactHistory<R>,
@@ -83,12 +85,13 @@ pub fn resolve<R: Real>(
     let normal = law.normal.evaluate(g.overlap, g.r_star, m_star, v_n);
     let ft = law
         .tangential
-        .evaluate(&mut history.tangential, &normal, v_t, dt);
+        .evaluate(&mut history.tangential, &normal, v_t, v_n, g.overlap, dt);
     let m_r = law.rolling.evaluate(
         &mut history.rolling,
         &normal,
         g.r_star,
         k.omega_i - k.omega_j,
+        rolling_inertia,
         dt,
     );
 
@@ -147,10 +150,19 @@ mod tests {
             lever_j: g.lever_i,
             ..g
         };
-        let a = resolve(&g, 1e-6, &k, &law, &mut ContactHistory::default(), 1e-6);
+        let a = resolve(
+            &g,
+            1e-6,
+            0.0,
+            &k,
+            &law,
+            &mut ContactHistory::default(),
+            1e-6,
+        );
         let b = resolve(
             &gs,
             1e-6,
+            0.0,
             &swapped,
             &law,
             &mut ContactHistory::default(),

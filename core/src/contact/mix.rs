@@ -7,9 +7,10 @@
 //! * 1/E* = (1−ν_i²)/E_i + (1−ν_j²)/E_j,
 //! * 1/G* = 2(2−ν_i)(1+ν_i)/E_i + 2(2−ν_j)(1+ν_j)/E_j;
 //!
-//! the restitution e, the friction μ and the rolling friction μ_r are the *surface's*
-//! (for sand on sand both materials are the same; for a sphere on a wall, the wall's; for
-//! a sphere on the rover, the rover skin's; for a rover corner on a wall, the wall's).
+//! the restitution e, the friction μ, the rolling friction μ_r and the law's choices (the
+//! tangential spring's form, the rolling damping η_r) are the *surface's* (for sand on
+//! sand both materials are the same; for a sphere on a wall, the wall's; for a sphere on
+//! the rover, the rover skin's; for a rover corner on a wall, the wall's).
 
 use super::damping::{DampingModel, damping_beta};
 use super::normal::NormalParams;
@@ -68,10 +69,12 @@ impl<R: Real> PairLaw<R> {
                 g_star: lit(g_star),
                 damping_ratio: lit(libm::sqrt(4.0 * g_star / e_star)),
                 friction: lit(surface.friction),
+                model: surface.tangential,
             },
             rolling: RollingParams {
                 friction: lit(mu_r),
                 stiffness_factor: lit(2.25 * mu_r * mu_r),
+                damping_ratio: lit(surface.rolling_damping),
             },
         })
     }

@@ -3,7 +3,8 @@
 //! a threshold, then switched to the scenario gravity and relaxed briefly.
 //!
 //! Generation is a pure function of the parameters and the seed. A settled bed is saved
-//! to bytes and loaded back with [`save`] and [`load`] (postcard records, no allocator).
+//! to bytes and loaded back with [`save`] and [`load`] ([`file`]: postcard records, no
+//! allocator).
 
 use core::fmt;
 
@@ -11,11 +12,16 @@ use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use crate::contact::damping::DampingModel;
-use crate::contact::{ContactSlot, Partner};
 use crate::error::{Capacity, CapacityError, ParamError, SetupError, StepError};
 use crate::material::Material;
 use crate::math::{Real, Vec2, lit};
 use crate::world::{TimeStep, World, WorldConfig};
+
+pub mod file;
+pub use file::{
+    BED_FORMAT_VERSION, GRADED_BED_FORMAT_VERSION, LAW_BED_FORMAT_VERSION, load, load_converted,
+    save,
+};
 
 /// Parameters of a bed.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -1026,240 +1032,6 @@ pub fn surface_relief<R: Real, const N: usize, const K: usize, const C: usize>(
         mean: tops.iter().sum::<f64>() / columns as f64,
         columns: columns as u32,
     })
-}
-
-const MAGIC: [u8; 4] = *b"HOPB";
-/// Version of the saved-bed byte format of a uniform bed.
-pub const BED_FORMAT_VERSION: u16 = 1;
-/// Version of a graded bed's saved form: as version 1, with the coarse-grain factor as an
-/// f64 record right after the header.
-pub const GRADED_BED_FORMAT_VERSION: u16 = 2;
-
-#[derive(serde::Serialize, serde::Deserialize)]
-struct BedHeader {
-    magic: [u8; 4],
-    version: u16,
-    precision: u8,
-    count: u32,
-    step: u64,
-    ejected: u32,
-    gravity: f64,
-    config: WorldConfig,
-}
-
-#[derive(serde::Serialize, serde::Deserialize)]
-#[serde(bound = "")]
-struct SphereRecord<R: Real> {
-    pos: [R; 2],
-    vel: [R; 2],
-    /// A sphere's rotation angle, which no force depends on and the world no longer
-    /// stores (since 2026-12-13): written as 0, ignored on load. Kept so that beds saved
-    /// before load unchanged.
-    angle: R,
-    omega: R,
-    force: [R; 2],
-    torque: R,
-    radius: R,
-    active: bool,
-    contacts: u8,
-}
-
-#[derive(serde::Serialize, serde::Deserialize)]
-#[serde(bound = "")]
-struct SlotRecord<R: Real> {
-    slot: u8,
-    slot_data: ContactSlot<R>,
-}
-
-fn put<T: serde::Serialize>(value: &T, buf: &mut [u8], at: &mut usize) -> Result<(), BedError> {
-    let rest = buf.get_mut(*at..).ok_or(BedError::BufferTooSmall)?;
-    let used = postcard::to_slice(value, rest)
-        .map_err(|_| BedError::BufferTooSmall)?
-        .len();
-    *at += used;
-    Ok(())
-}
-
-fn take<'a, T: serde::Deserialize<'a>>(bytes: &mut &'a [u8]) -> Result<T, BedError> {
-    let (v, rest) = postcard::take_from_bytes(bytes).map_err(|_| BedError::Decode)?;
-    *bytes = rest;
-    Ok(v)
-}
-
-/// Save the full state of `world` (configuration, spheres, contact histories) into `buf`.
-/// Returns the number of bytes written. Loading it back with [`load`] gives a world that
-/// continues bit-identically.
-///
-/// # Errors
-/// [`BedError::BufferTooSmall`].
-pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &World<R, N, K, C>,
-    config: &WorldConfig,
-    buf: &mut [u8],
-) -> Result<usize, BedError> {
-    let g = &world.grains();
-    let mut at = 0;
-    let header = BedHeader {
-        magic: MAGIC,
-        version: if config.is_graded() {
-            GRADED_BED_FORMAT_VERSION
-        } else {
-            BED_FORMAT_VERSION
-        },
-        precision: core::mem::size_of::<R>() as u8,
-        count: g.len() as u32,
-        step: world.steps(),
-        ejected: world.ejected(),
-        gravity: world.gravity().to_f64(),
-        config: *config,
-    };
-    put(&header, buf, &mut at)?;
-    if config.is_graded() {
-        put(&config.coarse_grain, buf, &mut at)?;
-    }
-    for i in 0..g.len() {
-        let live = world.contact_slots(i).count() as u8;
-        if let (Some(p), Some(v), Some(w), Some(f), Some(t), Some(r), Some(act)) = (
-            g.pos.get(i),
-            g.vel.get(i),
-            g.omega.get(i),
-            g.force.get(i),
-            g.torque.get(i),
-            g.radius.get(i),
-            g.active.get(i),
-        ) {
-            let rec = SphereRecord {
-                pos: [p.x, p.y],
-                vel: [v.x, v.y],
-                angle: R::ZERO,
-                omega: *w,
-                force: [f.x, f.y],
-                torque: *t,
-                radius: *r,
-                active: *act,
-                contacts: live,
-            };
-            put(&rec, buf, &mut at)?;
-        }
-        for (s, slot) in world.contact_slots(i).enumerate() {
-            if slot.partner != 0 {
-                put(
-                    &SlotRecord {
-                        slot: s as u8,
-                        slot_data: slot,
-                    },
-                    buf,
-                    &mut at,
-                )?;
-            }
-        }
-    }
-    Ok(at)
-}
-
-/// Load a state saved by [`save`] into `world`; returns the configuration it was made with.
-///
-/// # Errors
-/// [`BedError::Decode`] for bytes that are not a valid saved bed of this precision, or a
-/// set-up error if it does not fit the capacities.
-pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
-    bytes: &[u8],
-) -> Result<WorldConfig, BedError> {
-    load_converted::<R, R, N, K, C>(world, bytes)
-}
-
-/// Load a state saved by [`save`] from a world of precision `S` into `world` of precision
-/// `R`, rounding every number to `R` (exact when `S` = `R`: this is [`load`]). A bed
-/// settled in f64 on the ground becomes the f32 bed a firmware loads; the cast moves each
-/// sphere by at most half an f32 unit (≈ 4 nm at 5 cm), far below the contacts' overlaps.
-///
-/// # Errors
-/// As [`load`]; [`BedError::Decode`] also when the bytes are not of precision `S`, or when
-/// a sphere's contacts need more slots than `world` has.
-pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
-    bytes: &[u8],
-) -> Result<WorldConfig, BedError> {
-    let cast = |x: S| -> R { lit(x.to_f64()) };
-    let mut rest = bytes;
-    let mut h: BedHeader = take(&mut rest)?;
-    if h.magic != MAGIC || h.precision as usize != core::mem::size_of::<S>() {
-        return Err(BedError::Decode);
-    }
-    match h.version {
-        BED_FORMAT_VERSION => {}
-        GRADED_BED_FORMAT_VERSION => {
-            h.config.coarse_grain = take(&mut rest)?;
-            if !h.config.is_graded() {
-                return Err(BedError::Decode);
-            }
-        }
-        _ => return Err(BedError::Decode),
-    }
-    if h.count as usize > N {
-        return Err(SetupError::Capacity(CapacityError {
-            what: Capacity::Particles,
-            limit: N as u32,
-        })
-        .into());
-    }
-    world.configure(&h.config)?;
-    world.set_gravity(lit(h.gravity))?;
-    for i in 0..h.count as usize {
-        let rec: SphereRecord<S> = take(&mut rest)?;
-        let idx = world
-            .add_sphere(
-                Vec2::new(cast(rec.pos[0]), cast(rec.pos[1])),
-                cast(rec.radius),
-            )
-            .map_err(|_| BedError::Decode)? as usize;
-        let g = world.grains_mut();
-        if let (Some(v), Some(w), Some(f), Some(t), Some(act)) = (
-            g.vel.get_mut(idx),
-            g.omega.get_mut(idx),
-            g.force.get_mut(idx),
-            g.torque.get_mut(idx),
-            g.active.get_mut(idx),
-        ) {
-            *v = Vec2::new(cast(rec.vel[0]), cast(rec.vel[1]));
-            *w = cast(rec.omega);
-            *f = Vec2::new(cast(rec.force[0]), cast(rec.force[1]));
-            *t = cast(rec.torque);
-            *act = rec.active;
-        }
-        for _ in 0..rec.contacts {
-            let s: SlotRecord<S> = take(&mut rest)?;
-            if Partner::from_code(s.slot_data.partner).is_none() {
-                return Err(BedError::Decode);
-            }
-            let history = &s.slot_data.history;
-            let slot = ContactSlot {
-                partner: s.slot_data.partner,
-                history: crate::contact::ContactHistory {
-                    tangential: crate::contact::tangential::TangentialState {
-                        spring: cast(history.tangential.spring),
-                    },
-                    rolling: crate::contact::rolling::RollingState {
-                        moment: cast(history.rolling.moment),
-                    },
-                },
-            };
-            // The saved slot index is the contact's place among the sphere's (slot order
-            // in beds saved before the contact pool); only the order is kept.
-            world
-                .contacts
-                .append(i, slot)
-                .map_err(|_| BedError::Decode)?;
-        }
-    }
-    if !rest.is_empty() {
-        return Err(BedError::Decode);
-    }
-    world.step = h.step;
-    world.ejected = h.ejected;
-    world.reset_slot_peak();
-    Ok(h.config)
 }
 
 #[cfg(test)]
