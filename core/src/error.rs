@@ -44,6 +44,11 @@ pub enum ParamError {
     Rover,
     /// The rover does not fit in the bed's box.
     RoverWiderThanBed,
+    /// A clumped rover's sphere count is refused: it must be a positive multiple of 4, at
+    /// most [`crate::contact::store::MAX_ROVER_SPHERES`], and space the spheres' centres
+    /// between one radius and three radii (1.5 diameters) apart along the outline
+    /// (DESIGN §2.1); the spheres must also be smaller than half the side.
+    ClumpSpheres,
     /// The torquer's parameters are invalid (zero or NaN ω, non-positive inertia or spin-up time).
     Torquer,
     /// A NaN or infinite value where a finite one is required.
@@ -78,6 +83,9 @@ impl fmt::Display for ParamError {
             }
             ParamError::Rover => "rover side, mass and corner radius must be finite and positive",
             ParamError::RoverWiderThanBed => "the rover is wider than the bed",
+            ParamError::ClumpSpheres => {
+                "clumped rover: the sphere count must be a multiple of 4 (at most 1024) spacing the spheres between 0.5 and 1.5 diameters apart along the outline"
+            }
             ParamError::Torquer => {
                 "torquer speed must be finite and non-zero, inertia and spin-up time positive"
             }
@@ -107,7 +115,8 @@ pub enum Capacity {
     Cells,
     /// The neighbour list (N · [`crate::neighbours::ENTRIES_PER_SPHERE`] entries).
     Neighbours,
-    /// Contacts of the rover (const generic of the rover contact list).
+    /// Wall contacts of a clumped rover's spheres
+    /// ([`crate::rover::CLUMP_WALL_CONTACTS`] at a time).
     RoverContacts,
     /// A caller's byte buffer.
     Buffer,

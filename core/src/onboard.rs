@@ -542,11 +542,12 @@ mod tests {
         assert_eq!(p.count - p.surface_count, 15 * 94);
         assert_eq!(p.surface_count, 17 * 70 + 30);
         // Static RAM: 78 B per sphere (66 B with its 2 contact-pool entries, 12 B of
-        // neighbour list), 4 B per cell, 1 020 B of the rest: within the study's 224 KiB
+        // neighbour list), 4 B per cell, 2 012 B of the rest (992 B of it the clumped
+        // rover's layout and wall-contact table, 96 entries): within the study's 224 KiB
         // budget (229 376 B), which leaves 32 KiB of 256 KiB for the stack (5 KiB peak)
         // and the rest of the flight software.
         let size = core::mem::size_of::<GradedPatchWorld>();
         assert!(size <= 224 * 1024, "{size} B");
-        assert_eq!(size, 2630 * 78 + 4320 * 4 + 1020);
+        assert_eq!(size, 2630 * 78 + 4320 * 4 + 2012);
     }
 }

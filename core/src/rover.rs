@@ -3,6 +3,13 @@
 //!
 //! Inputs are the full rover's values; the slab carries M d/a, I = (M d/a) a²/6 and a
 //! wheel of inertia I_w d/a. Velocities and angles are those of the full cube.
+//!
+//! The contact surface is the smooth rounded square, or ([`RoverShape::Clump`]) N spheres
+//! of the sand's size on the outline ([`clump`]); mass, inertia and torquer are the same.
+
+pub mod clump;
+
+pub use clump::{CLUMP_WALL_CONTACTS, Clump, ClumpLayout, ClumpWalls, RoverShape};
 
 use crate::contact::geometry::RoundedSquare;
 use crate::contact::{ContactHistory, PairLaw};
@@ -26,6 +33,11 @@ pub struct RoverParams {
     pub corner_radius: f64,
     /// Surface material (default: the sand's).
     pub material: Material,
+    /// Contact surface: smooth (the default) or a clump of spheres. Left out of the JSON
+    /// form when smooth, so that the smooth rover's parameters keep their form (and the
+    /// hashes made of it).
+    #[serde(default, skip_serializing_if = "RoverShape::is_smooth")]
+    pub shape: RoverShape,
 }
 
 impl RoverParams {
@@ -36,7 +48,14 @@ impl RoverParams {
             mass: 1.0,
             corner_radius: 1.0e-3,
             material,
+            shape: RoverShape::Smooth,
         }
+    }
+
+    /// This rover with the contact surface `shape`.
+    #[must_use]
+    pub const fn with_shape(self, shape: RoverShape) -> Self {
+        RoverParams { shape, ..self }
     }
 
     /// Radius of the rover's circumscribed circle, (a/2 − r_c)√2 + r_c (m): it fits a box
@@ -57,6 +76,11 @@ impl RoverParams {
             && self.corner_radius < 0.5 * self.side)
         {
             return Err(ParamError::Rover);
+        }
+        if let RoverShape::Clump { spheres: Some(n) } = self.shape
+            && !(n >= 4 && n % 4 == 0 && n as usize <= crate::contact::store::MAX_ROVER_SPHERES)
+        {
+            return Err(ParamError::ClumpSpheres);
         }
         self.material.validate()
     }
@@ -108,7 +132,7 @@ impl TorquerParams {
 }
 
 /// The rover slab in a world: rigid-body state, derived constants and torquer state.
-#[derive(Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable)]
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Zeroable)]
 pub struct RoverBody<R: Real> {
     /// Present in the world.
     pub enabled: bool,
@@ -152,6 +176,11 @@ pub struct RoverBody<R: Real> {
     pub wall_contacts: [ContactHistory<R>; 12],
     /// Live corner–wall contacts (bit mask over `wall_contacts`).
     pub wall_live: u32,
+    /// The clump of a clumped rover ([`Clump::NONE`] for the smooth one). Half inner side,
+    /// corner radius and bound radius above are then those of the clump's envelope.
+    pub clump: Clump<R>,
+    /// Wall contacts of a clumped rover's spheres.
+    pub clump_walls: ClumpWalls<R>,
     /// Contacts with spheres and walls at the last evaluation.
     pub contacts: u32,
     /// Sum of contact forces on the rover at the last evaluation (N, slab).
@@ -186,11 +215,27 @@ impl<R: Real> RoverBody<R> {
         wall_law: PairLaw::ZERO,
         wall_contacts: [ContactHistory::NEW; 12],
         wall_live: 0,
+        clump: Clump::NONE,
+        clump_walls: ClumpWalls::EMPTY,
         contacts: 0,
         contact_force: Vec2::new(R::ZERO, R::ZERO),
         contact_torque: R::ZERO,
         rot: (R::ZERO, R::ZERO),
     };
+
+    /// True if a corner (smooth rover) or a sphere (clumped rover) touched a side wall at
+    /// the last evaluation.
+    pub fn touches_side_wall(&self) -> bool {
+        self.wall_live & SIDE_WALL_CONTACTS != 0 || self.clump_walls.touches_side_wall()
+    }
+
+    /// World-frame centre of clump sphere `k` (meaningful for a clumped rover).
+    #[inline]
+    pub fn clump_centre(&self, k: u32) -> Vec2<R> {
+        let b = self.clump.centre(k);
+        let (c, s) = self.rot;
+        self.pos + Vec2::new(c * b.x - s * b.y, s * b.x + c * b.y)
+    }
 
     /// Rolling inertia of the slab about a contact at `lever` from its centre, I + M |l|²
     /// ([`crate::contact::rolling::body_rolling_inertia`]).
@@ -240,11 +285,19 @@ impl<R: Real> RoverBody<R> {
     }
 }
 
+impl<R: Real> Default for RoverBody<R> {
+    fn default() -> Self {
+        Self::ABSENT
+    }
+}
+
 /// Build the rover slab for a world whose (fine) spheres have mean radius `mean_radius`;
 /// `coarse_sand` is the coarse species' material of a graded bed (pass `sand` otherwise).
+/// A clumped rover's spheres have radius `mean_radius`.
 ///
 /// # Errors
-/// Invalid rover or torquer parameters.
+/// Invalid rover or torquer parameters; [`ParamError::ClumpSpheres`] for a clump layout
+/// [`ClumpLayout::new`] refuses.
 pub fn rover_slab<R: Real>(
     rover: &RoverParams,
     sand: &Material,
@@ -259,14 +312,24 @@ pub fn rover_slab<R: Real>(
     }
     let slab = 2.0 * mean_radius / rover.side;
     let mass = rover.mass * slab;
-    let h = 0.5 * rover.side - rover.corner_radius;
+    let layout = ClumpLayout::new(rover, mean_radius)?;
+    // The outline: the cube's, or the clump's envelope (the same when r <= r_c).
+    let (h, r_c) = match &layout {
+        None => (0.5 * rover.side - rover.corner_radius, rover.corner_radius),
+        Some(l) => (l.half_inner, l.arc_radius + l.radius),
+    };
+    let bound = match &layout {
+        None => rover.bound_radius(),
+        Some(_) => h * core::f64::consts::SQRT_2 + r_c,
+    };
     Ok(RoverBody {
         enabled: true,
         mass: lit(mass),
         inertia: lit(mass * rover.side * rover.side / 6.0),
         half_inner: lit(h),
-        corner_radius: lit(rover.corner_radius),
-        bound_radius: lit(rover.bound_radius()),
+        corner_radius: lit(r_c),
+        bound_radius: lit(bound),
+        clump: layout.as_ref().map_or(Clump::NONE, Clump::from_layout),
         slab_factor: lit(slab),
         sand_law: PairLaw::between(sand, &rover.material, damping)?,
         coarse_sand_law: PairLaw::between(coarse_sand, &rover.material, damping)?,

@@ -390,7 +390,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         };
         let n = self.grains.len();
         for i in 0..n {
-            self.contacts.drop_partner(i, Partner::Rover);
+            self.contacts.drop_rover(i);
         }
         Ok(())
     }
@@ -899,7 +899,13 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 self.grains.force[i] += out.force_on_i;
                 self.grains.torque[i] += out.torque_on_i;
             }
-            if rover_on {
+            if rover_on && self.rover.clump.is_clump() {
+                let (f, t, c, e) = self.clump_sand_contacts(i, &kin)?;
+                rover_force += f;
+                rover_torque += t;
+                rover_contacts += c;
+                elastic += e;
+            } else if rover_on {
                 let reach = self.rover.bound_radius + ri;
                 let d = pi - self.rover.pos;
                 if d.dot(&d) < reach * reach
@@ -960,8 +966,164 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         Ok(())
     }
 
-    /// Corner–wall contacts of the rover: (force, torque, count, elastic energy).
+    /// Contacts of sphere `i` (the owner being visited; `kin` its velocities) with the
+    /// spheres of a clumped rover: (force on the rover, torque on it, count, elastic
+    /// energy). A sphere within reach of the centre path tests the clump spheres around its
+    /// nearest path parameter ([`crate::rover::Clump::window`]), each pair a sphere–sphere
+    /// contact with its own history (partner [`Partner::RoverSphere`]), the rover's lever
+    /// taken from its centre of mass, the law and m* of the smooth rover's contacts.
+    #[allow(
+        clippy::indexing_slicing,
+        reason = "i is the visited sphere, < len() <= N"
+    )]
+    fn clump_sand_contacts(
+        &mut self,
+        i: usize,
+        kin: &Kinematics<R>,
+    ) -> Result<(Vec2<R>, R, u32, R), StepError> {
+        let mut force = Vec2::zeros();
+        let mut torque = R::ZERO;
+        let mut count = 0;
+        let mut elastic = R::ZERO;
+        let pi = self.grains.pos[i];
+        let ri = self.grains.radius[i];
+        let rover = &self.rover;
+        let cl = rover.clump;
+        let d = pi - rover.pos;
+        let bound = rover.bound_radius + ri;
+        if d.dot(&d) >= bound * bound {
+            return Ok((force, torque, count, elastic));
+        }
+        let (c, s) = rover.rot;
+        let q = Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
+        let (dist_sq, inside) = cl.path_distance_sq(&q);
+        if inside {
+            return Err(StepError::Penetration { body: i as u32 });
+        }
+        let reach = cl.radius + ri;
+        let out_to = cl.arc_radius + reach;
+        if dist_sq >= out_to * out_to {
+            return Ok((force, torque, count, elastic));
+        }
+        let kin = Kinematics {
+            v_j: rover.vel,
+            omega_j: rover.omega,
+            ..*kin
+        };
+        let law = if self.grains.species[i] & 1 == COARSE {
+            &rover.coarse_sand_law
+        } else {
+            &rover.sand_law
+        };
+        let m = self.grains.mass(i);
+        let m_star = m * rover.mass / (m + rover.mass);
+        let n = cl.count.max(1);
+        let w = cl.window(reach);
+        let first = cl.nearest(&q) + n - w;
+        for k in (first..=first + 2 * w).map(|k| k % n) {
+            let centre = rover.clump_centre(k);
+            let Some(geom) = sphere_sphere(&pi, ri, &centre, cl.radius) else {
+                continue;
+            };
+            check_penetration(&geom, ri, i)?;
+            let geom = ContactGeometry {
+                lever_j: geom.lever_j + (centre - rover.pos),
+                ..geom
+            };
+            let hist = self
+                .contacts
+                .find_or_insert(i, Partner::RoverSphere(k as u16))?
+                .1;
+            let i_r = if law.rolling.is_damped() {
+                pair_rolling_inertia(
+                    self.grains.rolling_inertia(i),
+                    Some(rover.rolling_inertia(&geom.lever_j)),
+                )
+            } else {
+                R::ZERO
+            };
+            let out = resolve(&geom, m_star, i_r, &kin, law, hist, self.p.dt);
+            elastic += out.elastic_energy;
+            self.grains.force[i] += out.force_on_i;
+            self.grains.torque[i] += out.torque_on_i;
+            force -= out.force_on_i;
+            torque += out.torque_on_j;
+            count += 1;
+        }
+        Ok((force, torque, count, elastic))
+    }
+
+    /// Wall contacts of a clumped rover's spheres, each a sphere–wall contact with the
+    /// lever about the rover's centre of mass (the geometry of [`corner_wall`] with the
+    /// sphere as the corner), in the order sphere k, then floor, left, right: (force,
+    /// torque, count, elastic energy). Histories live in the rover's
+    /// [`crate::rover::ClumpWalls`] table; none is looked for while the rover's bound
+    /// circle clears every wall.
+    fn clump_wall_contacts(&mut self) -> Result<(Vec2<R>, R, u32, R), StepError> {
+        let dt = self.p.dt;
+        let width = self.p.width;
+        let r = &self.rover;
+        let kin = Kinematics {
+            v_i: r.vel,
+            omega_i: r.omega,
+            v_j: Vec2::zeros(),
+            omega_j: R::ZERO,
+        };
+        let mut force = Vec2::zeros();
+        let mut torque = R::ZERO;
+        let mut count = 0;
+        let mut elastic = R::ZERO;
+        let b = r.bound_radius;
+        let near_wall = r.pos.y < b || r.pos.x < b || r.pos.x > width - b;
+        let mut table = crate::rover::ClumpWalls::EMPTY;
+        if near_wall {
+            let old = &r.clump_walls;
+            let mut next_old = 0usize;
+            let cl = r.clump;
+            for k in 0..cl.count {
+                let c = r.clump_centre(k);
+                for wall in Wall::ALL {
+                    let Some(geom) = corner_wall(&c, cl.radius, &r.pos, wall, width) else {
+                        continue;
+                    };
+                    if geom.overlap > cl.radius {
+                        return Err(StepError::Penetration { body: u32::MAX });
+                    }
+                    let code = (k * 3 + u32::from(wall.index())) as u16;
+                    // Both tables are in increasing code order.
+                    while next_old < old.len as usize
+                        && old.codes.get(next_old).is_some_and(|c| *c < code)
+                    {
+                        next_old += 1;
+                    }
+                    let prev = match (old.codes.get(next_old), old.history.get(next_old)) {
+                        (Some(c), Some(h)) if *c == code && next_old < old.len as usize => *h,
+                        _ => ContactHistory::NEW,
+                    };
+                    let hist = table.push(code, prev)?;
+                    let i_r = if r.wall_law.rolling.is_damped() {
+                        pair_rolling_inertia(r.rolling_inertia(&geom.lever_i), None)
+                    } else {
+                        R::ZERO
+                    };
+                    let out = resolve(&geom, r.mass, i_r, &kin, &r.wall_law, hist, dt);
+                    force += out.force_on_i;
+                    torque += out.torque_on_i;
+                    elastic += out.elastic_energy;
+                    count += 1;
+                }
+            }
+        }
+        self.rover.clump_walls = table;
+        Ok((force, torque, count, elastic))
+    }
+
+    /// Corner–wall contacts of the rover (a clumped rover's sphere–wall contacts):
+    /// (force, torque, count, elastic energy).
     fn rover_wall_contacts(&mut self) -> Result<(Vec2<R>, R, u32, R), StepError> {
+        if self.rover.clump.is_clump() {
+            return self.clump_wall_contacts();
+        }
         let dt = self.p.dt;
         let r = self.rover;
         let kin = Kinematics {

@@ -29,7 +29,7 @@ fn conv(p: Partner) -> Partner2 {
     match p {
         Partner::Sphere(j) => Partner2::Sphere(j as usize),
         Partner::Wall(w) => Partner2::Wall(w),
-        Partner::Rover => panic!("no rover here"),
+        Partner::Rover | Partner::RoverSphere(_) => panic!("no rover here"),
     }
 }
 

@@ -15,13 +15,22 @@ pub enum Partner {
     Sphere(u32),
     /// A wall of the box (0 floor, 1 left, 2 right).
     Wall(u8),
-    /// The rover.
+    /// The rover (the smooth rounded square).
     Rover,
+    /// Sphere k of a clumped rover ([`crate::rover::RoverShape::Clump`]), k below
+    /// [`MAX_ROVER_SPHERES`]: each of its spheres is a partner of its own, with its own
+    /// history.
+    RoverSphere(u16),
 }
 
 const EMPTY: u32 = 0;
 const ROVER: u32 = u32::MAX - 8;
 const WALL0: u32 = u32::MAX - 4;
+/// Most spheres a clumped rover may have: their codes are the [`MAX_ROVER_SPHERES`] codes
+/// just below the smooth rover's.
+pub const MAX_ROVER_SPHERES: usize = 1024;
+/// Code of a clumped rover's sphere 0 (the lowest special code).
+const CLUMP0: u32 = ROVER - MAX_ROVER_SPHERES as u32;
 
 impl Partner {
     /// Compact code stored in a slot (0 means empty).
@@ -31,6 +40,16 @@ impl Partner {
             Partner::Sphere(j) => j + 1,
             Partner::Wall(w) => WALL0 + w as u32,
             Partner::Rover => ROVER,
+            // A clump index beyond the range saturates at the last clump code (callers
+            // keep k < MAX_ROVER_SPHERES; the rover's layout refuses more spheres).
+            Partner::RoverSphere(k) => {
+                let k = k as u32;
+                if k < MAX_ROVER_SPHERES as u32 {
+                    CLUMP0 + k
+                } else {
+                    ROVER - 1
+                }
+            }
         }
     }
     /// Decode a slot's code.
@@ -40,6 +59,10 @@ impl Partner {
             None
         } else if c == ROVER {
             Some(Partner::Rover)
+        } else if c >= CLUMP0 && c < ROVER {
+            Some(Partner::RoverSphere((c - CLUMP0) as u16))
+        } else if c > ROVER && c < WALL0 {
+            None
         } else if c >= WALL0 {
             Some(Partner::Wall((c - WALL0) as u8))
         } else {
@@ -61,13 +84,19 @@ pub struct ContactSlot<R: Real> {
     pub history: ContactHistory<R>,
 }
 
+/// True for the code of the rover or of one of a clumped rover's spheres.
+#[inline]
+pub const fn is_rover_code(code: u32) -> bool {
+    code >= CLUMP0 && code <= ROVER
+}
+
 /// A partner code as stored: 16 bits. Sphere codes (index + 1) are below
-/// [`MAX_SPHERES`] + 1; the few wall and rover codes at the top of the 32-bit range map to
-/// the top of the 16-bit range.
+/// [`MAX_SPHERES`] + 1; the wall, rover and clumped-rover codes at the top of the 32-bit
+/// range map to the top of the 16-bit range.
 type StoredCode = u16;
 
 /// Most spheres a store can name (sphere codes must stay below the wall and rover codes).
-pub const MAX_SPHERES: usize = (StoredCode::MAX as u32 - (u32::MAX - ROVER)) as usize - 1;
+pub const MAX_SPHERES: usize = (StoredCode::MAX as u32 - (u32::MAX - CLUMP0)) as usize - 1;
 
 /// Distance between a special (wall, rover) code and its stored form.
 const SPECIAL_SHIFT: u32 = u32::MAX - StoredCode::MAX as u32;
@@ -75,7 +104,7 @@ const SPECIAL_SHIFT: u32 = u32::MAX - StoredCode::MAX as u32;
 /// The stored form of a partner code (None: a sphere index beyond [`MAX_SPHERES`]).
 #[inline]
 const fn pack(code: u32) -> Option<StoredCode> {
-    if code >= ROVER {
+    if code >= CLUMP0 {
         Some((code - SPECIAL_SHIFT) as StoredCode)
     } else if code <= MAX_SPHERES as u32 {
         Some(code as StoredCode)
@@ -88,7 +117,7 @@ const fn pack(code: u32) -> Option<StoredCode> {
 #[inline]
 const fn unpack(stored: StoredCode) -> u32 {
     let c = stored as u32;
-    if c >= ROVER - SPECIAL_SHIFT {
+    if c >= CLUMP0 - SPECIAL_SHIFT {
         c + SPECIAL_SHIFT
     } else {
         c
@@ -452,6 +481,12 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         self.clear_in(r, |c| c == code);
     }
 
+    /// Remove `owner`'s contacts with the rover and with any of a clumped rover's spheres.
+    pub fn drop_rover(&mut self, owner: usize) {
+        let r = self.range(owner);
+        self.clear_in(r, |c| is_rover_code(unpack(c)));
+    }
+
     /// Make holes of the entries in `range` whose stored code satisfies `clear`.
     fn clear_in(&mut self, range: core::ops::Range<usize>, clear: impl Fn(StoredCode) -> bool) {
         let codes = self.partners.as_flattened_mut();
@@ -613,10 +648,26 @@ mod tests {
             Partner::Wall(0),
             Partner::Wall(2),
             Partner::Rover,
+            Partner::RoverSphere(0),
+            Partner::RoverSphere(MAX_ROVER_SPHERES as u16 - 1),
         ] {
             assert_eq!(Partner::from_code(p.code()), Some(p));
         }
         assert_eq!(Partner::from_code(0), None);
+        // The codes bed files store keep their values: spheres index + 1, walls and the
+        // smooth rover at the top of the range.
+        assert_eq!(Partner::Sphere(7).code(), 8);
+        assert_eq!(Partner::Rover.code(), u32::MAX - 8);
+        assert_eq!(Partner::Wall(0).code(), u32::MAX - 4);
+        assert_eq!(Partner::RoverSphere(0).code(), u32::MAX - 8 - 1024);
+        assert!((1..4).all(|d| Partner::from_code(u32::MAX - 8 + d).is_none()));
+        assert!(is_rover_code(Partner::Rover.code()));
+        assert!(is_rover_code(Partner::RoverSphere(5).code()));
+        assert!(!is_rover_code(Partner::Wall(0).code()));
+        assert!(!is_rover_code(
+            Partner::Sphere(MAX_SPHERES as u32 - 1).code()
+        ));
+        assert_eq!(MAX_SPHERES, 64502);
     }
 
     #[test]
@@ -628,6 +679,8 @@ mod tests {
             Partner::Wall(1),
             Partner::Wall(2),
             Partner::Rover,
+            Partner::RoverSphere(0),
+            Partner::RoverSphere(1023),
         ] {
             let stored = pack(p.code()).unwrap();
             assert_eq!(Partner::from_code(unpack(stored)), Some(p));

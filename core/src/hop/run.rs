@@ -202,7 +202,7 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
             };
             return Ok(report(world, HopOutcome::Hop(result)));
         }
-        if r.wall_live & crate::rover::SIDE_WALL_CONTACTS != 0 {
+        if r.touches_side_wall() {
             return Ok(report(world, HopOutcome::NoHop(NoHop::SideWall)));
         }
         if touching && k > spin_steps {
