@@ -228,7 +228,7 @@ fn a_grain_touching_two_clump_spheres_has_two_contacts_with_their_own_histories(
         "the history went on: {x1} → {x1b}"
     );
     // The partner codes leave room for large worlds.
-    assert!(MAX_SPHERES > 60_000);
+    const { assert!(MAX_SPHERES > 60_000) };
 }
 
 #[test]
