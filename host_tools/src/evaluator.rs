@@ -1,9 +1,12 @@
 //! The real evaluator: one DEM hop via hop-core per run, on a settled bed per
 //! (bed preset, μ, μ_r, seed) cached on disk and reused across ω and g.
 
-use crate::scenario::{BedCache, Ground, bed_params, engine_version, hop_params, simulate_hop};
+use crate::scenario::{
+    BedCache, Ground, apply_law, bed_params, engine_version, hop_params, simulate_hop,
+};
 use crate::sweep::{Evaluator, FailKind, HopOutcome, RunResult, RunSpec, SweepParams};
 use hop_core::hop::{self, NoHop};
+use hop_core::material::LawChoice;
 use std::path::PathBuf;
 
 /// Where an evaluator may keep files.
@@ -19,6 +22,8 @@ pub struct DemEvaluator {
     cache: BedCache,
     /// Bed preset of the sweep (for the table's provenance).
     bed: crate::sweep::BedPreset,
+    /// Contact law choices of every run.
+    law: LawChoice,
 }
 
 impl DemEvaluator {
@@ -32,14 +37,22 @@ impl DemEvaluator {
         DemEvaluator {
             cache: BedCache::new(dir),
             bed,
+            law: LawChoice::SEED,
         }
+    }
+
+    /// This evaluator with the contact law's choices `law` for every run.
+    #[must_use]
+    pub fn with_law(self, law: LawChoice) -> Self {
+        DemEvaluator { law, ..self }
     }
 }
 
 impl Evaluator for DemEvaluator {
     fn evaluate(&self, spec: &RunSpec) -> RunResult {
-        let bed = bed_params(spec.bed, spec.mu, spec.mu_r, spec.seed);
-        let hop = hop_params(spec.mu, spec.mu_r, spec.omega_rad_s);
+        let mut bed = bed_params(spec.bed, spec.mu, spec.mu_r, spec.seed);
+        let mut hop = hop_params(spec.mu, spec.mu_r, spec.omega_rad_s);
+        apply_law(&mut bed, &mut hop, self.law);
         match simulate_hop(
             &self.cache,
             Ground::Sand,
@@ -111,7 +124,7 @@ impl Evaluator for DemEvaluator {
         // The scenario fixed for every run; μ, μ_r, ω, g and the seed come from the run.
         let bed = bed_params(self.bed, 0.0, 0.0, 0);
         let hop = hop_params(0.0, 0.0, 1.0);
-        serde_json::json!({
+        let mut d = serde_json::json!({
             "engine": engine_version(),
             "rover": { "side_m": hop.rover.side, "mass_kg": hop.rover.mass, "corner_radius_m": hop.rover.corner_radius, "skin": "sand material" },
             "torquer": { "wheel_inertia_kg_m2": hop.torquer.wheel_inertia, "spin_up_time_s": hop.torquer.spin_up_time },
@@ -122,7 +135,16 @@ impl Evaluator for DemEvaluator {
                      "headroom_m": bed.headroom, "prep_gravity_m_s2": bed.prep_gravity, "relax_gravity_m_s2": bed.gravity,
                      "relax_time_s": bed.relax_time, "time_step": format!("{:?}", bed.time_step) },
             "slab_factor": 2.0 * bed.mean_radius / hop.rover.side,
-        })
+        });
+        // Only a law other than the seed's is named, so the seed law's sweeps keep their
+        // parameter hash (journal.rs).
+        if !self.law.is_seed() {
+            d["contact_law"] = serde_json::json!({
+                "tangential": self.law.tangential.name(),
+                "rolling_damping": self.law.rolling_damping,
+            });
+        }
+        d
     }
 }
 
@@ -131,10 +153,9 @@ pub fn make_evaluator(
     params: &SweepParams,
     ctx: &EvalContext,
 ) -> anyhow::Result<Box<dyn Evaluator>> {
-    Ok(Box::new(DemEvaluator::with_bed(
-        ctx.bed_cache_dir.clone(),
-        params.bed,
-    )))
+    Ok(Box::new(
+        DemEvaluator::with_bed(ctx.bed_cache_dir.clone(), params.bed).with_law(params.law),
+    ))
 }
 
 /// Entries of the contact pool of the target world that would hold `bed`: its `slots=`

@@ -6,7 +6,9 @@ use anyhow::{Context, anyhow};
 use hop_core::Material;
 use hop_core::World;
 use hop_core::bed::{self, BedParams, BedReport};
+use hop_core::contact::tangential::TangentialModel;
 use hop_core::hop::{HopParams, HopReport, HopSample, RigidGround, run_hop, run_rigid_hop};
+use hop_core::material::LawChoice;
 use hop_core::rover::RoverParams;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -35,6 +37,47 @@ pub fn bed_params(preset: BedPreset, mu: f64, mu_r: f64, seed: u64) -> BedParams
 /// The hop parameters of the study at (μ, μ_r, ω): the rover's skin is the sand's material.
 pub fn hop_params(mu: f64, mu_r: f64, omega: f64) -> HopParams {
     HopParams::study(RoverParams::study(Material::sand(mu, mu_r)), omega)
+}
+
+/// Give the sand, the walls and the rover's skin the contact law's choices `law` (the
+/// tangential spring's form, the rolling damping): every contact of the scenario uses it.
+pub fn apply_law(bed: &mut BedParams, hop: &mut HopParams, law: LawChoice) {
+    bed.sand = bed.sand.with_law(law);
+    bed.wall = bed.wall.with_law(law);
+    hop.rover.material = hop.rover.material.with_law(law);
+}
+
+/// Parse a tangential spring's name (`history`, `rescale`, `force`, `rescale_force`).
+pub fn parse_tangential(name: &str) -> anyhow::Result<TangentialModel> {
+    TangentialModel::from_name(name).ok_or_else(|| {
+        let known: Vec<&str> = TangentialModel::ALL.iter().map(|m| m.name()).collect();
+        anyhow!(
+            "unknown tangential spring `{name}` (known: {})",
+            known.join(", ")
+        )
+    })
+}
+
+/// The contact law's choices from an optional spring name and rolling damping ratio
+/// (missing ones are the seed's), checked.
+pub fn law_choice(
+    tangential: Option<&str>,
+    rolling_damping: Option<f64>,
+) -> anyhow::Result<LawChoice> {
+    let law = LawChoice {
+        tangential: tangential
+            .map(parse_tangential)
+            .transpose()?
+            .unwrap_or_default(),
+        rolling_damping: rolling_damping.unwrap_or(0.0),
+    };
+    if !(law.rolling_damping >= 0.0 && law.rolling_damping <= 1.0) {
+        anyhow::bail!(
+            "the rolling damping ratio must be in [0, 1], got {}",
+            law.rolling_damping
+        );
+    }
+    Ok(law)
 }
 
 /// Version tag of the engine, part of every cache key and output.

@@ -90,3 +90,64 @@ fn rolling_sphere_stops_as_epsd_predicts() {
 fn rolling_stop_f32() {
     check::<f32>(0.1, 0.02);
 }
+
+/// A sphere rolling on the floor until the EPSD moment stops it, then rocking on the
+/// rolling spring: the spin amplitude over the last `window` of `duration` (s), as a
+/// fraction of the initial spin.
+fn residual_rocking(eta_r: f64, duration: f64, window: f64) -> f64 {
+    let r = 6.3e-4;
+    let g = 9.81;
+    let mut mat = Material::sand(0.5, 0.2);
+    mat.rolling_damping = eta_r;
+    let cfg = WorldConfig {
+        sand: mat,
+        wall: mat,
+        damping: DampingModel::Calibrated,
+        width: 0.06,
+        height: 0.004,
+        gravity: g,
+        min_radius: r,
+        max_radius: r,
+        time_step: TimeStep::RayleighFraction(0.15),
+        max_speed: 10.0,
+        coarse_grain: 1.0,
+    };
+    let mut w: Box<W<f64>> = bytemuck::zeroed_box();
+    w.configure(&cfg).unwrap();
+    let m = sphere_mass(r, mat.density);
+    let delta = (m * g / (4.0 / 3.0 * e_star(&mat, &mat) * r.sqrt())).powf(2.0 / 3.0);
+    w.add_sphere(Vec2::new(0.005, r - delta), r).unwrap();
+    let v0 = 0.01;
+    w.grains_mut().vel[0] = Vec2::new(v0, 0.0);
+    w.grains_mut().omega[0] = -v0 / r;
+    let steps = (duration / w.dt()) as u64;
+    let tail = (window / w.dt()) as u64;
+    let mut amplitude = 0.0f64;
+    for k in 0..steps {
+        w.step().unwrap();
+        if k + tail >= steps {
+            amplitude = amplitude.max(w.grains().omega[0].abs());
+        }
+    }
+    amplitude / (v0 / r)
+}
+
+/// Without rolling damping (the seed's) a sphere stopped by rolling resistance keeps
+/// rocking on the rolling spring; with η_r = 0.3 the rocking decays at the spring's
+/// damping ratio: the amplitude falls by e^{−2πη/√(1−η²)} ≈ 0.13 per period.
+///
+/// Theory (Ai et al. 2011): rocking angular frequency ω₀ = √(k_r/I_r), k_r = 2.25 k_n μ_r²
+/// R², I_r = I + m R² = 1.4 m R² on a wall: 2π/ω₀ = 2.49 ms for this sphere at rest
+/// (δ = m g / k_n). The stop comes at t = v₀/(μ_r g/1.4) = 7.1 ms, leaving 9 periods
+/// until 30 ms: the damped amplitude should be 0.139⁹ ≈ 10⁻⁸ of its start (≈ 5 % of the
+/// initial spin), so the damped sphere's spin over the last 1 ms must be below 10⁻⁶ of
+/// the initial spin (measured 4.9 × 10⁻⁹), and the undamped one's above 1 % (measured
+/// 5.0 %): the rocking the damping exists to remove.
+#[test]
+fn rolling_damping_brings_a_rocking_sphere_to_rest() {
+    let undamped = residual_rocking(0.0, 0.03, 0.001);
+    let damped = residual_rocking(0.3, 0.03, 0.001);
+    eprintln!("residual spin / initial spin: η_r = 0: {undamped:.3e}, η_r = 0.3: {damped:.3e}");
+    assert!(undamped > 0.01, "undamped rocking {undamped:.3e}");
+    assert!(damped < 1e-6, "damped rocking {damped:.3e}");
+}

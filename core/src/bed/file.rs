@@ -380,3 +380,60 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
     world.reset_slot_peak();
     Ok(config)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bed::{BedParams, place_lattice};
+    use crate::contact::tangential::TangentialModel;
+
+    type W = World<f64, 400, 8, 4096>;
+
+    /// A small bed of `law`, stepped until it has contacts with history, saved; the
+    /// format version it was saved with and its bytes.
+    fn saved(law: LawChoice, graded: bool) -> (WorldConfig, u16, heapless::Vec<u8, 65536>) {
+        let mut p = BedParams::new(200, 0.05, 0.5, 0.2, 3);
+        if graded {
+            p = p.with_coarse_substrate(3.0, 120);
+        }
+        p.sand = p.sand.with_law(law);
+        p.wall = p.wall.with_law(law);
+        let mut w = W::new();
+        place_lattice(&mut w, &p).unwrap();
+        for _ in 0..20_000 {
+            w.step().unwrap();
+        }
+        assert!(w.contact_count() > 50);
+        let cfg = p.world_config().unwrap();
+        let mut buf = [0u8; 65536];
+        let n = save(&w, &cfg, &mut buf).unwrap();
+        // After the 4 magic bytes, the version as a postcard varint (one byte below 128).
+        let version = u16::from(buf[4]);
+        (cfg, version, heapless::Vec::from_slice(&buf[..n]).unwrap())
+    }
+
+    #[test]
+    fn each_law_is_saved_in_the_smallest_version_and_loads_back() {
+        let other = LawChoice {
+            tangential: TangentialModel::RescaleForce,
+            rolling_damping: 0.3,
+        };
+        for (law, graded, version) in [
+            (LawChoice::SEED, false, BED_FORMAT_VERSION),
+            (LawChoice::SEED, true, GRADED_BED_FORMAT_VERSION),
+            (other, false, LAW_BED_FORMAT_VERSION),
+            (other, true, LAW_BED_FORMAT_VERSION),
+        ] {
+            let (cfg, v, bytes) = saved(law, graded);
+            assert_eq!(v, version, "{law:?} graded={graded}");
+            let mut w = W::new();
+            let loaded = load(&mut w, &bytes).unwrap();
+            assert_eq!(loaded, cfg);
+            assert_eq!(loaded.sand.law(), law);
+            // Saved again, the same bytes.
+            let mut again = [0u8; 65536];
+            let n = save(&w, &loaded, &mut again).unwrap();
+            assert_eq!(&again[..n], &bytes[..]);
+        }
+    }
+}

@@ -77,6 +77,9 @@ pub struct Args {
     /// Replace another sweep's finished table in --out.
     #[arg(long)]
     pub force: bool,
+    /// Contact law choices (also `tangential`, `rolling_damping` in the sweep file).
+    #[command(flatten)]
+    pub law: super::LawArgs,
 }
 
 /// Runs `build-table`.
@@ -91,6 +94,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         seeds: args.seeds,
         seed_base: args.seed_base,
         bed: args.bed.clone(),
+        tangential: args.law.tangential.clone(),
+        rolling_damping: args.law.rolling_damping,
         axes_from: None,
     };
     let params = resolve_params(file.as_ref(), &flags)?;

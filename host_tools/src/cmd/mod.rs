@@ -57,6 +57,23 @@ pub enum Command {
     PatchStudy(patch_study::Args),
 }
 
+/// The contact law's choices on the command line (DESIGN §2.2); unset ones come from a
+/// scenario or sweep file, else are the seed's.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct LawArgs {
+    /// Form of the tangential spring: `history` (the seed's), `rescale`, `force` or
+    /// `rescale_force` (docs/DESIGN.md §2.2) [default: history].
+    #[arg(long, value_name = "FORM")]
+    pub tangential: Option<String>,
+    /// Viscous rolling damping ratio η_r in [0, 1] (EPSD) [default: 0].
+    #[arg(
+        long = "rolling-damping",
+        value_name = "ETA_R",
+        allow_hyphen_values = true
+    )]
+    pub rolling_damping: Option<f64>,
+}
+
 /// The settled bed a command runs on (`bench`, `export-bed`): built once, then taken
 /// from the bed cache.
 #[derive(Debug, clap::Args)]

@@ -301,6 +301,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 seeds: Some(seeds),
                 seed_base: None,
                 bed: Some(bed.to_string()),
+                tangential: None,
+                rolling_damping: None,
                 axes_from: Some("study file".into()),
             },
         )

@@ -7,6 +7,7 @@ use crate::snapshot::{Snapshot, draw_snapshot};
 use crate::sweep::BedPreset;
 use anyhow::{Context, bail};
 use hop_core::hop::{HopOutcome, HopSample};
+use hop_core::material::LawChoice;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -16,7 +17,7 @@ use std::process::ExitCode;
 /// Arguments of `simulate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A TOML scenario file (keys: mu, mu_r, omega, g, bed, ground, seed, max_time, rest_time); flags override it.
+    /// A TOML scenario file (keys: mu, mu_r, omega, g, bed, ground, seed, max_time, rest_time, tangential, rolling_damping); flags override it.
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
     /// Sand friction μ (sand–sand and sand–rover) [default: 0.5].
@@ -55,6 +56,9 @@ pub struct Args {
     /// No progress display.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Contact law choices.
+    #[command(flatten)]
+    pub law: super::LawArgs,
 }
 
 /// A resolved scenario (what the files record).
@@ -79,6 +83,9 @@ pub struct Scenario {
     pub max_time: f64,
     /// Rest before the torquer starts (s).
     pub rest_time: f64,
+    /// Contact law choices (left out when the seed's).
+    #[serde(default, skip_serializing_if = "LawChoice::is_seed")]
+    pub law: LawChoice,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -93,6 +100,8 @@ struct ScenarioFile {
     seed: Option<u64>,
     max_time: Option<f64>,
     rest_time: Option<f64>,
+    tangential: Option<String>,
+    rolling_damping: Option<f64>,
 }
 
 impl Scenario {
@@ -115,6 +124,11 @@ impl Scenario {
             seed: a.seed.or(f.seed).unwrap_or(0),
             max_time: a.max_time.or(f.max_time).unwrap_or(2.0),
             rest_time: f.rest_time.unwrap_or(0.005),
+            law: crate::scenario::law_choice(
+                a.law.tangential.as_deref().or(f.tangential.as_deref()),
+                a.law.rolling_damping.or(f.rolling_damping),
+            )
+            .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?,
         };
         // Named as the user gave them: the flag, or the scenario file's key.
         let name = |flag: &'static str, given: bool, key: &'static str| {
@@ -170,8 +184,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.bed_cache {
         crate::scenario::check_cache_dir(dir)?;
     }
-    let bed = bed_params(s.bed, s.mu, s.mu_r, s.seed);
+    let mut bed = bed_params(s.bed, s.mu, s.mu_r, s.seed);
     let mut hop = hop_params(s.mu, s.mu_r, s.omega);
+    crate::scenario::apply_law(&mut bed, &mut hop, s.law);
     hop.max_time = s.max_time;
     hop.rest_time = s.rest_time;
     hop.validate()

@@ -4,6 +4,7 @@
 //! then the command-line flags.
 
 use super::axis::{Axis, AxisError, AxisKind, AxisSpec};
+use hop_core::material::LawChoice;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -39,6 +40,7 @@ impl Preset {
                 seeds: 2,
                 seed_base: 0,
                 bed: BedPreset::Patch,
+                law: LawChoice::SEED,
             },
             Preset::Paper => SweepParams {
                 preset: Some(self),
@@ -49,6 +51,7 @@ impl Preset {
                 seeds: 3,
                 seed_base: 0,
                 bed: BedPreset::Paper,
+                law: LawChoice::SEED,
             },
         }
     }
@@ -94,6 +97,10 @@ pub struct SweepParams {
     pub seed_base: u64,
     /// The sand bed.
     pub bed: BedPreset,
+    /// The contact law's choices for every contact (left out when the seed's, so the
+    /// seed law's sweeps keep their parameter hash).
+    #[serde(default, skip_serializing_if = "LawChoice::is_seed")]
+    pub law: LawChoice,
 }
 
 impl SweepParams {
@@ -121,8 +128,17 @@ impl SweepParams {
                 .collect::<Vec<_>>()
                 .join(",")
         };
+        let law = if self.law.is_seed() {
+            String::new()
+        } else {
+            format!(
+                " tangential={} rolling_damping={}",
+                self.law.tangential.name(),
+                self.law.rolling_damping
+            )
+        };
         format!(
-            "preset={} bed={} omega_rad_s=[{}] mu=[{}] mu_r=[{}] g_m_s2=[{}] seeds={} seed_base={}",
+            "preset={} bed={} omega_rad_s=[{}] mu=[{}] mu_r=[{}] g_m_s2=[{}] seeds={} seed_base={}{law}",
             self.preset.map_or("none".to_string(), |p| p.to_string()),
             self.bed,
             list(&self.omega),
@@ -243,6 +259,10 @@ pub struct SweepFile {
     pub seed_base: Option<u64>,
     /// Bed preset.
     pub bed: Option<String>,
+    /// Form of the tangential spring (`history`, `rescale`, `force`, `rescale_force`).
+    pub tangential: Option<String>,
+    /// Viscous rolling damping ratio η_r.
+    pub rolling_damping: Option<f64>,
 }
 
 impl SweepFile {
@@ -278,6 +298,10 @@ pub struct ParamOverrides {
     pub seed_base: Option<u64>,
     /// `--bed`.
     pub bed: Option<String>,
+    /// `--tangential`.
+    pub tangential: Option<String>,
+    /// `--rolling-damping`.
+    pub rolling_damping: Option<f64>,
     /// Where the axes came from, for messages: `None` for the command line (an error
     /// names the flag, `--mu: …`), else e.g. `"study file"` (`mu (study file): …`).
     pub axes_from: Option<String>,
@@ -342,6 +366,15 @@ pub fn resolve_params(
     if let Some(b) = &flags.bed {
         p.bed = b.parse().map_err(anyhow::Error::msg)?;
     }
+    p.law = crate::scenario::law_choice(
+        flags
+            .tangential
+            .as_deref()
+            .or(file.and_then(|f| f.tangential.as_deref())),
+        flags
+            .rolling_damping
+            .or(file.and_then(|f| f.rolling_damping)),
+    )?;
     p.validate()?;
     Ok(p)
 }
@@ -397,6 +430,51 @@ mod tests {
         assert_eq!(p.mu.values.len(), 3);
         assert_eq!(p.seeds, 1);
         assert_eq!(p.omega, Preset::Paper.params().omega);
+    }
+
+    #[test]
+    fn the_contact_law_comes_from_the_file_then_the_flags_and_the_seed_law_is_not_written() {
+        use hop_core::contact::tangential::TangentialModel;
+        let file: SweepFile =
+            toml::from_str("tangential = 'force'\nrolling_damping = 0.3").unwrap();
+        let p = resolve_params(Some(&file), &ParamOverrides::default()).unwrap();
+        assert_eq!(p.law.tangential, TangentialModel::Force);
+        assert_eq!(p.law.rolling_damping, 0.3);
+        assert!(
+            p.summary()
+                .ends_with(" tangential=force rolling_damping=0.3")
+        );
+        let flags = ParamOverrides {
+            tangential: Some("rescale_force".into()),
+            ..Default::default()
+        };
+        let p = resolve_params(Some(&file), &flags).unwrap();
+        assert_eq!(p.law.tangential, TangentialModel::RescaleForce);
+        // The seed's law leaves the JSON form (and the parameter hash made of it) as it was.
+        let seed = resolve_params(None, &ParamOverrides::default()).unwrap();
+        assert!(seed.law.is_seed());
+        assert!(!serde_json::to_string(&seed).unwrap().contains("law"));
+        for (t, eta, msg) in [
+            (Some("spring"), None, "unknown tangential spring `spring`"),
+            (
+                None,
+                Some(1.5),
+                "rolling damping ratio must be in [0, 1], got 1.5",
+            ),
+            (
+                None,
+                Some(f64::NAN),
+                "rolling damping ratio must be in [0, 1], got NaN",
+            ),
+        ] {
+            let flags = ParamOverrides {
+                tangential: t.map(String::from),
+                rolling_damping: eta,
+                ..Default::default()
+            };
+            let e = resolve_params(None, &flags).unwrap_err().to_string();
+            assert!(e.contains(msg), "{e}");
+        }
     }
 
     #[test]
