@@ -7,6 +7,7 @@
 pub mod bed_preset;
 pub mod cmd;
 pub mod evaluator;
+pub mod law_check;
 pub mod outfile;
 pub mod output;
 pub mod plot;

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod build_table;
 pub mod export_bed;
 pub mod inspect;
+pub mod law_check;
 pub mod merge;
 pub mod patch_study;
 pub mod plan;
@@ -55,6 +56,9 @@ pub enum Command {
     /// (resumable; writes a table and a figure).
     #[command(allow_negative_numbers = true)]
     PatchStudy(patch_study::Args),
+    /// Check the contact law's tangential forms against Chung & Ooi's test 5 (FEM
+    /// reference): summed errors, a CSV and a figure.
+    LawCheck(law_check::Args),
 }
 
 /// The contact law's choices on the command line (DESIGN §2.2); unset ones come from a
@@ -160,5 +164,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }
         Command::PatchStudy(a) => patch_study::run(a),
         Command::ExportBed(a) => export_bed::run(a),
+        Command::LawCheck(a) => law_check::run(a),
     }
 }
