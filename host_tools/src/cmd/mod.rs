@@ -7,6 +7,7 @@ pub mod bench;
 pub mod build_table;
 pub mod export_bed;
 pub mod inspect;
+pub mod law_check;
 pub mod merge;
 pub mod patch_study;
 pub mod plan;
@@ -55,6 +56,26 @@ pub enum Command {
     /// (resumable; writes a table and a figure).
     #[command(allow_negative_numbers = true)]
     PatchStudy(patch_study::Args),
+    /// Check the contact law's tangential forms against Chung & Ooi's test 5 (FEM
+    /// reference): summed errors, a CSV and a figure.
+    LawCheck(law_check::Args),
+}
+
+/// The contact law's choices on the command line (DESIGN §2.2); unset ones come from a
+/// scenario or sweep file, else are the seed's.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct LawArgs {
+    /// Form of the tangential spring: `history` (the seed's), `rescale`, `force` or
+    /// `rescale_force` (docs/DESIGN.md §2.2) [default: history].
+    #[arg(long, value_name = "FORM")]
+    pub tangential: Option<String>,
+    /// Viscous rolling damping ratio η_r in [0, 1] (EPSD) [default: 0].
+    #[arg(
+        long = "rolling-damping",
+        value_name = "ETA_R",
+        allow_hyphen_values = true
+    )]
+    pub rolling_damping: Option<f64>,
 }
 
 /// The settled bed a command runs on (`bench`, `export-bed`): built once, then taken
@@ -143,5 +164,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }
         Command::PatchStudy(a) => patch_study::run(a),
         Command::ExportBed(a) => export_bed::run(a),
+        Command::LawCheck(a) => law_check::run(a),
     }
 }
