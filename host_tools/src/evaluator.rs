@@ -7,6 +7,7 @@ use crate::scenario::{
 use crate::sweep::{Evaluator, FailKind, HopOutcome, RunResult, RunSpec, SweepParams};
 use hop_core::hop::{self, NoHop};
 use hop_core::material::LawChoice;
+use hop_core::rover::RoverShape;
 use std::path::PathBuf;
 
 /// Where an evaluator may keep files.
@@ -24,6 +25,8 @@ pub struct DemEvaluator {
     bed: crate::sweep::BedPreset,
     /// Contact law choices of every run.
     law: LawChoice,
+    /// The rover's contact surface in every run.
+    rover: RoverShape,
 }
 
 impl DemEvaluator {
@@ -38,7 +41,14 @@ impl DemEvaluator {
             cache: BedCache::new(dir),
             bed,
             law: LawChoice::SEED,
+            rover: RoverShape::Smooth,
         }
+    }
+
+    /// This evaluator with the rover's contact surface `rover` for every run.
+    #[must_use]
+    pub fn with_rover(self, rover: RoverShape) -> Self {
+        DemEvaluator { rover, ..self }
     }
 
     /// This evaluator with the contact law's choices `law` for every run.
@@ -53,6 +63,9 @@ impl Evaluator for DemEvaluator {
         let mut bed = bed_params(spec.bed, spec.mu, spec.mu_r, spec.seed);
         let mut hop = hop_params(spec.mu, spec.mu_r, spec.omega_rad_s);
         apply_law(&mut bed, &mut hop, self.law);
+        if let Err(e) = crate::scenario::apply_rover(&mut hop, self.rover, bed.mean_radius) {
+            return RunResult::failed(FailKind::Other, format!("{e:#}"));
+        }
         match simulate_hop(
             &self.cache,
             Ground::Sand,
@@ -136,6 +149,17 @@ impl Evaluator for DemEvaluator {
                      "relax_time_s": bed.relax_time, "time_step": format!("{:?}", bed.time_step) },
             "slab_factor": 2.0 * bed.mean_radius / hop.rover.side,
         });
+        // A clumped rover is named (the smooth one is not, so its sweeps keep their
+        // parameter hash).
+        if !self.rover.is_smooth() {
+            let mut h = hop;
+            let shape = match crate::scenario::apply_rover(&mut h, self.rover, bed.mean_radius) {
+                Ok(()) => serde_json::to_value(h.rover.shape).unwrap_or_default(),
+                Err(e) => serde_json::json!(format!("{e:#}")),
+            };
+            d["rover"]["shape"] = serde_json::json!(crate::scenario::rover_name(&self.rover));
+            d["rover"]["clump"] = shape;
+        }
         // Only a law other than the seed's is named, so the seed law's sweeps keep their
         // parameter hash (journal.rs).
         if !self.law.is_seed() {
@@ -154,7 +178,9 @@ pub fn make_evaluator(
     ctx: &EvalContext,
 ) -> anyhow::Result<Box<dyn Evaluator>> {
     Ok(Box::new(
-        DemEvaluator::with_bed(ctx.bed_cache_dir.clone(), params.bed).with_law(params.law),
+        DemEvaluator::with_bed(ctx.bed_cache_dir.clone(), params.bed)
+            .with_law(params.law)
+            .with_rover(params.rover),
     ))
 }
 

@@ -9,7 +9,7 @@ use hop_core::bed::{self, BedParams, BedReport};
 use hop_core::contact::tangential::TangentialModel;
 use hop_core::hop::{HopParams, HopReport, HopSample, RigidGround, run_hop, run_rigid_hop};
 use hop_core::material::LawChoice;
-use hop_core::rover::RoverParams;
+use hop_core::rover::{ClumpLayout, RoverParams, RoverShape};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -37,6 +37,53 @@ pub fn bed_params(preset: BedPreset, mu: f64, mu_r: f64, seed: u64) -> BedParams
 /// The hop parameters of the study at (μ, μ_r, ω): the rover's skin is the sand's material.
 pub fn hop_params(mu: f64, mu_r: f64, omega: f64) -> HopParams {
     HopParams::study(RoverParams::study(Material::sand(mu, mu_r)), omega)
+}
+
+/// Parse a rover shape: `smooth`, `clump` (the default sphere count, neighbours
+/// touching) or `clump:N` (N spheres, a multiple of 4; DESIGN §2.1).
+pub fn parse_rover(text: &str) -> anyhow::Result<RoverShape> {
+    match text.trim() {
+        "smooth" => Ok(RoverShape::Smooth),
+        "clump" => Ok(RoverShape::Clump { spheres: None }),
+        t => match t.strip_prefix("clump:") {
+            Some(n) => {
+                let n: u32 = n.trim().parse().map_err(|_| {
+                    anyhow!("rover `{text}`: the sphere count of `clump:N` must be a whole number")
+                })?;
+                Ok(RoverShape::Clump { spheres: Some(n) })
+            }
+            None => Err(anyhow!(
+                "unknown rover `{text}` (known: smooth, clump, clump:N)"
+            )),
+        },
+    }
+}
+
+/// The name [`parse_rover`] reads back: `smooth`, `clump`, `clump:N`.
+pub fn rover_name(shape: &RoverShape) -> String {
+    match shape {
+        RoverShape::Smooth => "smooth".into(),
+        RoverShape::Clump { spheres: None } => "clump".into(),
+        RoverShape::Clump { spheres: Some(n) } => format!("clump:{n}"),
+    }
+}
+
+/// Give the rover the contact surface `shape` for sand of mean radius `mean_radius`: a
+/// clump's default sphere count is resolved to its number (so the run records it), and a
+/// count the layout refuses is an error here, before any bed is built.
+pub fn apply_rover(hop: &mut HopParams, shape: RoverShape, mean_radius: f64) -> anyhow::Result<()> {
+    hop.rover.shape = shape;
+    if let Some(layout) = ClumpLayout::new(&hop.rover, mean_radius).map_err(|e| {
+        anyhow!(
+            "invalid rover `{}` for spheres of radius {mean_radius} m: {e}",
+            rover_name(&shape)
+        )
+    })? {
+        hop.rover.shape = RoverShape::Clump {
+            spheres: Some(layout.count),
+        };
+    }
+    Ok(())
 }
 
 /// Give the sand, the walls and the rover's skin the contact law's choices `law` (the

@@ -80,6 +80,10 @@ pub struct Args {
     /// Contact law choices (also `tangential`, `rolling_damping` in the sweep file).
     #[command(flatten)]
     pub law: super::LawArgs,
+    /// Rover: `smooth`, `clump` (spheres of the sand's size on the outline, neighbours
+    /// touching) or `clump:N` (also `rover` in the sweep file) [default: smooth].
+    #[arg(long, value_name = "SHAPE")]
+    pub rover: Option<String>,
 }
 
 /// Runs `build-table`.
@@ -96,6 +100,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bed: args.bed.clone(),
         tangential: args.law.tangential.clone(),
         rolling_damping: args.law.rolling_damping,
+        rover: args.rover.clone(),
         axes_from: None,
     };
     let params = resolve_params(file.as_ref(), &flags)?;

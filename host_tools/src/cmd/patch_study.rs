@@ -303,6 +303,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 bed: Some(bed.to_string()),
                 tangential: None,
                 rolling_damping: None,
+                rover: None,
                 axes_from: Some("study file".into()),
             },
         )

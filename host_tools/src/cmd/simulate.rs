@@ -8,6 +8,7 @@ use crate::sweep::BedPreset;
 use anyhow::{Context, bail};
 use hop_core::hop::{HopOutcome, HopSample};
 use hop_core::material::LawChoice;
+use hop_core::rover::RoverShape;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -17,7 +18,7 @@ use std::process::ExitCode;
 /// Arguments of `simulate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A TOML scenario file (keys: mu, mu_r, omega, g, bed, ground, seed, max_time, rest_time, tangential, rolling_damping); flags override it.
+    /// A TOML scenario file (keys: mu, mu_r, omega, g, bed, ground, seed, max_time, rest_time, tangential, rolling_damping, rover); flags override it.
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
     /// Sand friction μ (sand–sand and sand–rover) [default: 0.5].
@@ -59,6 +60,11 @@ pub struct Args {
     /// Contact law choices.
     #[command(flatten)]
     pub law: super::LawArgs,
+    /// Rover: `smooth` (the rounded square), `clump` (spheres of the sand's mean radius on
+    /// its outline, neighbours touching) or `clump:N` (N spheres, a multiple of 4; DESIGN
+    /// §2.1) [default: smooth].
+    #[arg(long, value_name = "SHAPE")]
+    pub rover: Option<String>,
 }
 
 /// A resolved scenario (what the files record).
@@ -86,6 +92,10 @@ pub struct Scenario {
     /// Contact law choices (left out when the seed's).
     #[serde(default, skip_serializing_if = "LawChoice::is_seed")]
     pub law: LawChoice,
+    /// The rover's contact surface as asked for (left out when smooth; the resolved
+    /// sphere count is in the rover's parameters).
+    #[serde(default, skip_serializing_if = "RoverShape::is_smooth")]
+    pub rover: RoverShape,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -102,6 +112,7 @@ struct ScenarioFile {
     rest_time: Option<f64>,
     tangential: Option<String>,
     rolling_damping: Option<f64>,
+    rover: Option<String>,
 }
 
 impl Scenario {
@@ -129,6 +140,14 @@ impl Scenario {
                 a.law.rolling_damping.or(f.rolling_damping),
             )
             .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?,
+            rover: a
+                .rover
+                .as_deref()
+                .or(f.rover.as_deref())
+                .map(crate::scenario::parse_rover)
+                .transpose()
+                .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))?
+                .unwrap_or_default(),
         };
         // Named as the user gave them: the flag, or the scenario file's key.
         let name = |flag: &'static str, given: bool, key: &'static str| {
@@ -187,6 +206,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let mut bed = bed_params(s.bed, s.mu, s.mu_r, s.seed);
     let mut hop = hop_params(s.mu, s.mu_r, s.omega);
     crate::scenario::apply_law(&mut bed, &mut hop, s.law);
+    crate::scenario::apply_rover(&mut hop, s.rover, bed.mean_radius)
+        .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))?;
     hop.max_time = s.max_time;
     hop.rest_time = s.rest_time;
     hop.validate()
@@ -331,6 +352,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         match s.ground {
             Ground::Sand => format!(", bed {} seed {}", s.bed, s.seed),
             Ground::Rigid => String::new(),
+        } + &match hop.rover.shape {
+            RoverShape::Smooth => String::new(),
+            shape => format!(", rover {}", crate::scenario::rover_name(&shape)),
         },
         report.outcome.name()
     );

@@ -5,6 +5,7 @@
 
 use super::axis::{Axis, AxisError, AxisKind, AxisSpec};
 use hop_core::material::LawChoice;
+use hop_core::rover::RoverShape;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -41,6 +42,7 @@ impl Preset {
                 seed_base: 0,
                 bed: BedPreset::Patch,
                 law: LawChoice::SEED,
+                rover: RoverShape::Smooth,
             },
             Preset::Paper => SweepParams {
                 preset: Some(self),
@@ -52,6 +54,7 @@ impl Preset {
                 seed_base: 0,
                 bed: BedPreset::Paper,
                 law: LawChoice::SEED,
+                rover: RoverShape::Smooth,
             },
         }
     }
@@ -101,6 +104,10 @@ pub struct SweepParams {
     /// seed law's sweeps keep their parameter hash).
     #[serde(default, skip_serializing_if = "LawChoice::is_seed")]
     pub law: LawChoice,
+    /// The rover's contact surface (left out when smooth, so the smooth rover's sweeps
+    /// keep their parameter hash).
+    #[serde(default, skip_serializing_if = "RoverShape::is_smooth")]
+    pub rover: RoverShape,
 }
 
 impl SweepParams {
@@ -136,6 +143,11 @@ impl SweepParams {
                 self.law.tangential.name(),
                 self.law.rolling_damping
             )
+        };
+        let law = if self.rover.is_smooth() {
+            law
+        } else {
+            format!("{law} rover={}", crate::scenario::rover_name(&self.rover))
         };
         format!(
             "preset={} bed={} omega_rad_s=[{}] mu=[{}] mu_r=[{}] g_m_s2=[{}] seeds={} seed_base={}{law}",
@@ -263,6 +275,8 @@ pub struct SweepFile {
     pub tangential: Option<String>,
     /// Viscous rolling damping ratio η_r.
     pub rolling_damping: Option<f64>,
+    /// Rover shape (`smooth`, `clump`, `clump:N`).
+    pub rover: Option<String>,
 }
 
 impl SweepFile {
@@ -302,6 +316,8 @@ pub struct ParamOverrides {
     pub tangential: Option<String>,
     /// `--rolling-damping`.
     pub rolling_damping: Option<f64>,
+    /// `--rover`.
+    pub rover: Option<String>,
     /// Where the axes came from, for messages: `None` for the command line (an error
     /// names the flag, `--mu: …`), else e.g. `"study file"` (`mu (study file): …`).
     pub axes_from: Option<String>,
@@ -375,6 +391,17 @@ pub fn resolve_params(
             .rolling_damping
             .or(file.and_then(|f| f.rolling_damping)),
     )?;
+    if let Some(r) = flags
+        .rover
+        .as_deref()
+        .or(file.and_then(|f| f.rover.as_deref()))
+    {
+        p.rover = crate::scenario::parse_rover(r)?;
+        // Checked now, not in the first run: a count the layout refuses on this bed's sand.
+        let mut hop = crate::scenario::hop_params(0.5, 0.2, 1000.0);
+        let radius = crate::scenario::bed_params(p.bed, 0.5, 0.2, 0).mean_radius;
+        crate::scenario::apply_rover(&mut hop, p.rover, radius)?;
+    }
     p.validate()?;
     Ok(p)
 }
