@@ -170,6 +170,38 @@ fn sand_hop_end_to_end_from_a_scenario_file() {
     );
 }
 
+/// The clumped rover (DESIGN §2.1) on rigid ground: θ = atan μ as for the smooth one; the
+/// shape asked for and the resolved sphere count are recorded, and a smooth run records
+/// no shape (its files read as before).
+#[test]
+fn clumped_rover_on_rigid_ground_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |rover: Option<&str>| {
+        let out = dir.path().join(rover.unwrap_or("smooth"));
+        let mut c = host_tools();
+        c.args(["simulate", "--ground", "rigid", "--mu", "0.3", "--omega", "800", "-q"]);
+        if let Some(r) = rover {
+            c.args(["--rover", r]);
+        }
+        assert!(c.arg("--out").arg(&out).status().unwrap().success());
+        check_outputs(&out, "hop")
+    };
+    let s = run(Some("clump"));
+    let theta = s["theta_deg"].as_f64().unwrap();
+    assert!(
+        (theta - 0.3f64.atan().to_degrees()).abs() < 1.0,
+        "θ = {theta}"
+    );
+    let p = &s["parameters"];
+    assert_eq!(p["scenario"]["rover"], serde_json::json!({"clump": {"spheres": null}}));
+    assert_eq!(p["rover"]["shape"], serde_json::json!({"clump": {"spheres": 156}}));
+    let n = run(Some("clump:104"));
+    assert_eq!(n["parameters"]["rover"]["shape"], serde_json::json!({"clump": {"spheres": 104}}));
+    let smooth = run(None);
+    assert!(smooth["parameters"]["rover"].get("shape").is_none(), "{smooth:#}");
+    assert!(smooth["parameters"]["scenario"].get("rover").is_none());
+}
+
 #[test]
 fn bad_scenarios_are_refused_with_a_reason() {
     let dir = tempfile::tempdir().unwrap();
@@ -178,6 +210,9 @@ fn bad_scenarios_are_refused_with_a_reason() {
         (vec!["--mu", "NaN"], "finite"),
         (vec!["--g=-1"], "gravity"),
         (vec!["--mu=-0.5"], "friction"),
+        (vec!["--rover", "clump:102"], "multiple of 4"),
+        (vec!["--rover", "clump:x"], "whole number"),
+        (vec!["--rover", "blob"], "unknown rover"),
     ] {
         let o = host_tools()
             .arg("simulate")

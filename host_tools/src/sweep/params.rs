@@ -521,4 +521,36 @@ mod tests {
         let e = resolve_params(None, &flags).unwrap_err().to_string();
         assert!(e.contains("unknown preset `fast`"), "{e}");
     }
+
+    #[test]
+    fn the_rover_comes_from_the_file_then_the_flags_and_the_smooth_one_is_not_written() {
+        use hop_core::rover::RoverShape;
+        let file: SweepFile = toml::from_str("rover = 'clump'").unwrap();
+        let p = resolve_params(Some(&file), &ParamOverrides::default()).unwrap();
+        assert_eq!(p.rover, RoverShape::Clump { spheres: None });
+        assert!(p.summary().ends_with(" rover=clump"), "{}", p.summary());
+        let flags = ParamOverrides {
+            rover: Some("clump:200".into()),
+            ..Default::default()
+        };
+        let p = resolve_params(Some(&file), &flags).unwrap();
+        assert_eq!(p.rover, RoverShape::Clump { spheres: Some(200) });
+        assert!(serde_json::to_string(&p).unwrap().contains("\"rover\""));
+        // The smooth rover leaves the JSON form (and the parameter hash) as it was.
+        let smooth = resolve_params(None, &ParamOverrides::default()).unwrap();
+        assert!(smooth.rover.is_smooth());
+        assert!(!serde_json::to_string(&smooth).unwrap().contains("rover"));
+        for (r, msg) in [
+            ("clump:102", "multiple of 4"),
+            ("clump:100", "multiple of 4"),
+            ("round", "unknown rover `round`"),
+        ] {
+            let flags = ParamOverrides {
+                rover: Some(r.into()),
+                ..Default::default()
+            };
+            let e = resolve_params(None, &flags).unwrap_err();
+            assert!(format!("{e:#}").contains(msg), "{r}: {e:#}");
+        }
+    }
 }
