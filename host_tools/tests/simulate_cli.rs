@@ -179,7 +179,9 @@ fn clumped_rover_on_rigid_ground_end_to_end() {
     let run = |rover: Option<&str>| {
         let out = dir.path().join(rover.unwrap_or("smooth"));
         let mut c = host_tools();
-        c.args(["simulate", "--ground", "rigid", "--mu", "0.3", "--omega", "800", "-q"]);
+        c.args([
+            "simulate", "--ground", "rigid", "--mu", "0.3", "--omega", "800", "-q",
+        ]);
         if let Some(r) = rover {
             c.args(["--rover", r]);
         }
@@ -193,12 +195,24 @@ fn clumped_rover_on_rigid_ground_end_to_end() {
         "θ = {theta}"
     );
     let p = &s["parameters"];
-    assert_eq!(p["scenario"]["rover"], serde_json::json!({"clump": {"spheres": null}}));
-    assert_eq!(p["rover"]["shape"], serde_json::json!({"clump": {"spheres": 156}}));
+    assert_eq!(
+        p["scenario"]["rover"],
+        serde_json::json!({"clump": {"spheres": null}})
+    );
+    assert_eq!(
+        p["rover"]["shape"],
+        serde_json::json!({"clump": {"spheres": 156}})
+    );
     let n = run(Some("clump:104"));
-    assert_eq!(n["parameters"]["rover"]["shape"], serde_json::json!({"clump": {"spheres": 104}}));
+    assert_eq!(
+        n["parameters"]["rover"]["shape"],
+        serde_json::json!({"clump": {"spheres": 104}})
+    );
     let smooth = run(None);
-    assert!(smooth["parameters"]["rover"].get("shape").is_none(), "{smooth:#}");
+    assert!(
+        smooth["parameters"]["rover"].get("shape").is_none(),
+        "{smooth:#}"
+    );
     assert!(smooth["parameters"]["scenario"].get("rover").is_none());
 }
 
