@@ -17,6 +17,8 @@ cargo build -p hop-core --target thumbv7em-none-eabihf
 cargo build -p hop-core --target thumbv7em-none-eabihf --features defmt
 step "clippy of the firmware crate (thumbv7em-none-eabihf)"
 (cd tests/firmware && env -u RUSTFLAGS cargo clippy --all-targets -- -D warnings)
+step "fmt and clippy of the flight firmware crate (the panic-never proof, thumbv7em-none-eabihf)"
+(cd tests/firmware-flight && cargo fmt -- --check && env -u RUSTFLAGS cargo clippy --bins -- -D warnings)
 step "cargo doc (hop-core, warnings denied)"
 RUSTDOCFLAGS="-D warnings" cargo doc -p hop-core --no-deps -q
 step "core/fuzz/Cargo.lock is current (the fuzz workspace; no nightly needed)"

@@ -76,42 +76,53 @@ impl<R: Real, const N: usize, const C: usize> Grid<R, N, C> {
     /// Cell coordinates of a point, clamped into the grid.
     #[inline]
     pub fn coords(&self, p: &Vec2<R>) -> (u32, u32) {
-        // Saturating casts: below 0 (and NaN) → 0, then clamp to the last cell.
-        let cx = (p.x * self.inv_cell).to_u32_sat().min(self.nx.max(1) - 1);
-        let cy = (p.y * self.inv_cell).to_u32_sat().min(self.ny.max(1) - 1);
-        (cx, cy)
+        cell_coords(p, self.inv_cell, self.nx, self.ny)
     }
 
     /// Sort the `active` spheres among `pos[..n]` into cells.
-    #[allow(
-        clippy::indexing_slicing,
-        reason = "cell indices are clamped into 0..nx*ny <= C, sphere indices < n <= N"
-    )]
-    pub fn rebuild(&mut self, pos: &[Vec2<R>], active: &[bool], n: usize) {
+    ///
+    /// # Errors
+    /// [`Capacity::Cells`] if a sphere maps to a cell beyond the C the grid holds, which
+    /// [`Grid::configure`] rules out (nx·ny ≤ C): the check makes the invariant one the
+    /// compiler can see, so the rebuild has no panic path.
+    pub fn rebuild(
+        &mut self,
+        pos: &[Vec2<R>],
+        active: &[bool],
+        n: usize,
+    ) -> Result<(), CapacityError> {
+        let broken = CapacityError {
+            what: Capacity::Cells,
+            limit: C as u32,
+        };
         let cells = self.cells().min(C);
-        let n = n.min(N).min(pos.len()).min(active.len());
-        self.len[..cells].fill(0);
-        for i in 0..n {
-            if active[i] {
-                let (cx, cy) = self.coords(&pos[i]);
-                let c = (cy * self.nx + cx) as usize;
-                self.cell_of[i] = c as Index;
-                self.len[c] += 1;
+        let n = n.min(N);
+        self.len.iter_mut().take(cells).for_each(|l| *l = 0);
+        let (inv_cell, nx, ny) = (self.inv_cell, self.nx, self.ny);
+        for ((p, a), cell) in pos.iter().zip(active).zip(self.cell_of.iter_mut()).take(n) {
+            if *a {
+                let (cx, cy) = cell_coords(p, inv_cell, nx, ny);
+                let c = (cy * nx + cx) as usize;
+                *self.len.get_mut(c).ok_or(broken)? += 1;
+                *cell = c as Index;
             }
         }
         // Running sum ≤ n ≤ N ≤ 65 535: fits the index type.
         let mut acc: Index = 0;
-        for c in 0..cells {
-            acc += self.len[c];
-            self.start[c] = acc;
+        for (start, len) in self.start.iter_mut().zip(&self.len).take(cells) {
+            acc += *len;
+            *start = acc;
         }
+        let n = n.min(pos.len()).min(active.len());
         for i in (0..n).rev() {
-            if active[i] {
-                let c = self.cell_of[i] as usize;
-                self.start[c] -= 1;
-                self.ids[self.start[c] as usize] = i as Index;
+            if active.get(i) == Some(&true) {
+                let c = self.cell_of.get(i).copied().ok_or(broken)? as usize;
+                let start = self.start.get_mut(c).ok_or(broken)?;
+                *start -= 1;
+                *self.ids.get_mut(*start as usize).ok_or(broken)? = i as Index;
             }
         }
+        Ok(())
     }
 
     /// Sphere indices in cell (cx, cy), increasing; empty outside the grid.
@@ -137,6 +148,15 @@ impl<R: Real, const N: usize, const C: usize> Grid<R, N, C> {
         let nx = self.nx.max(1);
         ((c % nx) as i64, (c / nx) as i64)
     }
+}
+
+/// Cell coordinates of `p` in a grid of `nx` × `ny` cells of side 1/`inv_cell`, clamped
+/// into the grid: saturating casts (below 0 and NaN → 0), then the last cell.
+#[inline]
+fn cell_coords<R: Real>(p: &Vec2<R>, inv_cell: R, nx: u32, ny: u32) -> (u32, u32) {
+    let cx = (p.x * inv_cell).to_u32_sat().min(nx.max(1) - 1);
+    let cy = (p.y * inv_cell).to_u32_sat().min(ny.max(1) - 1);
+    (cx, cy)
 }
 
 impl<R: Real, const N: usize, const C: usize> Default for Grid<R, N, C> {

@@ -674,7 +674,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     fn rebuild_neighbours(&mut self) -> Result<(), StepError> {
         let g = &self.grains;
         let n = g.len();
-        self.grid.rebuild(&g.pos, &g.active, n);
+        self.grid.rebuild(&g.pos, &g.active, n)?;
         let r_max = self.largest_radius();
         self.neighbours.build(
             &self.grid,
@@ -828,7 +828,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             let (cx, cy) = self.grid.coords(&pi);
             let mut touching = heapless::Vec::<(u32, ContactGeometry<R>), MAX_PER_OWNER>::new();
             for &j in self.neighbours.partners(i) {
-                let ju = j as usize;
+                let ju = listed::<N>(j.into())?;
                 let pj = self.grains.pos[ju];
                 let Some(geom) = sphere_sphere(&pi, ri, &pj, self.grains.radius[ju]) else {
                     continue;
@@ -844,7 +844,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             }
             sort_by_rank(&mut touching);
             for (rank, geom) in &touching {
-                let j = (rank & 0xffff) as usize;
+                let j = listed::<N>(rank & 0xffff)?;
                 check_penetration(geom, geom.r_star, i)?;
                 let (mi, mj) = (self.grains.mass(i), self.grains.mass(j));
                 let kin = Kinematics {
@@ -1096,6 +1096,22 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             .slots(owner)
             .find(|s| s.partner == partner.code())
             .map(|s| s.history)
+    }
+}
+
+/// A sphere index taken from the neighbour list, checked below N. The list only holds
+/// indices below `len()` ≤ N; the check states it where the compiler can see it, so the
+/// accesses it guards have no bounds checks (and no panic paths, `tests/firmware-flight`).
+#[inline]
+fn listed<const N: usize>(j: u32) -> Result<usize, StepError> {
+    let j = j as usize;
+    if j < N {
+        Ok(j)
+    } else {
+        Err(StepError::Capacity(CapacityError {
+            what: Capacity::Particles,
+            limit: N as u32,
+        }))
     }
 }
 

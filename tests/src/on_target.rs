@@ -31,6 +31,11 @@ pub fn firmware_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("firmware")
 }
 
+/// The flight firmware's panic-never workspace (`tests/firmware-flight`).
+pub fn flight_firmware_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("firmware-flight")
+}
+
 /// True if QEMU can run; false (after saying so) if the tests should be skipped.
 ///
 /// # Panics
@@ -83,26 +88,7 @@ impl Firmware {
 /// If the nested cargo cannot run or the build fails.
 pub fn build_firmware(select: &[&str]) -> Firmware {
     let t0 = Instant::now();
-    // Nested cargo: run *in* tests/firmware so its .cargo/config.toml (target, DEFMT_LOG)
-    // applies, and strip what the outer cargo or the caller may have set that would
-    // change or break the thumb build (EMBEDDED.md §7, pitfalls 1 and 2).
-    let out = Command::new(env!("CARGO"))
-        .current_dir(firmware_dir())
-        .args(["build", "--release"])
-        .args(select)
-        .arg("--message-format=json-render-diagnostics")
-        .env_remove("RUSTFLAGS")
-        .env_remove("CARGO_ENCODED_RUSTFLAGS")
-        .env_remove("CARGO_BUILD_RUSTFLAGS")
-        .env_remove("CARGO_TARGET_DIR")
-        .env_remove("CARGO_BUILD_TARGET")
-        .env_remove("RUSTC_WRAPPER")
-        .env_remove("CARGO_MAKEFLAGS")
-        .env_remove("RUSTC_WORKSPACE_WRAPPER")
-        .stdin(Stdio::null())
-        .stderr(Stdio::inherit())
-        .output()
-        .expect("run nested cargo build for tests/firmware");
+    let out = nested_thumb_build(&firmware_dir(), select);
     assert!(
         out.status.success(),
         "firmware build failed ({}); see the compiler output above",
@@ -128,6 +114,34 @@ pub fn build_firmware(select: &[&str]) -> Firmware {
         elves.keys()
     );
     Firmware { elves }
+}
+
+/// A release build of the thumb workspace in `dir` with `select` (cargo arguments), its
+/// JSON messages on stdout and the compiler's diagnostics on stderr (inherited). The
+/// nested cargo runs *in* `dir` so its .cargo/config.toml (target, DEFMT_LOG) applies,
+/// with what the outer cargo or the caller may have set that would change or break the
+/// thumb build removed (EMBEDDED.md §7, pitfalls 1 and 2).
+///
+/// # Panics
+/// If cargo cannot be started.
+pub fn nested_thumb_build(dir: &std::path::Path, select: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO"))
+        .current_dir(dir)
+        .args(["build", "--release"])
+        .args(select)
+        .arg("--message-format=json-render-diagnostics")
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_ENCODED_RUSTFLAGS")
+        .env_remove("CARGO_BUILD_RUSTFLAGS")
+        .env_remove("CARGO_TARGET_DIR")
+        .env_remove("CARGO_BUILD_TARGET")
+        .env_remove("RUSTC_WRAPPER")
+        .env_remove("CARGO_MAKEFLAGS")
+        .env_remove("RUSTC_WORKSPACE_WRAPPER")
+        .stdin(Stdio::null())
+        .stderr(Stdio::inherit())
+        .output()
+        .unwrap_or_else(|e| panic!("run nested cargo build in {}: {e}", dir.display()))
 }
 
 /// One QEMU boot: exit code, decoded defmt messages, raw semihosting output.

@@ -298,3 +298,35 @@ fn qemu_firmware_fits_the_memory_budget() {
     // Re-bless after an intended change: HOP_BLESS=1 cargo test -p hop-tests --test qemu
     check_memory_budget(firmware(), &["settle", "mathcheck", "target"], "qemu");
 }
+
+/// The flight firmware cannot panic (issue 20): `tests/firmware-flight` links each flight
+/// binary's hop-core path with a panic handler that calls an undefined symbol, so the
+/// build links only if no panic path survives. The same crate with the `planted-panic`
+/// feature (one indexing of an unknown slice) must fail to link with that symbol: the
+/// proof can fail. Needs the thumb target only, not QEMU.
+#[test]
+fn qemu_flight_firmware_links_without_a_panic_path() {
+    let dir = hop_tests::on_target::flight_firmware_dir();
+    let out = hop_tests::on_target::nested_thumb_build(&dir, &["--bins"]);
+    assert!(
+        out.status.success(),
+        "a flight binary kept a panic path (undefined symbol hop_core_has_a_panic_path above); \
+         tests/firmware-flight/scripts/panic-sites.sh lists the call sites"
+    );
+    let planted = std::process::Command::new(env!("CARGO"))
+        .current_dir(&dir)
+        .args(["build", "--release", "--bin", "flight_settle"])
+        .args(["--features", "planted-panic"])
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_ENCODED_RUSTFLAGS")
+        .env_remove("CARGO_TARGET_DIR")
+        .env_remove("CARGO_BUILD_TARGET")
+        .output()
+        .expect("run nested cargo build");
+    let stderr = String::from_utf8_lossy(&planted.stderr);
+    assert!(
+        !planted.status.success() && stderr.contains("hop_core_has_a_panic_path"),
+        "a planted panic linked: the proof does not hold ({})",
+        planted.status
+    );
+}

@@ -7,6 +7,7 @@
 //! allocator).
 
 use core::fmt;
+use core::num::NonZeroU32;
 
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -318,17 +319,17 @@ impl BedParams {
             (0.5 * (self.width - self.surface_width), self.surface_width)
         };
         let fine = Layer::new(x0, w, self.mean_radius, self.radius_spread)?;
-        let fine_rows = surface_count.div_ceil(fine.columns);
+        let fine_rows = surface_count.div_ceil(fine.columns.get());
         // An inlaid layer: the substrate's columns clear of the pocket (whole lattice
         // cells outside it) carry shoulder rows, as many as make the layer's height.
         let shoulders = if self.surface_inlaid {
-            let per_side = libm::floor(x0 / coarse.pitch_x) as u32;
+            let per_side = NonZeroU32::new(libm::floor(x0 / coarse.pitch_x) as u32);
             let height = fine_rows as f64 * fine.pitch_y;
             let rows = (libm::round(height / coarse.pitch_y) as u32).max(1);
-            let count = per_side.checked_mul(rows).and_then(|n| n.checked_mul(2));
-            let needed = count.and_then(|n| n.checked_add(coarse.columns));
-            match (count, needed) {
-                (Some(count), Some(needed)) if per_side > 0 && substrate_count >= needed => {
+            let count = per_side.and_then(|p| p.get().checked_mul(rows)?.checked_mul(2));
+            let needed = count.and_then(|n| n.checked_add(coarse.columns.get()));
+            match (per_side, count, needed) {
+                (Some(per_side), Some(count), Some(needed)) if substrate_count >= needed => {
                     Some((per_side, rows, count))
                 }
                 // No room beside the pocket, or not a full substrate row under it.
@@ -349,7 +350,9 @@ impl BedParams {
                 y0: floor,
                 ..substrate
             };
-            let right_x0 = substrate.x0 + (substrate.columns - per_side) as f64 * substrate.pitch_x;
+            let right_x0 = substrate.x0
+                + f64::from(substrate.columns.get().saturating_sub(per_side.get()))
+                    * substrate.pitch_x;
             [
                 side,
                 Layer {
@@ -387,7 +390,7 @@ struct Layer {
     count: u32,
     mean_radius: f64,
     x0: f64,
-    columns: u32,
+    columns: NonZeroU32,
     pitch_x: f64,
     pitch_y: f64,
     rows: u32,
@@ -404,13 +407,14 @@ impl Layer {
         if !(width.is_finite() && width >= 2.0 * pitch) {
             return Err(ParamError::BoxWidth);
         }
-        let columns = libm::floor(width / pitch) as u32;
+        let columns =
+            NonZeroU32::new(libm::floor(width / pitch) as u32).ok_or(ParamError::BoxWidth)?;
         Ok(Layer {
             count: 0,
             mean_radius,
             x0,
             columns,
-            pitch_x: width / columns as f64,
+            pitch_x: width / f64::from(columns.get()),
             pitch_y: pitch,
             rows: 0,
             y0: 0.0,
@@ -421,7 +425,7 @@ impl Layer {
     fn with_rows(&self, count: u32, y0: f64) -> Self {
         Layer {
             count,
-            rows: count.div_ceil(self.columns),
+            rows: count.div_ceil(self.columns.get()),
             y0,
             ..*self
         }
@@ -444,21 +448,22 @@ impl Layer {
         &self,
         mut f: impl FnMut(f64, f64) -> Result<(), BedError>,
     ) -> Result<(), BedError> {
+        let columns = self.columns.get();
         let full_rows = self.count / self.columns;
         for row in 0..full_rows {
-            for col in 0..self.columns {
+            for col in 0..columns {
                 let (x, y) = self.site(row, col);
                 f(x, y)?;
             }
         }
-        let left = self.count - full_rows * self.columns;
+        let left = self.count % self.columns;
         for k in 0..left {
             let col = if !self.balanced {
                 k
             } else if k % 2 == 0 {
                 k / 2
             } else {
-                self.columns - 1 - k / 2
+                columns - 1 - k / 2
             };
             let (x, y) = self.site(full_rows, col);
             f(x, y)?;
@@ -720,7 +725,10 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
             return finish_settling(world, params, progress, threshold, min_steps, max_steps);
         }
         let reach = params.substrate_grain * params.mean_radius * (1.0 + params.radius_spread);
-        let (x_lo, x_hi) = (s.x0 - reach, s.x0 + s.columns as f64 * s.pitch_x + reach);
+        let (x_lo, x_hi) = (
+            s.x0 - reach,
+            s.x0 + f64::from(s.columns.get()) * s.pitch_x + reach,
+        );
         let g = &world.grains();
         let mut floor = 0.0f64;
         for i in fine..g.len() {
@@ -793,7 +801,7 @@ fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
     let pitch = layer.pitch_y;
     let column_x = |c: u32| layer.x0 + (c as f64 + 0.5) * layer.pitch_x;
     let count_at = |world: &World<R, N, K, C>, level: f64| -> u64 {
-        (0..layer.columns)
+        (0..layer.columns.get())
             .map(|c| {
                 sites_below(
                     column_base(world, fine, column_x(c), slack, r_max),
@@ -827,7 +835,7 @@ fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
     let mut at_level = (fine as u64).saturating_sub(count_at(world, lo));
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed ^ LEVEL_FILL_STREAM);
     let mut i = 0usize;
-    for c in 0..layer.columns {
+    for c in 0..layer.columns.get() {
         let x = column_x(c);
         let mut y = column_base(world, fine, x, slack, r_max);
         while y <= hi && i < fine {
@@ -861,7 +869,10 @@ fn floor_under<R: Real, const N: usize, const K: usize, const C: usize>(
     block: &Layer,
     fine: usize,
 ) -> f64 {
-    let (x_lo, x_hi) = (block.x0, block.x0 + block.columns as f64 * block.pitch_x);
+    let (x_lo, x_hi) = (
+        block.x0,
+        block.x0 + f64::from(block.columns.get()) * block.pitch_x,
+    );
     let g = &world.grains();
     let mut floor = 0.0f64;
     for (p, r) in g.pos.iter().zip(&g.radius).take(g.len()).skip(fine) {
@@ -1068,12 +1079,12 @@ mod tests {
         let sub = l.substrate.as_ref().unwrap();
         // 140 substrate spheres: 10 full rows of 14 columns (4.24 mm pitch) from the floor.
         assert_eq!(
-            (sub.columns, sub.rows, sub.count, sub.y0),
+            (sub.columns.get(), sub.rows, sub.count, sub.y0),
             (14, 10, 140, 0.0)
         );
         // 126 fine spheres: 6 rows of 21 columns in the middle 30 mm, on the substrate's top.
         let s = &l.surface;
-        assert_eq!((s.columns, s.rows, s.count), (21, 6, 126));
+        assert_eq!((s.columns.get(), s.rows, s.count), (21, 6, 126));
         assert!((s.x0 - 0.015).abs() < 1e-15 && (s.y0 - sub.top()).abs() < 1e-15);
         assert!((l.top - (s.top() + s.pitch_y)).abs() < 1e-15);
         let (xs, k) = site_xs::<126>(s);
@@ -1098,7 +1109,7 @@ mod tests {
             "the layer lies in the pocket"
         );
         for side in [left, right] {
-            assert_eq!((side.count, side.columns, side.rows), (6, 3, 2));
+            assert_eq!((side.count, side.columns.get(), side.rows), (6, 3, 2));
             assert!((side.y0 - sub.top()).abs() < 1e-15);
             assert!((side.top() - s.top()).abs() < 0.5 * side.pitch_y, "level");
         }

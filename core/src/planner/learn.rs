@@ -153,7 +153,46 @@ pub(crate) fn observe_table(
 #[derive(Debug, Clone)]
 pub struct GroundEstimator<const N: usize> {
     prior: MuEstimate,
-    recent: heapless::HistoryBuf<MuEstimate, N>,
+    recent: Recent<N>,
+}
+
+/// The last N observations in a ring: slot `next % N` is written next, and `held` of the
+/// slots are filled. (heapless's `HistoryBuf` stores them in the same slots, but indexes
+/// with a counter the optimiser cannot bound, which leaves a panic path in the firmware;
+/// `next % N` with N ≥ 1 known at compile time is provably in range.)
+#[derive(Debug, Clone)]
+struct Recent<const N: usize> {
+    slots: [MuEstimate; N],
+    held: usize,
+    next: usize,
+}
+
+impl<const N: usize> Recent<N> {
+    const fn new() -> Self {
+        const { assert!(N >= 1, "a GroundEstimator holds at least one observation") };
+        Recent {
+            slots: [MuEstimate {
+                mu: 0.0,
+                sigma: 1.0,
+            }; N],
+            held: 0,
+            next: 0,
+        }
+    }
+
+    fn write(&mut self, e: MuEstimate) {
+        let i = self.next % N;
+        if let Some(slot) = self.slots.get_mut(i) {
+            *slot = e;
+        }
+        self.next = (i + 1) % N;
+        self.held = (self.held + 1).min(N);
+    }
+
+    /// The held observations in slot order.
+    fn as_slice(&self) -> &[MuEstimate] {
+        self.slots.get(..self.held).unwrap_or(&self.slots)
+    }
 }
 
 impl<const N: usize> GroundEstimator<N> {
@@ -177,7 +216,7 @@ impl<const N: usize> GroundEstimator<N> {
         positive(prior.sigma, Input::MuSigma)?;
         Ok(GroundEstimator {
             prior,
-            recent: heapless::HistoryBuf::new(),
+            recent: Recent::new(),
         })
     }
 
@@ -189,17 +228,17 @@ impl<const N: usize> GroundEstimator<N> {
     /// Number of observations held (at most N; older ones are forgotten, since the
     /// ground changes as the rover moves).
     pub fn len(&self) -> usize {
-        self.recent.len()
+        self.recent.held
     }
 
     /// True if no observation is held.
     pub fn is_empty(&self) -> bool {
-        self.recent.is_empty()
+        self.recent.held == 0
     }
 
     /// Forgets the observations, keeping the prior.
     pub fn clear(&mut self) {
-        self.recent.clear();
+        self.recent = Recent::new();
     }
 
     /// Adds an observation and returns the new estimate.
@@ -232,7 +271,7 @@ impl<const N: usize> GroundEstimator<N> {
         let chi2: f64 = terms()
             .map(|e| weight(e) * sq(f64::from(e.mu) - mean))
             .sum();
-        let dof = self.recent.len() as f64;
+        let dof = self.recent.held as f64;
         let birge = if dof > 0.0 && chi2 > dof {
             libm::sqrt(chi2 / dof)
         } else {

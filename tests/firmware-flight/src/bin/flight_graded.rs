@@ -1,0 +1,18 @@
+//! `graded`'s flight path: load the settled graded bed and run the study's hop on it.
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+use hop_core::onboard::GradedPatchWorld;
+use hop_flight_firmware::{StaticCell, halt, keep, scenario};
+
+static WORLD: StaticCell<GradedPatchWorld> = StaticCell::new(GradedPatchWorld::new());
+
+#[cortex_m_rt::entry]
+fn main() -> ! {
+    let Some(world) = WORLD.take() else { halt() };
+    let within = black_box(Some(scenario::GRADED_SEGMENT_S));
+    keep(scenario::graded_hop(world, within));
+    keep(world.digest());
+    halt()
+}

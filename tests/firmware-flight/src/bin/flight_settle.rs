@@ -1,0 +1,23 @@
+//! `settle`'s flight path: prepare the reduced patch's bed (lattice, settle, relax).
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+use hop_flight_firmware::scenario::{self, PatchWorld};
+use hop_flight_firmware::{StaticCell, halt, keep};
+
+static WORLD: StaticCell<PatchWorld> = StaticCell::new(PatchWorld::new());
+
+#[cortex_m_rt::entry]
+fn main() -> ! {
+    let Some(world) = WORLD.take() else { halt() };
+    if black_box(false) {
+        keep(scenario::settle_prefix(world, black_box(1000)));
+    } else {
+        keep(scenario::settle(world));
+    }
+    keep(world.digest());
+    #[cfg(feature = "planted-panic")]
+    keep(black_box(&[1u8, 2, 3][..])[black_box(7)]);
+    halt()
+}
