@@ -15,7 +15,11 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 /// The host's world: room for the study's 16 081-sphere bed (f64 reference precision).
-pub type HostWorld = World<f64, 16384, CONTACT_SLOTS, 65536>;
+pub type HostWorld = World<f64, HOST_SPHERES, CONTACT_SLOTS, HOST_CELLS>;
+/// Spheres the host's world holds.
+pub const HOST_SPHERES: usize = 16384;
+/// Grid cells the host's world holds.
+pub const HOST_CELLS: usize = 65536;
 /// Contact history slots per sphere of the host's worlds.
 pub const CONTACT_SLOTS: usize = 8;
 
@@ -37,6 +41,48 @@ pub fn bed_params(preset: BedPreset, mu: f64, mu_r: f64, seed: u64) -> BedParams
 /// The hop parameters of the study at (μ, μ_r, ω): the rover's skin is the sand's material.
 pub fn hop_params(mu: f64, mu_r: f64, omega: f64) -> HopParams {
     HopParams::study(RoverParams::study(Material::sand(mu, mu_r)), omega)
+}
+
+/// Check a sand scenario before any work, as the engine would refuse it minutes later:
+/// the bed's parameters, its fit in the host's world (spheres, grid cells of one
+/// largest diameter over the domain), the hop's parameters, and the rover's swept circle
+/// within the bed's width (core's `World::place_rover` rule). `simulate` and every cell
+/// of `build-table` (and its `--dry-run`) call it.
+///
+/// # Errors
+/// The first refusal, naming the quantity and its limit.
+pub fn check_sand_scenario(bed: &BedParams, hop: &HopParams) -> anyhow::Result<()> {
+    let cfg = bed
+        .world_config()
+        .map_err(|e| anyhow!("invalid bed: {e}"))?;
+    if bed.count as usize > HOST_SPHERES {
+        anyhow::bail!(
+            "invalid bed: {} spheres, more than the {HOST_SPHERES} the host's world holds",
+            bed.count
+        );
+    }
+    let cell = 2.0 * cfg.largest_radius();
+    let cells = (cfg.width / cell).floor().max(1.0) * (cfg.height / cell).floor().max(1.0);
+    if cells.is_nan() || cells > HOST_CELLS as f64 {
+        anyhow::bail!(
+            "invalid bed: its {} m × {:.3} m domain needs {cells:.0} grid cells of {cell:.2e} m, \
+             more than the {HOST_CELLS} the host's world holds",
+            cfg.width,
+            cfg.height
+        );
+    }
+    hop.validate()
+        .map_err(|e| anyhow!("invalid scenario: {e}"))?;
+    if 2.0 * hop.rover.bound_radius() > bed.width {
+        anyhow::bail!(
+            "invalid scenario: the rover, turning, sweeps a circle {:.4} m across (side {} m), \
+             wider than the bed ({} m)",
+            2.0 * hop.rover.bound_radius(),
+            hop.rover.side,
+            bed.width
+        );
+    }
+    Ok(())
 }
 
 /// Give the sand, the walls and the rover's skin the contact law's choices `law` (the

@@ -965,3 +965,32 @@ fn rover_wider_than_bed_names_the_length_it_compares() {
         ],
     );
 }
+
+/// `build-table` (and its `--dry-run`) refuses the beds `simulate` refuses, before any run
+/// and without writing: too many spheres for the host's world, a domain of too many grid
+/// cells, a bed narrower than the rover's swept circle (issue 20, item 1).
+#[test]
+fn build_table_refuses_the_beds_simulate_refuses() {
+    let dir = std::env::temp_dir().join("hopdem_build_table_beds");
+    let _ = std::fs::remove_dir_all(&dir);
+    for (bed, says) in [
+        (
+            "spheres=1000000000,width=0.1",
+            "1000000000 spheres, more than the 16384 the host's world holds",
+        ),
+        (
+            "spheres=1000,width=1e6",
+            "grid cells of 1.39e-3 m, more than the 65536 the host's world holds",
+        ),
+        ("spheres=2,width=0.06", "sweeps a circle 0.0699 m across"),
+    ] {
+        for cmd in [
+            &["build-table", "--dry-run", "--bed", bed, "--out", s(&dir)][..],
+            &["build-table", "--bed", bed, "--out", s(&dir)][..],
+            &["simulate", "--bed", bed, "--out", s(&dir)][..],
+        ] {
+            refused(cmd, &[says]);
+            assert!(!dir.exists(), "{cmd:?} wrote {}", dir.display());
+        }
+    }
+}

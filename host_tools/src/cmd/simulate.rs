@@ -192,18 +192,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     hop.validate()
         .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?;
     if s.ground == Ground::Sand {
-        bed.world_config()
-            .map_err(|e| anyhow::anyhow!("invalid bed: {e}"))?;
-        // Core's rule (World::place_rover), checked here before minutes of bed settling.
-        if 2.0 * hop.rover.bound_radius() > bed.width {
-            bail!(
-                "invalid scenario: the rover, turning, sweeps a circle {:.4} m across (side {} m), \
-                 wider than the bed ({} m)",
-                2.0 * hop.rover.bound_radius(),
-                hop.rover.side,
-                bed.width
-            );
-        }
+        // Before minutes of bed settling.
+        crate::scenario::check_sand_scenario(&bed, &hop)?;
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let cache = BedCache::new(a.bed_cache.clone().unwrap_or_else(BedCache::default_dir));
