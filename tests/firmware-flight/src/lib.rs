@@ -10,45 +10,15 @@
 //! panic handler). The binaries are built, never run.
 #![no_std]
 
-use core::cell::UnsafeCell;
-use core::sync::atomic::{AtomicBool, Ordering};
-
 use cortex_m as _;
 
 #[allow(dead_code, reason = "each binary uses a part of the shared scenario")]
 #[path = "../../firmware/src/scenario.rs"]
 pub mod scenario;
 
-/// A `static` holding a `T` that is handed out once as `&'static mut T` (a world lives in
-/// `.bss`, not on the stack).
-pub struct StaticCell<T> {
-    taken: AtomicBool,
-    value: UnsafeCell<T>,
-}
-
-// SAFETY: the value is reachable only through the single `&'static mut` that `take` hands out.
-unsafe impl<T: Send> Sync for StaticCell<T> {}
-
-impl<T> StaticCell<T> {
-    /// A cell holding `value`.
-    pub const fn new(value: T) -> Self {
-        StaticCell {
-            taken: AtomicBool::new(false),
-            value: UnsafeCell::new(value),
-        }
-    }
-
-    /// The value, the first time; `None` afterwards.
-    #[allow(clippy::mut_from_ref, reason = "handed out once (the `taken` flag)")]
-    pub fn take(&'static self) -> Option<&'static mut T> {
-        if self.taken.swap(true, Ordering::AcqRel) {
-            None
-        } else {
-            // SAFETY: `taken` guarantees this is the only reference ever created.
-            Some(unsafe { &mut *self.value.get() })
-        }
-    }
-}
+/// A `static` holding a `T` in `.bss`, handed out once by `try_take` (the `static_cell`
+/// crate's const-initialised cell: a world is never built on the stack).
+pub use static_cell::ConstStaticCell;
 
 /// Keep a result alive: the optimiser must compute it.
 pub fn keep<T>(value: T) {

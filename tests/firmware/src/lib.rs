@@ -12,50 +12,16 @@
 //! Exit codes: 0 success, 1 test failure, 2 engine error, 3 HardFault, 101 panic.
 #![no_std]
 
-use core::cell::UnsafeCell;
-use core::sync::atomic::{AtomicBool, Ordering};
-
 use cortex_m as _;
 use defmt_semihosting as _;
 
 pub mod harness;
 pub mod scenario;
 
-/// A `static` holding a `T` that is handed out once as `&'static mut T`.
-///
-/// Lets a large engine state (e.g. a `World`, whose `new()` is a `const fn`) live in
-/// `.bss` instead of on the stack, without `static mut`.
-pub struct StaticCell<T> {
-    taken: AtomicBool,
-    value: UnsafeCell<T>,
-}
-
-// SAFETY: the value is reachable only through the single `&'static mut` that `take` hands out.
-unsafe impl<T: Send> Sync for StaticCell<T> {}
-
-impl<T> StaticCell<T> {
-    /// A cell holding `value` (evaluated at compile time when used in a `static`).
-    pub const fn new(value: T) -> Self {
-        StaticCell {
-            taken: AtomicBool::new(false),
-            value: UnsafeCell::new(value),
-        }
-    }
-
-    /// The value, the first time; `None` afterwards.
-    #[allow(
-        clippy::mut_from_ref,
-        reason = "interior mutability, handed out once (the `taken` flag)"
-    )]
-    pub fn take(&'static self) -> Option<&'static mut T> {
-        if self.taken.swap(true, Ordering::AcqRel) {
-            None
-        } else {
-            // SAFETY: `taken` guarantees this is the only reference ever created.
-            Some(unsafe { &mut *self.value.get() })
-        }
-    }
-}
+/// A `static` holding a `T` (e.g. a `World`, whose `new()` is a `const fn`) in `.bss`
+/// instead of on the stack, handed out once as `&'static mut T` by `try_take`: the
+/// `static_cell` crate's const-initialised cell.
+pub use static_cell::ConstStaticCell;
 
 /// Exit code for an engine error (a `Result::Err` returned by hop-core).
 pub const EXIT_ENGINE_ERROR: i32 = 2;

@@ -4,13 +4,15 @@
 
 use core::hint::black_box;
 use hop_core::onboard::GradedPatchWorld;
-use hop_flight_firmware::{StaticCell, halt, keep, scenario};
+use hop_flight_firmware::{ConstStaticCell, halt, keep, scenario};
 
-static WORLD: StaticCell<GradedPatchWorld> = StaticCell::new(GradedPatchWorld::new());
+static WORLD: ConstStaticCell<GradedPatchWorld> = ConstStaticCell::new(GradedPatchWorld::new());
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
-    let Some(world) = WORLD.take() else { halt() };
+    let Some(world) = WORLD.try_take() else {
+        halt()
+    };
     let within = black_box(Some(scenario::GRADED_SEGMENT_S));
     keep(scenario::graded_hop(world, within));
     keep(world.digest());

@@ -7,16 +7,16 @@ use core::hint::black_box;
 use hop_core::onboard::{self, PatchWorld};
 use hop_core::planner::{GroundEstimator, Planner};
 use hop_flight_firmware::scenario::{self, OnboardTable};
-use hop_flight_firmware::{StaticCell, halt, keep};
+use hop_flight_firmware::{ConstStaticCell, halt, keep};
 
-static TABLE: StaticCell<OnboardTable> = StaticCell::new(OnboardTable::empty());
-static WORLD: StaticCell<PatchWorld> = StaticCell::new(PatchWorld::new());
+static TABLE: ConstStaticCell<OnboardTable> = ConstStaticCell::new(OnboardTable::empty());
+static WORLD: ConstStaticCell<PatchWorld> = ConstStaticCell::new(PatchWorld::new());
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
     let (Some(table), Some(world), Some(rigid), Some(limits)) = (
-        TABLE.take(),
-        WORLD.take(),
+        TABLE.try_take(),
+        WORLD.try_take(),
         scenario::rigid(),
         scenario::limits(),
     ) else {

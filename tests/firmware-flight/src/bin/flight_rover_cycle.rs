@@ -7,20 +7,20 @@ use core::hint::black_box;
 use hop_core::onboard::{HopCycle, PatchRover, PatchWorld};
 use hop_core::planner::{Direction, Planner};
 use hop_flight_firmware::scenario::{self, OnboardTable};
-use hop_flight_firmware::{StaticCell, halt, keep};
+use hop_flight_firmware::{ConstStaticCell, halt, keep};
 
 type Cycle = HopCycle<'static, { scenario::CYCLE_HISTORY }>;
 
-static TABLE: StaticCell<OnboardTable> = StaticCell::new(OnboardTable::empty());
-static CYCLE: StaticCell<Option<Cycle>> = StaticCell::new(None);
-static WORLD: StaticCell<PatchWorld> = StaticCell::new(PatchWorld::new());
+static TABLE: ConstStaticCell<OnboardTable> = ConstStaticCell::new(OnboardTable::empty());
+static CYCLE: ConstStaticCell<Option<Cycle>> = ConstStaticCell::new(None);
+static WORLD: ConstStaticCell<PatchWorld> = ConstStaticCell::new(PatchWorld::new());
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
     let (Some(table), Some(cycle), Some(world), Some(rigid), Some(limits)) = (
-        TABLE.take(),
-        CYCLE.take(),
-        WORLD.take(),
+        TABLE.try_take(),
+        CYCLE.try_take(),
+        WORLD.try_take(),
         scenario::rigid(),
         scenario::limits(),
     ) else {

@@ -4,13 +4,15 @@
 
 use core::hint::black_box;
 use hop_flight_firmware::scenario::{self, PatchWorld};
-use hop_flight_firmware::{StaticCell, halt, keep};
+use hop_flight_firmware::{ConstStaticCell, halt, keep};
 
-static WORLD: StaticCell<PatchWorld> = StaticCell::new(PatchWorld::new());
+static WORLD: ConstStaticCell<PatchWorld> = ConstStaticCell::new(PatchWorld::new());
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
-    let Some(world) = WORLD.take() else { halt() };
+    let Some(world) = WORLD.try_take() else {
+        halt()
+    };
     if black_box(false) {
         keep(scenario::settle_prefix(world, black_box(1000)));
     } else {

@@ -13,9 +13,9 @@
 
 use hop_core::onboard::GradedPatchWorld;
 use hop_firmware::scenario;
-use hop_firmware::{EXIT_ENGINE_ERROR, EXIT_PANIC, StaticCell, exit, icount, stack};
+use hop_firmware::{ConstStaticCell, EXIT_ENGINE_ERROR, EXIT_PANIC, exit, icount, stack};
 
-static WORLD: StaticCell<GradedPatchWorld> = StaticCell::new(GradedPatchWorld::new());
+static WORLD: ConstStaticCell<GradedPatchWorld> = ConstStaticCell::new(GradedPatchWorld::new());
 
 /// The command line holds `whole`.
 fn whole_hop() -> bool {
@@ -30,7 +30,7 @@ fn rec(tag: &str, words: &[u32]) {
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
-    let (Some(cp), Some(world)) = (cortex_m::Peripherals::take(), WORLD.take()) else {
+    let (Some(cp), Some(world)) = (cortex_m::Peripherals::take(), WORLD.try_take()) else {
         exit(EXIT_PANIC)
     };
     let whole = whole_hop();

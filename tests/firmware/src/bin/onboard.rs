@@ -13,10 +13,10 @@
 use hop_core::onboard::{self, PatchWorld};
 use hop_core::planner::{GroundEstimator, Planner};
 use hop_firmware::scenario::{self, OnboardTable};
-use hop_firmware::{EXIT_ENGINE_ERROR, EXIT_PANIC, StaticCell, exit, icount, stack};
+use hop_firmware::{ConstStaticCell, EXIT_ENGINE_ERROR, EXIT_PANIC, exit, icount, stack};
 
-static TABLE: StaticCell<OnboardTable> = StaticCell::new(OnboardTable::empty());
-static WORLD: StaticCell<PatchWorld> = StaticCell::new(PatchWorld::new());
+static TABLE: ConstStaticCell<OnboardTable> = ConstStaticCell::new(OnboardTable::empty());
+static WORLD: ConstStaticCell<PatchWorld> = ConstStaticCell::new(PatchWorld::new());
 
 fn rec(tag: &str, words: &[u32]) {
     defmt::println!("REC {=str} {=[?]}", tag, words);
@@ -26,8 +26,8 @@ fn rec(tag: &str, words: &[u32]) {
 fn main() -> ! {
     let (Some(cp), Some(table), Some(world), Some(rigid), Some(limits)) = (
         cortex_m::Peripherals::take(),
-        TABLE.take(),
-        WORLD.take(),
+        TABLE.try_take(),
+        WORLD.try_take(),
         scenario::rigid(),
         scenario::limits(),
     ) else {

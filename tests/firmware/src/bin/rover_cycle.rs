@@ -14,21 +14,21 @@
 use hop_core::onboard::{HopCycle, PatchRover, PatchWorld};
 use hop_core::planner::{Direction, Planner};
 use hop_firmware::scenario::{self, OnboardTable};
-use hop_firmware::{EXIT_ENGINE_ERROR, EXIT_PANIC, StaticCell, exit, icount, stack};
+use hop_firmware::{ConstStaticCell, EXIT_ENGINE_ERROR, EXIT_PANIC, exit, icount, stack};
 
 type Cycle = HopCycle<'static, { scenario::CYCLE_HISTORY }>;
 
-static TABLE: StaticCell<OnboardTable> = StaticCell::new(OnboardTable::empty());
-static CYCLE: StaticCell<Option<Cycle>> = StaticCell::new(None);
-static WORLD: StaticCell<PatchWorld> = StaticCell::new(PatchWorld::new());
+static TABLE: ConstStaticCell<OnboardTable> = ConstStaticCell::new(OnboardTable::empty());
+static CYCLE: ConstStaticCell<Option<Cycle>> = ConstStaticCell::new(None);
+static WORLD: ConstStaticCell<PatchWorld> = ConstStaticCell::new(PatchWorld::new());
 
 #[cortex_m_rt::entry]
 fn main() -> ! {
     let (Some(cp), Some(table), Some(cycle), Some(world), Some(rigid), Some(limits)) = (
         cortex_m::Peripherals::take(),
-        TABLE.take(),
-        CYCLE.take(),
-        WORLD.take(),
+        TABLE.try_take(),
+        CYCLE.try_take(),
+        WORLD.try_take(),
         scenario::rigid(),
         scenario::limits(),
     ) else {

@@ -12,9 +12,9 @@
 #![no_main]
 
 use hop_firmware::scenario::{self, PatchWorld};
-use hop_firmware::{EXIT_ENGINE_ERROR, EXIT_PANIC, StaticCell, exit, icount, stack};
+use hop_firmware::{ConstStaticCell, EXIT_ENGINE_ERROR, EXIT_PANIC, exit, icount, stack};
 
-static WORLD: StaticCell<PatchWorld> = StaticCell::new(PatchWorld::new());
+static WORLD: ConstStaticCell<PatchWorld> = ConstStaticCell::new(PatchWorld::new());
 
 /// `Some(N)` if the command line holds `steps=N`.
 fn prefix_steps() -> Option<u64> {
@@ -29,7 +29,7 @@ fn main() -> ! {
     let Some(cp) = cortex_m::Peripherals::take() else {
         exit(EXIT_PANIC)
     };
-    let Some(world) = WORLD.take() else {
+    let Some(world) = WORLD.try_take() else {
         exit(EXIT_PANIC)
     };
     let prefix = prefix_steps();
