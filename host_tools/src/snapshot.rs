@@ -13,6 +13,8 @@ pub struct Snapshot {
     pub spheres: Vec<(f64, f64, f64, f64)>,
     /// Rover `(x, y, angle, half side)` if present.
     pub rover: Option<(f64, f64, f64, f64)>,
+    /// `(x, y, r)` of a clumped rover's spheres (empty for the smooth rover).
+    pub clump: Vec<(f64, f64, f64)>,
     /// What instant this is.
     pub label: String,
     /// Time since torquer start (s).
@@ -35,9 +37,20 @@ impl Snapshot {
         let rover = r
             .enabled
             .then(|| (r.pos.x, r.pos.y, r.angle, r.half_inner + r.corner_radius));
+        let clump = if r.enabled {
+            (0..r.clump.count)
+                .map(|k| {
+                    let c = r.clump_centre(k);
+                    (c.x, c.y, r.clump.radius)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         Snapshot {
             spheres,
             rover,
+            clump,
             label: label.into(),
             time,
             width: world.width(),
@@ -139,6 +152,16 @@ fn draw_into(snap: &Snapshot, tmp: &Path, path: &Path, caption: &str) -> anyhow:
                 pts,
                 RGBColor(160, 30, 20).stroke_width(2),
             )))
+            .map_err(e)?;
+        // A clumped rover: its spheres, the contact surface.
+        chart
+            .draw_series(snap.clump.iter().map(|&(x, y, r)| {
+                Circle::new(
+                    (x * 100.0, y * 100.0),
+                    ((r * px_per_m) as i32).max(1),
+                    RGBColor(160, 30, 20).stroke_width(1),
+                )
+            }))
             .map_err(e)?;
     }
     root.draw(&Text::new(

@@ -264,7 +264,7 @@ impl<R: Real> Clump<R> {
 
 /// Most wall contacts a clumped rover's spheres may hold at once: a face resting on the
 /// floor touches it with one side's spheres (≈ 2 h_p / Δ + 1: 39 for the default clump,
-/// 77 at the smallest spacing), a few more at the corners. More is
+/// 76 at the smallest spacing), a few more at the corners. More is
 /// [`Capacity::RoverContacts`].
 pub const CLUMP_WALL_CONTACTS: usize = 96;
 
