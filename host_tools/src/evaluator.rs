@@ -153,12 +153,17 @@ impl Evaluator for DemEvaluator {
         // parameter hash).
         if !self.rover.is_smooth() {
             let mut h = hop;
-            let shape = match crate::scenario::apply_rover(&mut h, self.rover, bed.mean_radius) {
-                Ok(()) => serde_json::to_value(h.rover.shape).unwrap_or_default(),
-                Err(e) => serde_json::json!(format!("{e:#}")),
-            };
             d["rover"]["shape"] = serde_json::json!(crate::scenario::rover_name(&self.rover));
-            d["rover"]["clump"] = shape;
+            d["rover"]["clump_spheres"] =
+                match crate::scenario::apply_rover(&mut h, self.rover, bed.mean_radius) {
+                    Ok(()) => match h.rover.shape {
+                        hop_core::rover::RoverShape::Clump { spheres } => {
+                            serde_json::json!(spheres)
+                        }
+                        hop_core::rover::RoverShape::Smooth => serde_json::Value::Null,
+                    },
+                    Err(e) => serde_json::json!(format!("{e:#}")),
+                };
         }
         // Only a law other than the seed's is named, so the seed law's sweeps keep their
         // parameter hash (journal.rs).
