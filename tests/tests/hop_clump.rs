@@ -323,3 +323,42 @@ fn a_clump_hop_is_deterministic() {
     assert!(a.2 > 0, "the clump touches the sand");
     assert!(a.1 >= 1);
 }
+
+/// A clump face-down on a rigid floor rests on one side's spheres (38 of the default 156,
+/// 76 of 308: the wall-contact table of 96 holds them), and f32 follows f64 on rigid ground
+/// as closely as for the smooth rover (hop_rigid.rs: θ 0.01°, v 0.5 %).
+#[test]
+fn a_clump_rests_on_one_side_and_f32_follows_f64() {
+    for (n, expect) in [(None, 38), (Some(308), 76)] {
+        let ground = RigidGround::study(0.5, 1.0);
+        let cfg = ground.world_config();
+        let mut w: Box<World<f64, 4, 4, 512>> = bytemuck::zeroed_box();
+        w.configure(&cfg).unwrap();
+        let rover = clump(n, 0.5);
+        let body = rover_slab::<f64>(&rover, &cfg.sand, &cfg.sand, &cfg.wall, cfg.damping, R_MEAN)
+            .unwrap();
+        w.place_rover(body, Vec2::new(0.3, 0.025), 0.0).unwrap();
+        for _ in 0..2000 {
+            w.step().unwrap();
+        }
+        eprintln!(
+            "clump {n:?} at rest on the floor: {} contacts",
+            w.rover.contacts
+        );
+        assert_eq!(w.rover.contacts, expect, "{n:?}");
+        assert_eq!(w.rover.clump_walls.len, expect);
+    }
+    for (mu, omega) in [(0.1, 200.0), (0.5, 1000.0), (0.7, 2000.0)] {
+        let a = rigid_hop::<f64>(clump(None, mu), omega);
+        let b = rigid_hop::<f32>(clump(None, mu), omega);
+        let rel = |x: f64, y: f64| ((x - y) / x).abs();
+        eprintln!(
+            "clump f32 vs f64 mu={mu} omega={omega}: dtheta={:.2e}° dv/v={:.2e}",
+            b.theta_deg - a.theta_deg,
+            rel(a.speed, b.speed)
+        );
+        assert!((a.theta_deg - b.theta_deg).abs() < 0.01);
+        assert!(rel(a.speed, b.speed) < 0.005);
+        assert!(rel(a.omega_body, b.omega_body) < 0.005);
+    }
+}

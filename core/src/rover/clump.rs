@@ -429,4 +429,23 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn the_wall_table_is_full_at_its_capacity() {
+        let mut t = ClumpWalls::<f32>::EMPTY;
+        for k in 0..CLUMP_WALL_CONTACTS {
+            t.push(k as u16 * 3, ContactHistory::NEW).unwrap();
+        }
+        assert!(!t.touches_side_wall());
+        assert_eq!(
+            t.push(9999, ContactHistory::NEW).unwrap_err(),
+            CapacityError {
+                what: Capacity::RoverContacts,
+                limit: CLUMP_WALL_CONTACTS as u32
+            }
+        );
+        let mut side = ClumpWalls::<f64>::EMPTY;
+        side.push(3 * 7 + 2, ContactHistory::NEW).unwrap();
+        assert!(side.touches_side_wall());
+    }
 }
