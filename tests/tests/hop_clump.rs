@@ -91,6 +91,17 @@ fn the_clump_lies_on_the_inset_outline_and_its_envelope_is_the_cube() {
             let d = to_square(*p, h);
             assert!((d - (rc - r)).abs() < 1e-12, "n={n:?} k={k}: {d}");
         }
+        // The square's symmetry: the mirror x → −x and the quarter turn map the clump onto
+        // itself (so a hop at −ω mirrors one at ω).
+        for p in &c {
+            for img in [Vec2::new(-p.x, p.y), Vec2::new(-p.y, p.x)] {
+                let d = c
+                    .iter()
+                    .map(|q| (q.x - img.x).hypot(q.y - img.y))
+                    .fold(f64::MAX, f64::min);
+                assert!(d < 1e-12, "n={n:?}: no sphere at the image {img:?} ({d})");
+            }
+        }
         // Neighbours one spacing apart along the path: the chord is Δ on a side, and a
         // little shorter where the path turns at a corner (measured ≥ 0.969 Δ).
         let mut worst: f64 = 1.0;
@@ -361,4 +372,44 @@ fn a_clump_rests_on_one_side_and_f32_follows_f64() {
         assert!(rel(a.speed, b.speed) < 0.005);
         assert!(rel(a.omega_body, b.omega_body) < 0.005);
     }
+}
+
+/// Mirror symmetry on sand (as hop_mirror.rs for the smooth rover): with a mirrored bed,
+/// reversing ω mirrors the clump's hop within 2° in θ and 3 % in v (the runs differ by the
+/// summation order, amplified by the hop's chaos).
+#[test]
+fn reversing_omega_on_a_mirrored_bed_mirrors_the_clump_hop() {
+    use hop_core::bed::build_bed;
+    use hop_core::hop::run_hop;
+    type W = World<f64, 2048, 8, 16384>;
+    let mut p = BedParams::new(1400, 0.14, 0.5, 0.1, 2);
+    p.headroom = 0.06;
+    let mut bed: Box<W> = bytemuck::zeroed_box();
+    build_bed(&mut *bed, &p).expect("bed settles");
+    let hop = |w: &mut W, omega: f64| {
+        let h = HopParams::study(clump(None, 0.5), omega);
+        let r = run_hop(w, &h, p.mean_radius, &mut |_, _| {}).expect("valid hop");
+        *r.outcome
+            .hop()
+            .unwrap_or_else(|| panic!("omega={omega}: no hop ({})", r.outcome.name()))
+    };
+    let mut a = bed.clone();
+    let mut b = bed.clone();
+    b.mirror_x().expect("no rover yet");
+    let (ha, hb) = (hop(&mut a, 1000.0), hop(&mut b, -1000.0));
+    let dtheta = ha.theta_deg + hb.theta_deg;
+    let dv = (ha.speed - hb.speed) / ha.speed;
+    eprintln!(
+        "clump mirror: theta {:.3}° / {:.3}°, v {:.4} / {:.4} m/s ({:+.2} %), strikes {} / {}",
+        ha.theta_deg,
+        hb.theta_deg,
+        ha.speed,
+        hb.speed,
+        100.0 * dv,
+        ha.strikes,
+        hb.strikes
+    );
+    assert!(ha.vx * hb.vx < 0.0, "v_x must change sign");
+    assert!(dtheta.abs() < 2.0, "θ not mirrored: {dtheta}°");
+    assert!(dv.abs() < 0.03, "v differs by {dv}");
 }
