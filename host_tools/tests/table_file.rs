@@ -84,3 +84,42 @@ fn cell_stats_inverts_core_cell() {
     }
     assert!(cell_stats(&Cell::no_hop(Validity::NotComputed, 0), 2).is_none());
 }
+
+/// `compare-tables` of a table with itself finds no difference; tables of other axes are
+/// refused before anything is written.
+#[test]
+fn compare_tables_of_a_table_with_itself_and_of_other_axes() {
+    let fixtures =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/firmware/fixtures");
+    let table = fixtures.join("table.bin");
+    let out = std::env::temp_dir().join(format!("hopdem_compare_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let run = |b: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_host-tools"))
+            .args([
+                "compare-tables",
+                table.to_str().unwrap(),
+                b.to_str().unwrap(),
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let same = run(&table);
+    assert!(
+        same.status.success(),
+        "{}",
+        String::from_utf8_lossy(&same.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("comparison.md")).unwrap();
+    assert!(md.contains("mean Δθ +0.00°, mean Δv +0.0 %"), "{md}");
+    assert!(md.contains("θ in 0, v in 0"), "{md}");
+    assert!(out.join("comparison.png").exists() && out.join("comparison.csv").exists());
+    let _ = std::fs::remove_dir_all(&out);
+    let other = run(&fixtures.join("patch_table.bin"));
+    assert!(!other.status.success());
+    assert!(String::from_utf8_lossy(&other.stderr).contains("different axes"));
+    assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&out);
+}

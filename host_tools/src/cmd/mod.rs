@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 pub mod bench;
 pub mod build_table;
+pub mod compare_tables;
 pub mod export_bed;
 pub mod inspect;
 pub mod law_check;
@@ -59,6 +60,9 @@ pub enum Command {
     /// Check the contact law's tangential forms against Chung & Ooi's test 5 (FEM
     /// reference): summed errors, a CSV and a figure.
     LawCheck(law_check::Args),
+    /// Compare two tables of one grid cell by cell (θ, v, standard errors, differences
+    /// beyond one standard error): a Markdown table, a CSV and a figure.
+    CompareTables(compare_tables::Args),
 }
 
 /// The contact law's choices on the command line (DESIGN §2.2); unset ones come from a
@@ -165,5 +169,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::PatchStudy(a) => patch_study::run(a),
         Command::ExportBed(a) => export_bed::run(a),
         Command::LawCheck(a) => law_check::run(a),
+        Command::CompareTables(a) => compare_tables::run(a),
     }
 }
