@@ -4,7 +4,7 @@
 //! Criteria: Kratos' summed error Σ|y − y_FEM| / Σ|y_FEM| over the whole curve ≤ 10 % for
 //! every form. In the mostly-sticking range V_t/(μ V_n) ≤ 1.2 no form reaches the FEM
 //! (measured 69 % `history`, 52 % `rescale`, 55 % `force`, 44 % `rescale_force` at
-//! 7488a21): the test pins that the seed's total spring is the furthest and that every
+//! f5037e7): the test pins that the seed's total spring is the furthest and that every
 //! other form comes closer, and checks the sliding plateau, R ω′/(μ V_n) = −(1+e)/0.4 = −5
 //! (rigid-body Coulomb impulse, I = 0.4 m R²), within 1 %.
 
