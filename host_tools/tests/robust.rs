@@ -431,7 +431,7 @@ fn second_writer_is_refused_naming_the_lock_holder() {
             "--seeds",
             "1",
             "--bed",
-            "spheres=200,width=0.06",
+            "spheres=200,width=0.08",
             "-q",
             "--out",
             s(&out),
@@ -909,7 +909,7 @@ fn concurrent_build_tables_into_one_folder_second_is_refused() {
         "--seeds",
         "1",
         "--bed",
-        "spheres=200,width=0.06",
+        "spheres=200,width=0.08",
         "--out",
         s(&out),
     ];

@@ -3,7 +3,7 @@
 //! a threshold, then switched to the scenario gravity and relaxed briefly.
 //!
 //! Generation is a pure function of the parameters and the seed. A settled bed is saved
-//! to bytes and loaded back with [`save`] and [`load`] ([`file`]: postcard records, no
+//! to bytes and loaded back with [`save`] and [`load`] ([`file`](mod@file): postcard records, no
 //! allocator).
 
 use core::fmt;
