@@ -248,6 +248,25 @@ impl<R: Real> RoverBody<R> {
         )
     }
 
+    /// Resolve one contact of the rover (body i, a corner or a clump sphere) with a wall
+    /// (body j, immovable) of geometry `geom`, updating `history`.
+    #[inline]
+    pub(crate) fn wall_contact(
+        &self,
+        geom: &crate::contact::geometry::ContactGeometry<R>,
+        kin: &crate::contact::Kinematics<R>,
+        history: &mut ContactHistory<R>,
+        dt: R,
+    ) -> crate::contact::ContactOutput<R> {
+        let law = &self.wall_law;
+        let i_r = if law.rolling.is_damped() {
+            crate::contact::rolling::pair_rolling_inertia(self.rolling_inertia(&geom.lever_i), None)
+        } else {
+            R::ZERO
+        };
+        crate::contact::resolve(geom, self.mass, i_r, kin, law, history, dt)
+    }
+
     /// Kinetic energy of the slab (J).
     pub fn kinetic_energy(&self) -> R {
         R::HALF * (self.mass * self.vel.dot(&self.vel) + self.inertia * self.omega * self.omega)

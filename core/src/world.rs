@@ -1101,12 +1101,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                         _ => ContactHistory::NEW,
                     };
                     let hist = table.push(code, prev)?;
-                    let i_r = if r.wall_law.rolling.is_damped() {
-                        pair_rolling_inertia(r.rolling_inertia(&geom.lever_i), None)
-                    } else {
-                        R::ZERO
-                    };
-                    let out = resolve(&geom, r.mass, i_r, &kin, &r.wall_law, hist, dt);
+                    let out = r.wall_contact(&geom, &kin, hist, dt);
                     force += out.force_on_i;
                     torque += out.torque_on_i;
                     elastic += out.elastic_energy;
@@ -1152,12 +1147,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     *hist = ContactHistory::NEW;
                 }
                 live |= bit;
-                let i_r = if r.wall_law.rolling.is_damped() {
-                    pair_rolling_inertia(r.rolling_inertia(&geom.lever_i), None)
-                } else {
-                    R::ZERO
-                };
-                let out = resolve(&geom, r.mass, i_r, &kin, &r.wall_law, hist, dt);
+                let out = r.wall_contact(&geom, &kin, hist, dt);
                 force += out.force_on_i;
                 torque += out.torque_on_i;
                 elastic += out.elastic_energy;

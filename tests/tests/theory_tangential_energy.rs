@@ -37,23 +37,34 @@ fn kinetic<Rl: Real, const N: usize, const K: usize, const C: usize>(
     w.grains().kinetic_energy().to_f64()
 }
 
-/// Relative energy change of a sphere hitting the floor at normal speed VN with a
-/// tangential speed `ratio` × VN and spin 0.
-fn floor_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f64 {
+/// An empty impact world of `model`'s elastic sticking material with Δt = t_c /
+/// `steps_per_contact` for a contact of effective mass `m_star` and radius `r_star`.
+fn impact_world(
+    model: TangentialModel,
+    m_star: f64,
+    r_star: f64,
+    steps_per_contact: f64,
+) -> Box<W> {
     let mat = elastic_sticking(model);
-    let m = sphere_mass(R, mat.density);
-    let tc = hertz_prediction(m, R, e_star(&mat, &mat), VN).contact_time;
+    let tc = hertz_prediction(m_star, r_star, e_star(&mat, &mat), VN).contact_time;
     let mut w: Box<W> = bytemuck::zeroed_box();
-    let size = 40.0 * R;
     w.configure(&impact_config(
         mat,
         R,
-        size,
+        40.0 * R,
         TimeStep::Fixed(tc / steps_per_contact),
         DampingModel::Seed,
     ))
     .unwrap();
-    let dt = w.dt();
+    w
+}
+
+/// Relative energy change of a sphere hitting the floor at normal speed VN with a
+/// tangential speed `ratio` × VN and spin 0.
+fn floor_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f64 {
+    let m = sphere_mass(R, elastic_sticking(model).density);
+    let mut w = impact_world(model, m, R, steps_per_contact);
+    let (dt, size) = (w.dt(), 40.0 * R);
     w.add_sphere(Vec2::new(0.5 * size, R + 3.0 * VN * dt + 1e-4 * R), R)
         .unwrap();
     w.grains_mut().vel[0] = Vec2::new(ratio * VN, -VN);
@@ -65,20 +76,9 @@ fn floor_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f
 /// Relative energy change of two spheres colliding head-on at relative normal speed VN
 /// with an offset tangential velocity `ratio` × VN and opposite spins.
 fn pair_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f64 {
-    let mat = elastic_sticking(model);
-    let m = sphere_mass(R, mat.density);
-    let tc = hertz_prediction(0.5 * m, 0.5 * R, e_star(&mat, &mat), VN).contact_time;
-    let mut w: Box<W> = bytemuck::zeroed_box();
-    let size = 40.0 * R;
-    w.configure(&impact_config(
-        mat,
-        R,
-        size,
-        TimeStep::Fixed(tc / steps_per_contact),
-        DampingModel::Seed,
-    ))
-    .unwrap();
-    let dt = w.dt();
+    let m = sphere_mass(R, elastic_sticking(model).density);
+    let mut w = impact_world(model, 0.5 * m, 0.5 * R, steps_per_contact);
+    let (dt, size) = (w.dt(), 40.0 * R);
     let gap = 2.0 * VN * dt + 1e-4 * R;
     let c = 0.5 * size;
     w.add_sphere(Vec2::new(c, c - R - 0.5 * gap), R).unwrap();

@@ -163,16 +163,24 @@ pub fn tangential_force<R: Real>(
     friction_limit: R,
 ) -> TangentialForce<R> {
     *xi += v_t * dt;
-    let trial = -k_t * *xi - gamma_t * v_t;
-    if trial.abs() > friction_limit {
-        let capped = friction_limit * trial.signum_or_one();
+    let f = coulomb_cap(-k_t * *xi - gamma_t * v_t, friction_limit);
+    if f.sliding {
         *xi = if k_t > R::ZERO {
-            -capped / k_t
+            -f.force / k_t
         } else {
             R::ZERO
         };
+    }
+    f
+}
+
+/// The trial force, or the Coulomb cap ±`friction_limit` in its direction if it exceeds it
+/// (sliding).
+#[inline]
+fn coulomb_cap<R: Real>(trial: R, friction_limit: R) -> TangentialForce<R> {
+    if trial.abs() > friction_limit {
         TangentialForce {
-            force: capped,
+            force: friction_limit * trial.signum_or_one(),
             sliding: true,
         }
     } else {
@@ -195,20 +203,11 @@ pub fn incremental_tangential_force<R: Real>(
     friction_limit: R,
 ) -> TangentialForce<R> {
     *f_e -= k_t * v_t * dt;
-    let trial = *f_e - gamma_t * v_t;
-    if trial.abs() > friction_limit {
-        let capped = friction_limit * trial.signum_or_one();
-        *f_e = capped;
-        TangentialForce {
-            force: capped,
-            sliding: true,
-        }
-    } else {
-        TangentialForce {
-            force: trial,
-            sliding: false,
-        }
+    let f = coulomb_cap(*f_e - gamma_t * v_t, friction_limit);
+    if f.sliding {
+        *f_e = f.force;
     }
+    f
 }
 
 #[cfg(test)]
