@@ -254,17 +254,22 @@ impl<R: Real> RoverBody<R> {
     pub(crate) fn wall_contact(
         &self,
         geom: &crate::contact::geometry::ContactGeometry<R>,
-        kin: &crate::contact::Kinematics<R>,
         history: &mut ContactHistory<R>,
         dt: R,
     ) -> crate::contact::ContactOutput<R> {
+        let kin = crate::contact::Kinematics {
+            v_i: self.vel,
+            omega_i: self.omega,
+            v_j: Vec2::zeros(),
+            omega_j: R::ZERO,
+        };
         let law = &self.wall_law;
         let i_r = if law.rolling.is_damped() {
             crate::contact::rolling::pair_rolling_inertia(self.rolling_inertia(&geom.lever_i), None)
         } else {
             R::ZERO
         };
-        crate::contact::resolve(geom, self.mass, i_r, kin, law, history, dt)
+        crate::contact::resolve(geom, self.mass, i_r, &kin, law, history, dt)
     }
 
     /// Kinetic energy of the slab (J).

@@ -1063,12 +1063,6 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let dt = self.p.dt;
         let width = self.p.width;
         let r = &self.rover;
-        let kin = Kinematics {
-            v_i: r.vel,
-            omega_i: r.omega,
-            v_j: Vec2::zeros(),
-            omega_j: R::ZERO,
-        };
         let mut force = Vec2::zeros();
         let mut torque = R::ZERO;
         let mut count = 0;
@@ -1101,7 +1095,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                         _ => ContactHistory::NEW,
                     };
                     let hist = table.push(code, prev)?;
-                    let out = r.wall_contact(&geom, &kin, hist, dt);
+                    let out = r.wall_contact(&geom, hist, dt);
                     force += out.force_on_i;
                     torque += out.torque_on_i;
                     elastic += out.elastic_energy;
@@ -1121,12 +1115,6 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         }
         let dt = self.p.dt;
         let r = self.rover;
-        let kin = Kinematics {
-            v_i: r.vel,
-            omega_i: r.omega,
-            v_j: Vec2::zeros(),
-            omega_j: R::ZERO,
-        };
         let mut force = Vec2::zeros();
         let mut torque = R::ZERO;
         let mut count = 0;
@@ -1147,7 +1135,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     *hist = ContactHistory::NEW;
                 }
                 live |= bit;
-                let out = r.wall_contact(&geom, &kin, hist, dt);
+                let out = r.wall_contact(&geom, hist, dt);
                 force += out.force_on_i;
                 torque += out.torque_on_i;
                 elastic += out.elastic_energy;

@@ -18,10 +18,13 @@ use hop_tests::{e_star, rel_err, sphere_mass};
 
 type W<Rl> = World<Rl, 4, 4, 4096>;
 
-fn roll<Rl: Real>(mu_r: f64, v0: f64) -> (f64, f64, f64, f64) {
-    let r = 6.3e-4;
-    let g = 9.81;
-    let mat = Material::sand(0.5, mu_r);
+const R: f64 = 6.3e-4;
+const G: f64 = 9.81;
+
+/// A world with one sphere of `mat` resting on the floor at its static Hertz overlap
+/// (m g = 4/3 E* √R δ^{3/2}) at x = 5 mm, launched rolling at `v0` (ω = −v0/R).
+fn rolling_sphere<Rl: Real>(mat: Material, v0: f64) -> Box<W<Rl>> {
+    let (r, g) = (R, G);
     let cfg = WorldConfig {
         sand: mat,
         wall: mat,
@@ -37,17 +40,24 @@ fn roll<Rl: Real>(mu_r: f64, v0: f64) -> (f64, f64, f64, f64) {
     };
     let mut w: Box<W<Rl>> = bytemuck::zeroed_box();
     w.configure(&cfg).unwrap();
-    // rest at the static Hertz overlap m g = 4/3 E* √R δ^{3/2}
     let m = sphere_mass(r, mat.density);
     let delta = (m * g / (4.0 / 3.0 * e_star(&mat, &mat) * r.sqrt())).powf(2.0 / 3.0);
-    let x0 = 0.005;
     w.add_sphere(
-        Vec2::new(Rl::from_f64(x0), Rl::from_f64(r - delta)),
+        Vec2::new(Rl::from_f64(X0), Rl::from_f64(r - delta)),
         Rl::from_f64(r),
     )
     .unwrap();
     w.grains_mut().vel[0] = Vec2::new(Rl::from_f64(v0), Rl::ZERO);
     w.grains_mut().omega[0] = Rl::from_f64(-v0 / r);
+    w
+}
+
+/// Where [`rolling_sphere`] starts (m).
+const X0: f64 = 0.005;
+
+fn roll<Rl: Real>(mu_r: f64, v0: f64) -> (f64, f64, f64, f64) {
+    let (g, x0) = (G, X0);
+    let mut w = rolling_sphere::<Rl>(Material::sand(0.5, mu_r), v0);
     let a = mu_r * g / 1.4;
     let t_pred = v0 / a;
     let s_pred = v0 * v0 / (2.0 * a);
@@ -95,31 +105,10 @@ fn rolling_stop_f32() {
 /// rolling spring: the spin amplitude over the last `window` of `duration` (s), as a
 /// fraction of the initial spin.
 fn residual_rocking(eta_r: f64, duration: f64, window: f64) -> f64 {
-    let r = 6.3e-4;
-    let g = 9.81;
     let mut mat = Material::sand(0.5, 0.2);
     mat.rolling_damping = eta_r;
-    let cfg = WorldConfig {
-        sand: mat,
-        wall: mat,
-        damping: DampingModel::Calibrated,
-        width: 0.06,
-        height: 0.004,
-        gravity: g,
-        min_radius: r,
-        max_radius: r,
-        time_step: TimeStep::RayleighFraction(0.15),
-        max_speed: 10.0,
-        coarse_grain: 1.0,
-    };
-    let mut w: Box<W<f64>> = bytemuck::zeroed_box();
-    w.configure(&cfg).unwrap();
-    let m = sphere_mass(r, mat.density);
-    let delta = (m * g / (4.0 / 3.0 * e_star(&mat, &mat) * r.sqrt())).powf(2.0 / 3.0);
-    w.add_sphere(Vec2::new(0.005, r - delta), r).unwrap();
     let v0 = 0.01;
-    w.grains_mut().vel[0] = Vec2::new(v0, 0.0);
-    w.grains_mut().omega[0] = -v0 / r;
+    let mut w = rolling_sphere::<f64>(mat, v0);
     let steps = (duration / w.dt()) as u64;
     let tail = (window / w.dt()) as u64;
     let mut amplitude = 0.0f64;
@@ -129,7 +118,7 @@ fn residual_rocking(eta_r: f64, duration: f64, window: f64) -> f64 {
             amplitude = amplitude.max(w.grains().omega[0].abs());
         }
     }
-    amplitude / (v0 / r)
+    amplitude / (v0 / R)
 }
 
 /// Without rolling damping (the seed's) a sphere stopped by rolling resistance keeps
