@@ -828,7 +828,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             let (cx, cy) = self.grid.coords(&pi);
             let mut touching = heapless::Vec::<(u32, ContactGeometry<R>), MAX_PER_OWNER>::new();
             for &j in self.neighbours.partners(i) {
-                let ju = listed::<N>(j.into())?;
+                let ju = listed::<N>(usize::from(j))?;
                 let pj = self.grains.pos[ju];
                 let Some(geom) = sphere_sphere(&pi, ri, &pj, self.grains.radius[ju]) else {
                     continue;
@@ -844,7 +844,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             }
             sort_by_rank(&mut touching);
             for (rank, geom) in &touching {
-                let j = listed::<N>(rank & 0xffff)?;
+                let j = listed::<N>((rank & 0xffff) as usize)?;
                 check_penetration(geom, geom.r_star, i)?;
                 let (mi, mj) = (self.grains.mass(i), self.grains.mass(j));
                 let kin = Kinematics {
@@ -985,6 +985,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let mut torque = R::ZERO;
         let mut count = 0;
         let mut elastic = R::ZERO;
+        let i = listed::<N>(i)?;
         let pi = self.grains.pos[i];
         let ri = self.grains.radius[i];
         let rover = &self.rover;
@@ -1239,12 +1240,12 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     }
 }
 
-/// A sphere index taken from the neighbour list, checked below N. The list only holds
-/// indices below `len()` ≤ N; the check states it where the compiler can see it, so the
-/// accesses it guards have no bounds checks (and no panic paths, `tests/firmware-flight`).
+/// A sphere index (from the neighbour list, or the sphere being visited) checked below N.
+/// Every such index is below `len()` ≤ N; the check states it where the compiler can see
+/// it, so the accesses it guards have no bounds checks (and no panic paths,
+/// `tests/firmware-flight`).
 #[inline]
-fn listed<const N: usize>(j: u32) -> Result<usize, StepError> {
-    let j = j as usize;
+fn listed<const N: usize>(j: usize) -> Result<usize, StepError> {
     if j < N {
         Ok(j)
     } else {
