@@ -21,8 +21,9 @@ step "fmt and clippy of the flight firmware crate (the panic-never proof, thumbv
 (cd tests/firmware-flight && cargo fmt -- --check && env -u RUSTFLAGS cargo clippy --bins -- -D warnings)
 step "cargo doc (hop-core, warnings denied)"
 RUSTDOCFLAGS="-D warnings" cargo doc -p hop-core --no-deps -q
-step "core/fuzz/Cargo.lock is current (the fuzz workspace; no nightly needed)"
+step "the fuzz workspaces' Cargo.lock files are current (core/fuzz, host_tools/fuzz; no nightly needed)"
 cargo metadata --locked --format-version 1 --manifest-path core/fuzz/Cargo.toml >/dev/null
+cargo metadata --locked --format-version 1 --manifest-path host_tools/fuzz/Cargo.toml >/dev/null
 step "cargo test --workspace (QEMU required), in two lanes"
 # `cargo test` runs its test binaries one after another, and the on-target ones spend
 # minutes in one thread (QEMU runs, beds rebuilt for fixture checks). Built once, the
