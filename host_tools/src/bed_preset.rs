@@ -4,10 +4,11 @@
 //! provenance.
 //!
 //! ```text
-//! patch                                 2 400 spheres, 0.16 m (the quick tables)
+//! patch                                 2 400 spheres, 0.16 m (simulate's default)
 //! paper                                 16 081 spheres, 0.40 m (the study's bed)
 //! onboard                               the firmware's reduced patch (hop_core::onboard)
-//! graded                                the graded patch (hop_core::onboard::graded_patch_bed)
+//! graded                                the graded patch (hop_core::onboard::graded_patch_bed;
+//!                                       the quick tables)
 //! spheres=1000,width=0.16,coarse=2.5    a custom patch
 //! spheres=1400,width=0.16,substrate=3,surface=800
 //!                                       a graded patch: 800 fine spheres on top of
@@ -109,13 +110,14 @@ impl Ord for BedSpec {
 /// The sand bed a hop runs on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum BedPreset {
-    /// The reduced patch of the quick tables: 2 400 spheres in 0.16 m (≈2.4 cm deep).
+    /// The reduced patch of `simulate`'s default: 2 400 spheres in 0.16 m (≈2.4 cm deep).
     Patch,
     /// The study's full bed (16 081 spheres, 0.40 m wide, ≈6.4 cm deep).
     Paper,
     /// The firmware's reduced patch, exactly as `hop_core::onboard::patch_bed` defines it.
     Onboard,
-    /// The graded patch, exactly as `hop_core::onboard::graded_patch_bed` defines it.
+    /// The graded patch, exactly as `hop_core::onboard::graded_patch_bed` defines it (the
+    /// quick tables' bed).
     Graded,
     /// Any other patch.
     Custom(BedSpec),

@@ -121,7 +121,7 @@ fn dry_run_and_sweep_file() {
     let o = host_tools(&["build-table", "--dry-run", "--shard", "2/3"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("preset=quick bed=patch"),
+        stderr(&o).contains("preset=quick bed=graded"),
         "{}",
         stderr(&o)
     );

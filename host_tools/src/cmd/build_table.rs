@@ -23,8 +23,8 @@ pub const EXIT_INCOMPLETE: u8 = 3;
 /// one share of the runs is computed; `host-tools merge` joins the shard folders.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Defaults for the whole sweep: `quick` (patch bed, a few ω and μ) or `paper` (the
-    /// study's grid on the full bed).
+    /// Defaults for the whole sweep: `quick` (graded patch bed, a few ω and μ) or `paper`
+    /// (the study's grid on the full bed).
     #[arg(long)]
     pub preset: Option<String>,
     /// Torquer speeds ω in rad/s: a list `500,1000,2000` or a range `A:B:N` (N points from

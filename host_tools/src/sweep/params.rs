@@ -17,7 +17,8 @@ pub use crate::bed_preset::BedPreset;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Preset {
-    /// The default: patch bed, a handful of ω and μ values, two seeds.
+    /// The default: the graded patch (the firmware's accurate bed, 2 630 spheres), a
+    /// handful of ω and μ values, two seeds.
     Quick,
     /// The study's grid on the full bed: ω 500–2000 rad/s, μ 0.1–0.7, μ_r 0.1–0.3,
     /// g 10⁻⁵ and 10⁻³ m/s².
@@ -40,7 +41,7 @@ impl Preset {
                 g: ax(AxisKind::G, &[1e-4]),
                 seeds: 2,
                 seed_base: 0,
-                bed: BedPreset::Patch,
+                bed: BedPreset::Graded,
                 law: LawChoice::SEED,
                 rover: RoverShape::Smooth,
             },
