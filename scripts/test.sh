@@ -12,12 +12,12 @@ step "cargo fmt --check"
 cargo fmt --all -- --check
 step "cargo clippy (host workspace, all targets)"
 cargo clippy --workspace --all-targets -- -D warnings
-step "no_std build of hop-core for thumbv7em-none-eabihf (features: none, defmt)"
-cargo build -p hop-core --target thumbv7em-none-eabihf
-cargo build -p hop-core --target thumbv7em-none-eabihf --features defmt
-step "clippy of the firmware crate (thumbv7em-none-eabihf)"
+# The no_std builds of hop-core for thumbv7em-none-eabihf are the firmware crates' own:
+# clippy of tests/firmware checks hop-core with `defmt`, clippy of tests/firmware-flight
+# without it, and the on-target lane's release builds of both compile and link it.
+step "clippy of the firmware crate (thumbv7em-none-eabihf, hop-core with defmt)"
 (cd tests/firmware && env -u RUSTFLAGS cargo clippy --all-targets -- -D warnings)
-step "fmt and clippy of the flight firmware crate (the panic-never proof, thumbv7em-none-eabihf)"
+step "fmt and clippy of the flight firmware crate (the panic-never proof, thumbv7em-none-eabihf, hop-core without defmt)"
 (cd tests/firmware-flight && cargo fmt -- --check && env -u RUSTFLAGS cargo clippy --bins -- -D warnings)
 step "cargo doc (hop-core, warnings denied)"
 RUSTDOCFLAGS="-D warnings" cargo doc -p hop-core --no-deps -q

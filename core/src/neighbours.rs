@@ -16,7 +16,7 @@
 //! r_i + r_j + s ≤ 2 r_max + s can lie two cells apart: for a sphere closer than
 //! 2 r_max + s − (cell side) to an edge of its cell the build also scans the row or column
 //! of cells beyond the neighbouring one on that side (a scan of the 3 × 3 only leaves out
-//! pairs that then close the skin: `tests/tests/neighbour_list.rs`).
+//! pairs that then close the skin: `tests/tests/verify/neighbour_list.rs`).
 //!
 //! **Order.** Candidates are listed in the grid's scan order at build time (cells in row
 //! order around i, indices increasing within a cell). The world resolves the touching

@@ -1,6 +1,6 @@
 //! `table.bin`: round trip, and every single-byte change or truncation is rejected.
 
-mod common;
+use crate::common;
 
 use common::{Synthetic, tmp};
 use host_tools::sweep::params::{ParamOverrides, resolve_params};

@@ -1,7 +1,7 @@
 //! Issue 20: input checked before work, checked seed arithmetic, safe writes and output
 //! folder guards, checksummed journals, clear messages.
 
-mod common;
+use crate::common;
 
 use common::{Synthetic, bin, read, tiny_params, tmp};
 use host_tools::seed_pool::{pool_tables, read_sweep_table};

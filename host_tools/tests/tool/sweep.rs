@@ -1,7 +1,7 @@
 //! Sweep machinery against a synthetic evaluator: determinism, resume, shards, journal
 //! damage. The tables must be bit-identical (`table.bin` and `table.csv` bytes).
 
-mod common;
+use crate::common;
 
 use common::{Synthetic, read, tiny_params, tmp};
 use host_tools::sweep::journal::JOURNAL_FILE;

@@ -1,6 +1,5 @@
 //! Test helpers: a synthetic, deterministic evaluator (tests only — never the binary's
 //! default) and small sweeps.
-#![allow(dead_code)]
 
 use host_tools::sweep::params::{ParamOverrides, resolve_params};
 use host_tools::sweep::run::Provenance;

@@ -1,6 +1,6 @@
 //! The `host-tools` binary: argument errors, inspect, plot, table damage.
 
-mod common;
+use crate::common;
 
 use common::{Synthetic, bin, read, tiny_params, tmp};
 use host_tools::sweep::{RunOptions, run_sweep};
