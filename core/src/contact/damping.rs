@@ -110,14 +110,26 @@ mod tests {
     fn elastic_impact_rebounds_at_one() {
         assert!((achieved_restitution(0.0) - 1.0).abs() < 1e-6);
     }
+    /// The seed's e → β formula (derived for a linear spring) under-damps the Hertz
+    /// contact: every e rebounds higher than asked (0.253 for 0.1, 0.550 for 0.5,
+    /// 0.902 for 0.9), the mapping stays increasing, and the excess shrinks towards
+    /// e = 1.
     #[test]
-    fn print_seed_mapping() {
-        for e in [0.1, 0.3, 0.5, 0.7, 0.9] {
-            std::println!(
-                "e={e} seed achieves {:.5}",
-                achieved_restitution(seed_beta(e))
-            );
+    fn seed_mapping_over_rebounds_less_towards_elastic() {
+        let es = [0.1, 0.3, 0.5, 0.7, 0.9];
+        let achieved = es.map(|e| achieved_restitution(seed_beta(e)));
+        for (e, a) in es.iter().zip(achieved) {
+            assert!(a > *e && a <= 1.0, "e={e}: achieved {a}");
         }
+        for w in achieved.windows(2) {
+            assert!(w[1] > w[0], "not increasing: {achieved:?}");
+        }
+        let excess = es.iter().zip(achieved).map(|(e, a)| a - e);
+        let excess: std::vec::Vec<f64> = excess.collect();
+        for w in excess.windows(2) {
+            assert!(w[1] < w[0], "excess not shrinking: {excess:?}");
+        }
+        assert!((achieved[2] - 0.550).abs() < 1e-3, "e=0.5: {}", achieved[2]);
     }
     #[test]
     fn calibrated_mapping_hits_e() {
