@@ -3,6 +3,8 @@
 
 use core::fmt;
 
+use crate::range::RangeError;
+
 /// An invalid physical or numerical parameter (one variant per rule).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -56,11 +58,27 @@ pub enum ParamError {
     /// The coarse-grain factor of a graded bed must be 1, or finite with F · r_min > r_max
     /// (disjoint species), and the surface layer must leave room for the substrate.
     CoarseGrain,
+    /// A value outside its quantity's physical range ([`crate::range`]): which quantity,
+    /// its range and the value.
+    OutOfRange(RangeError),
+}
+
+impl From<RangeError> for ParamError {
+    fn from(e: RangeError) -> Self {
+        ParamError::OutOfRange(e)
+    }
+}
+
+impl From<RangeError> for SetupError {
+    fn from(e: RangeError) -> Self {
+        SetupError::Param(ParamError::OutOfRange(e))
+    }
 }
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let s = match self {
+            ParamError::OutOfRange(e) => return e.fmt(f),
             ParamError::YoungModulus => "Young's modulus must be finite and positive",
             ParamError::PoissonRatio => "Poisson's ratio must lie in (-1, 0.5)",
             ParamError::Density => "density must be finite and positive",

@@ -25,6 +25,7 @@
 pub mod math;
 pub mod onboard;
 pub mod planner;
+pub mod range;
 pub mod table;
 
 pub use math::{Real, Vec2};
@@ -38,6 +39,7 @@ pub mod world;
 
 pub use error::{Capacity, CapacityError, ParamError, SetupError, StepError};
 pub use material::Material;
+pub use range::{Range, RangeError};
 pub use world::{World, WorldConfig};
 pub mod bed;
 pub mod hop;

@@ -8,6 +8,29 @@
 
 use crate::contact::tangential::TangentialModel;
 use crate::error::ParamError;
+use crate::range::{Range, RangeError};
+
+/// Young's modulus E of a grain, wall or skin: from the study's softened sand (5 × 10⁷ Pa,
+/// the DEM's usual stand-in for quartz) down to loose aggregates and up to stiffer than
+/// any rock or metal the rover meets (DESIGN §2.8).
+pub static YOUNG_MODULUS: Range = Range::closed("Young's modulus E", "Pa", 1.0e6, 1.0e12);
+/// Poisson's ratio ν: solids of the mission are not auxetic, and ν = 0.5 (incompressible)
+/// has no shear stiffness left in the mixing rule.
+pub static POISSON_RATIO: Range = Range::open_high("Poisson's ratio ν", "", 0.0, 0.5);
+/// Density ρ: porous aggregates (500 kg/m³) to iron-rich grains (10 000 kg/m³).
+pub static DENSITY: Range = Range::closed("density ρ", "kg/m³", 500.0, 1.0e4);
+/// Normal restitution e: below 0.05 the damping is critical many times over and the
+/// calibrated mapping leaves its bracket; 1 is elastic.
+pub static RESTITUTION: Range = Range::closed("restitution e", "", 0.05, 1.0);
+/// Coulomb friction μ of sand on sand and on the rover: from polished, almost
+/// frictionless grains (0.01) to interlocking angular regolith (2, a 63° friction angle).
+/// μ = 0 has no hop on sand to compute: the rover's edge would slip without end.
+pub static FRICTION: Range = Range::closed("sand friction μ", "", 0.01, 2.0);
+/// Rolling friction μ_r (EPSD, a lever in units of R*): 0 for smooth spheres, at most 1
+/// (a resisting moment as large as the contact force times the contact's radius).
+pub static ROLLING_FRICTION: Range = Range::closed("rolling friction μ_r", "", 0.0, 1.0);
+/// Viscous rolling damping ratio η_r: none to critical.
+pub static ROLLING_DAMPING: Range = Range::closed("rolling damping ratio η_r", "", 0.0, 1.0);
 
 /// Elastic and frictional properties of a solid (a sand grain, a wall, the rover's skin).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -118,6 +141,22 @@ impl Material {
         if !(self.rolling_damping >= 0.0 && self.rolling_damping <= 1.0) {
             return Err(ParamError::RollingDamping);
         }
+        Ok(())
+    }
+
+    /// Check every field against its physical range (DESIGN §2.8): stricter than
+    /// [`Self::validate`], which states what the engine can integrate.
+    ///
+    /// # Errors
+    /// The first field outside its range.
+    pub fn check_ranges(&self) -> Result<(), RangeError> {
+        YOUNG_MODULUS.check(self.young)?;
+        POISSON_RATIO.check(self.poisson)?;
+        DENSITY.check(self.density)?;
+        RESTITUTION.check(self.restitution)?;
+        FRICTION.check(self.friction)?;
+        ROLLING_FRICTION.check(self.rolling_friction)?;
+        ROLLING_DAMPING.check(self.rolling_damping)?;
         Ok(())
     }
 
@@ -262,5 +301,77 @@ mod tests {
             assert_eq!(m.validate(), Err(e));
         }
         assert_eq!(ok.validate(), Ok(()));
+    }
+    #[test]
+    fn the_study_sand_lies_in_every_range_and_each_field_is_checked() {
+        for (mu, mu_r) in [(0.1, 0.1), (0.5, 0.2), (0.7, 0.3), (0.5, 0.0)] {
+            assert_eq!(Material::sand(mu, mu_r).check_ranges(), Ok(()));
+        }
+        let ok = Material::sand(0.5, 0.2);
+        let cases: [(Material, &'static Range); 9] = [
+            (Material { young: 1.0e5, ..ok }, &YOUNG_MODULUS),
+            (
+                Material {
+                    poisson: -0.1,
+                    ..ok
+                },
+                &POISSON_RATIO,
+            ),
+            (
+                Material {
+                    density: 1.0e5,
+                    ..ok
+                },
+                &DENSITY,
+            ),
+            (
+                Material {
+                    restitution: 0.01,
+                    ..ok
+                },
+                &RESTITUTION,
+            ),
+            (
+                Material {
+                    friction: 0.0,
+                    ..ok
+                },
+                &FRICTION,
+            ),
+            (
+                Material {
+                    friction: 1.0e308,
+                    ..ok
+                },
+                &FRICTION,
+            ),
+            (
+                Material {
+                    friction: 4.9e-324,
+                    ..ok
+                },
+                &FRICTION,
+            ),
+            (
+                Material {
+                    rolling_friction: 1.5,
+                    ..ok
+                },
+                &ROLLING_FRICTION,
+            ),
+            (
+                Material {
+                    rolling_damping: f64::NAN,
+                    ..ok
+                },
+                &ROLLING_DAMPING,
+            ),
+        ];
+        for (m, r) in cases {
+            let e = m.check_ranges().unwrap_err();
+            assert_eq!(e.range, r, "{e}");
+        }
+        // The engine still integrates what the theory tests use (μ = 0, e = 1).
+        assert_eq!(Material::sand(0.0, 0.0).validate(), Ok(()));
     }
 }

@@ -16,6 +16,23 @@ use crate::contact::{ContactHistory, PairLaw};
 use crate::error::ParamError;
 use crate::material::Material;
 use crate::math::{Real, Vec2, lit};
+use crate::range::{Range, RangeError};
+
+/// Side a of the rover's cube: the mission's 5 cm rover, and bodies from 2 to 20 cm
+/// (DESIGN §2.8); the bed must also be wider than the circle it sweeps.
+pub static ROVER_SIDE: Range = Range::closed("rover side a", "m", 0.02, 0.2);
+/// Mass M of the rover: 0.1 to 10 kg about the mission's 1 kg.
+pub static ROVER_MASS: Range = Range::closed("rover mass M", "kg", 0.1, 10.0);
+/// Corner radius r_c of the rover (the mission's 1 mm); it must also stay below a/2.
+pub static CORNER_RADIUS: Range = Range::closed("rover corner radius r_c", "m", 1.0e-4, 0.01);
+/// Magnitude |ω| of the commanded wheel speed (its sign is the hop direction): from a
+/// wheel that barely turns the rover at 10⁻⁶ m/s² (10 rad/s) to beyond any reaction
+/// wheel of its size (10⁴ rad/s, 95 000 rpm; the study sweeps 500–2000).
+pub static TORQUER_SPEED: Range = Range::closed("torquer speed |ω|", "rad/s", 10.0, 1.0e4);
+/// Wheel inertia I_w (the mission's 5 × 10⁻⁵ kg m²).
+pub static WHEEL_INERTIA: Range = Range::closed("wheel inertia I_w", "kg m²", 1.0e-7, 1.0e-2);
+/// Spin-up time t_s of the wheel (the mission's 10 ms): from 0.1 ms to 1 s.
+pub static SPIN_UP_TIME: Range = Range::closed("spin-up time t_s", "s", 1.0e-4, 1.0);
 
 /// Bits of [`RoverBody::wall_live`] for corner contacts with the left or right wall
 /// (index corner × 3 + wall, walls 1 and 2).
@@ -84,6 +101,18 @@ impl RoverParams {
         }
         self.material.validate()
     }
+
+    /// Check side, mass, corner radius and skin material against their ranges
+    /// (DESIGN §2.8).
+    ///
+    /// # Errors
+    /// The first quantity outside its range.
+    pub fn check_ranges(&self) -> Result<(), RangeError> {
+        ROVER_SIDE.check(self.side)?;
+        ROVER_MASS.check(self.mass)?;
+        CORNER_RADIUS.check(self.corner_radius)?;
+        self.material.check_ranges()
+    }
 }
 
 /// The internal torquer (reaction wheel), full-size values.
@@ -122,6 +151,22 @@ impl TorquerParams {
         if !(self.spin_up_time.is_finite() && self.spin_up_time > 0.0) {
             return Err(ParamError::Torquer);
         }
+        Ok(())
+    }
+
+    /// Check |ω|, I_w and t_s against their ranges (DESIGN §2.8).
+    ///
+    /// # Errors
+    /// The first quantity outside its range (for ω, the error carries the signed value).
+    pub fn check_ranges(&self) -> Result<(), RangeError> {
+        TORQUER_SPEED
+            .check(libm::fabs(self.omega))
+            .map_err(|e| RangeError {
+                value: self.omega,
+                ..e
+            })?;
+        WHEEL_INERTIA.check(self.wheel_inertia)?;
+        SPIN_UP_TIME.check(self.spin_up_time)?;
         Ok(())
     }
 

@@ -20,7 +20,38 @@ use crate::grid::Grid;
 use crate::material::Material;
 use crate::math::{Digest, Real, Vec2, lit};
 use crate::neighbours::{NeighbourList, SKIN_FRACTION};
+use crate::range::{Range, RangeError};
 use crate::rover::{RoverBody, TorquerParams};
+
+/// Gravity g of a scenario, and of a bed's preparation: from a kilometre-sized asteroid
+/// (10⁻⁶ m/s²) to the Earth (9.81) (DESIGN §2.8).
+pub static GRAVITY: Range = Range::closed("gravity g", "m/s²", 1.0e-6, 10.0);
+/// The fraction f of the Rayleigh time in [`TimeStep::RayleighFraction`]: above 1 the
+/// step cannot be stable (the engine's rule); below 0.01 a hop costs a hundred times
+/// the default's steps and gains nothing in accuracy (the law's errors do not move
+/// between Δt = t_c/400 and t_c/1600, DESIGN §2.2).
+pub static RAYLEIGH_FRACTION: Range = Range::closed(
+    "time step as a fraction of the Rayleigh time",
+    "",
+    0.01,
+    1.0,
+);
+/// A fixed time step Δt ([`TimeStep::Fixed`]); the engine further refuses one above the
+/// Rayleigh time of the smallest sphere.
+pub static FIXED_TIME_STEP: Range = Range::closed("time step Δt", "s", 1.0e-9, 1.0e-3);
+
+impl TimeStep {
+    /// Check the rule's number against its range.
+    ///
+    /// # Errors
+    /// [`RAYLEIGH_FRACTION`] or [`FIXED_TIME_STEP`] refused.
+    pub fn check_range(&self) -> Result<(), RangeError> {
+        match *self {
+            TimeStep::RayleighFraction(f) => RAYLEIGH_FRACTION.check(f).map(|_| ()),
+            TimeStep::Fixed(dt) => FIXED_TIME_STEP.check(dt).map(|_| ()),
+        }
+    }
+}
 
 /// How the time step is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

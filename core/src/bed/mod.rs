@@ -16,7 +16,45 @@ use crate::contact::damping::DampingModel;
 use crate::error::{Capacity, CapacityError, ParamError, SetupError, StepError};
 use crate::material::Material;
 use crate::math::{Real, Vec2, lit};
-use crate::world::{TimeStep, World, WorldConfig};
+use crate::range::{Range, RangeError};
+use crate::world::{GRAVITY, TimeStep, World, WorldConfig};
+
+/// Mean sphere radius r̄ of a bed's (fine) sand: the study's 0.63 mm and coarse-grained
+/// stand-ins for it, from 0.05 mm (fine sand) to 5 mm (pebbles a centimetre across, a
+/// fifth of the rover's side) (DESIGN §2.8).
+pub static MEAN_RADIUS: Range = Range::closed("mean sphere radius r̄", "m", 5.0e-5, 5.0e-3);
+/// Relative spread of the radii, uniform in r̄(1 ± spread): the study's ±10 %, at most
+/// ±30 % (the engine's own rule stops below ±50 %).
+pub static RADIUS_SPREAD: Range = Range::closed("radius spread", "", 0.0, 0.3);
+/// Width W of the bed's box: a few rover sides up to 2 m; the rover's swept circle
+/// must also fit.
+pub static BED_WIDTH: Range = Range::closed("bed width W", "m", 0.02, 2.0);
+/// Depth of a bed in spheres per lattice column (its spheres over the columns of each
+/// layer's lattice, the fine layer and the substrate added): a bed under three spheres
+/// deep leaves the rover on the box's floor, a rigid-ground hop reported as one on sand.
+pub static BED_DEPTH: Range = Range::closed(
+    "bed depth (spheres per lattice column)",
+    "",
+    3.0,
+    f64::INFINITY,
+);
+/// Radius factor F of a graded bed's coarse substrate (the study's 3 and 4): up to 10,
+/// and above (1 + spread)/(1 − spread) so that the species stay apart (the engine's rule).
+pub static SUBSTRATE_GRAIN: Range = Range::open_low("substrate grain factor F", "", 1.0, 10.0);
+/// Settling time limits of a bed (minimum and maximum): up to 10 s (the study's 20 ms
+/// and 2 s).
+pub static SETTLE_TIME: Range = Range::closed("bed settling time", "s", 0.0, 10.0);
+/// Relaxation of a bed under the ramp to the scenario gravity: up to 10 s (8 s per metre
+/// of lattice depth; 0.64 s for the study's bed).
+pub static RELAX_TIME: Range = Range::closed("bed relaxation time", "s", 0.0, 10.0);
+/// Steps of a bed's preparation: its settling phases (two for a graded bed) at their
+/// maximum time and its relaxation, over Δt. The bound keeps every preparation finite.
+pub static BED_STEPS: Range = Range::closed(
+    "bed preparation steps ((settling phases × maximum settling time + relaxation time) / Δt)",
+    "",
+    1.0,
+    2.0e7,
+);
 
 pub mod file;
 pub use file::{
@@ -207,6 +245,43 @@ impl BedParams {
         p
     }
 
+    /// Check every quantity of the bed against its physical range (DESIGN §2.8): the sand
+    /// and wall materials, mean radius, spread, width, depth, substrate factor, gravities,
+    /// time step, settling and relaxation times, and the preparation's step count. Stricter
+    /// than the rules [`build_bed`] applies, which state what the engine can build.
+    ///
+    /// # Errors
+    /// [`ParamError::OutOfRange`] for the first quantity outside its range, or the
+    /// engine's own [`ParamError`] for an inconsistent bed.
+    pub fn check_ranges(&self) -> Result<(), ParamError> {
+        self.sand.check_ranges()?;
+        self.wall.check_ranges()?;
+        MEAN_RADIUS.check(self.mean_radius)?;
+        RADIUS_SPREAD.check(self.radius_spread)?;
+        BED_WIDTH.check(self.width)?;
+        if self.is_graded() {
+            SUBSTRATE_GRAIN.check(self.substrate_grain)?;
+        }
+        GRAVITY.check(self.prep_gravity)?;
+        GRAVITY.check(self.gravity)?;
+        self.time_step.check_range()?;
+        SETTLE_TIME.check(self.min_settle_time)?;
+        SETTLE_TIME.check(self.max_settle_time)?;
+        RELAX_TIME.check(self.relax_time)?;
+        let l = self.lattice()?;
+        BED_DEPTH.check(l.depth())?;
+        self.preparation_steps(self.world_config()?.dt()?)?;
+        Ok(())
+    }
+
+    /// Steps of the preparation at time step `dt`, checked against [`BED_STEPS`].
+    fn preparation_steps(&self, dt: f64) -> Result<f64, RangeError> {
+        let phases = if self.is_graded() { 2.0 } else { 1.0 };
+        BED_STEPS.check(libm::ceil(
+            (phases * self.max_settle_time + self.relax_time) / dt,
+        ))
+    }
+
     /// The world configuration of this bed (domain height from the lattice plus headroom).
     ///
     /// # Errors
@@ -381,6 +456,15 @@ struct Lattice {
     substrate: Option<Layer>,
     shoulders: Option<[Layer; 2]>,
     top: f64,
+}
+
+impl Lattice {
+    /// Spheres per lattice column, the surface layer's and the substrate's added
+    /// ([`BED_DEPTH`]).
+    fn depth(&self) -> f64 {
+        let per_column = |l: &Layer| f64::from(l.count) / f64::from(l.columns.get());
+        per_column(&self.surface) + self.substrate.as_ref().map_or(0.0, per_column)
+    }
 }
 
 /// `count` spheres of mean radius `mean_radius` on lattice sites in rows from `y0` up,
@@ -669,6 +753,9 @@ pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C:
 ) -> Result<BedReport, BedError> {
     place_lattice(world, params)?;
     let dt = world.dt().to_f64();
+    params
+        .preparation_steps(dt)
+        .map_err(|e| BedError::Setup(e.into()))?;
     let species_threshold = |scale: f64| {
         let r = scale * params.mean_radius;
         let mass = 4.0 / 3.0 * core::f64::consts::PI * r * r * r * params.sand.density / scale;

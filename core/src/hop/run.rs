@@ -4,8 +4,30 @@ use super::outcome::{HopOutcome, HopReport, HopResult, HopSample, NoHop};
 use super::release::clear_ahead;
 use crate::error::{ParamError, SetupError};
 use crate::math::{Real, Vec2, lit, norm};
+use crate::range::{Range, RangeError};
 use crate::rover::{RoverBody, RoverParams, TorquerParams};
 use crate::world::World;
+
+/// Rest on the bed before the torquer starts ([`HopParams::rest_time`]): none to 1 s
+/// (the study's 5 ms settles the rover's weight; DESIGN §2.8).
+pub static REST_TIME: Range = Range::closed("rest time", "s", 0.0, 1.0);
+/// The longest a hop is simulated after the torquer starts ([`HopParams::max_time`]):
+/// the study's hops release within 0.2 s and its limit is 2 s; beyond a minute a hop
+/// that has not released is not a hop of this rover.
+pub static MAX_TIME: Range = Range::open_low("maximum simulated time", "s", 0.0, 60.0);
+/// Look-ahead horizon of the release test ([`HopParams::horizon`]; the study's 10 ms).
+pub static HORIZON: Range = Range::closed("release look-ahead horizon", "s", 0.0, 1.0);
+/// Speed below which a rover in contact is `stuck` ([`HopParams::stuck_speed`]; the
+/// study's 10⁻⁴ m/s).
+pub static STUCK_SPEED: Range = Range::closed("stuck speed", "m/s", 0.0, 0.1);
+/// Steps of one hop, rest and maximum time together over Δt: a minute at the study's
+/// 3.31 µs step is 1.8 × 10⁷; the bound keeps every hop finite whatever Δt is.
+pub static HOP_STEPS: Range = Range::closed(
+    "hop steps ((rest time + maximum simulated time) / Δt)",
+    "",
+    1.0,
+    2.0e7,
+);
 
 /// Parameters of one hop.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -58,7 +80,45 @@ impl HopParams {
         if self.max_time <= 0.0 {
             return Err(ParamError::Threshold);
         }
+        self.check_limits()?;
         Ok(())
+    }
+
+    /// Check the run limits (rest time, maximum time, horizon, stuck speed) against their
+    /// ranges; [`Self::validate`] does, so no hop runs without end.
+    ///
+    /// # Errors
+    /// The first limit outside its range.
+    pub fn check_limits(&self) -> Result<(), RangeError> {
+        REST_TIME.check(self.rest_time)?;
+        MAX_TIME.check(self.max_time)?;
+        HORIZON.check(self.horizon)?;
+        STUCK_SPEED.check(self.stuck_speed)?;
+        Ok(())
+    }
+
+    /// Check every quantity of the hop against its physical range (DESIGN §2.8): the
+    /// rover (side, mass, corner, skin material), the torquer and the run limits.
+    /// Stricter than [`Self::validate`], which states what the engine can run.
+    ///
+    /// # Errors
+    /// The first quantity outside its range.
+    pub fn check_ranges(&self) -> Result<(), RangeError> {
+        self.rover.check_ranges()?;
+        self.torquer.check_ranges()?;
+        self.check_limits()
+    }
+
+    /// Steps of the rest and of the hop's maximum time at time step `dt`, checked against
+    /// [`HOP_STEPS`].
+    ///
+    /// # Errors
+    /// Too many steps (or a `dt` that gives no finite count).
+    pub fn steps(&self, dt: f64) -> Result<(u64, u64), RangeError> {
+        let rest = libm::ceil(self.rest_time / dt);
+        let max = libm::ceil(self.max_time / dt);
+        HOP_STEPS.check(rest + max)?;
+        Ok((rest as u64, max as u64))
     }
 }
 
@@ -112,7 +172,7 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
         ejected: world.ejected() - start_ejected,
         slab_factor: slab,
     };
-    let rest_steps = libm::ceil(hop.rest_time / dt) as u64;
+    let (rest_steps, max_steps) = hop.steps(dt)?;
     for _ in 0..rest_steps {
         if let Err(e) = world.step() {
             return Ok(report(world, HopOutcome::NoHop(NoHop::Numerical(e))));
@@ -122,7 +182,6 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
     let t0_step = world.steps();
     let angle0 = world.rover.angle.to_f64();
     let spin_steps = world.rover.torquer_steps;
-    let max_steps = libm::ceil(hop.max_time / dt) as u64;
     let swept: R = lit(hop.rover.side * core::f64::consts::FRAC_1_SQRT_2 + hop.rover.corner_radius);
     let horizon: R = lit(hop.horizon);
     let impulse_full = hop.torquer.angular_impulse();
