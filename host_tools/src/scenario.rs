@@ -5,6 +5,7 @@ use crate::sweep::BedPreset;
 use anyhow::{Context, anyhow};
 use hop_core::Material;
 use hop_core::World;
+use hop_core::range::Range;
 use hop_core::bed::{self, BedParams, BedReport};
 use hop_core::contact::tangential::TangentialModel;
 use hop_core::hop::{HopParams, HopReport, HopSample, RigidGround, run_hop, run_rigid_hop};
@@ -92,13 +93,15 @@ pub fn apply_rover(hop: &mut HopParams, shape: RoverShape, mean_radius: f64) -> 
 
 /// Check a sand scenario before any work, as the engine would refuse it minutes later:
 /// the bed's parameters, its fit in the host's world (spheres, grid cells of one
-/// largest diameter over the domain), the hop's parameters, and the rover's swept circle
-/// within the bed's width (core's `World::place_rover` rule). `simulate` and every cell
-/// of `build-table` (and its `--dry-run`) call it.
+/// largest diameter over the domain), the hop's parameters, the rover's swept circle
+/// within the bed's width (core's `World::place_rover` rule), and then every quantity
+/// against its physical range in core (`hop_core::hop::check_scenario`: materials,
+/// radii, bed depth, gravity `g`, rover, torquer, run limits and step counts).
+/// `simulate` and every cell of `build-table` (and its `--dry-run`) call it.
 ///
 /// # Errors
-/// The first refusal, naming the quantity and its limit.
-pub fn check_sand_scenario(bed: &BedParams, hop: &HopParams) -> anyhow::Result<()> {
+/// The first refusal, naming the quantity and its limit or range.
+pub fn check_sand_scenario(bed: &BedParams, hop: &HopParams, g: f64) -> anyhow::Result<()> {
     let cfg = bed
         .world_config()
         .map_err(|e| anyhow!("invalid bed: {e}"))?;
@@ -129,7 +132,77 @@ pub fn check_sand_scenario(bed: &BedParams, hop: &HopParams) -> anyhow::Result<(
             bed.width
         );
     }
+    bed.check_ranges()
+        .map_err(|e| anyhow!("invalid bed: {e}"))?;
+    hop_core::hop::check_scenario(bed, hop, g).map_err(|e| anyhow!("invalid scenario: {e}"))?;
     Ok(())
+}
+
+/// [`check_sand_scenario`] for the rigid-ground reference of `bed`'s sand at `g`
+/// (`hop_core::hop::check_rigid_scenario`).
+///
+/// # Errors
+/// The first refusal.
+pub fn check_rigid_scenario(bed: &BedParams, hop: &HopParams, g: f64) -> anyhow::Result<()> {
+    hop_core::hop::check_rigid_scenario(&rigid_ground(bed, g), hop)
+        .map_err(|e| anyhow!("invalid scenario: {e}"))
+}
+
+/// The rigid ground standing in for `bed`'s sand at gravity `g`.
+pub fn rigid_ground(bed: &BedParams, g: f64) -> RigidGround {
+    RigidGround {
+        ground: Material::sand(bed.sand.friction, bed.sand.rolling_friction),
+        gravity: g,
+        mean_radius: bed.mean_radius,
+    }
+}
+
+/// Check every cell of a sweep before its first run (and for `--dry-run`): each cell's bed
+/// and hop as [`check_sand_scenario`] refuses them, at each of the sweep's gravities.
+///
+/// # Errors
+/// The first cell refused, named by its bed, μ, μ_r and ω.
+pub fn check_sweep(params: &crate::sweep::SweepParams) -> anyhow::Result<()> {
+    for &mu in &params.mu.values {
+        for &mu_r in &params.mu_r.values {
+            for &omega in &params.omega.values {
+                let mut bed = bed_params(params.bed, mu, mu_r, params.seed_base);
+                let mut hop = hop_params(mu, mu_r, omega);
+                apply_law(&mut bed, &mut hop, params.law);
+                apply_rover(&mut hop, params.rover, bed.mean_radius)?;
+                for &g in &params.g.values {
+                    check_sand_scenario(&bed, &hop, g).map_err(|e| {
+                        anyhow!(
+                            "bed {} at mu {mu}, mu_r {mu_r}, omega {omega}, g {g}: {e:#}",
+                            params.bed
+                        )
+                    })?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Check a value given on the command line or in a file against its physical range in
+/// core, naming where it came from: `--mu: sand friction μ must lie in [0.01, 2], got 0`.
+///
+/// # Errors
+/// The value is outside the range.
+pub fn check_range(from: &str, range: &'static Range, v: f64) -> anyhow::Result<f64> {
+    range.check(v).map_err(|e| anyhow!("{from}: {e}"))
+}
+
+/// [`check_range`] for a torquer speed ω, whose sign is the direction: its magnitude is
+/// checked against `hop_core::rover::TORQUER_SPEED`.
+///
+/// # Errors
+/// |ω| outside the range.
+pub fn check_omega(from: &str, omega: f64) -> anyhow::Result<f64> {
+    hop_core::rover::TorquerParams::study(omega)
+        .check_ranges()
+        .map_err(|e| anyhow!("{from}: {e}"))?;
+    Ok(omega)
 }
 
 /// Give the sand, the walls and the rover's skin the contact law's choices `law` (the
@@ -152,10 +225,12 @@ pub fn parse_tangential(name: &str) -> anyhow::Result<TangentialModel> {
 }
 
 /// The contact law's choices from an optional spring name and rolling damping ratio
-/// (missing ones are the seed's), checked.
+/// (missing ones are the seed's), checked; `damping_from` names where the ratio came from
+/// in a refusal.
 pub fn law_choice(
     tangential: Option<&str>,
     rolling_damping: Option<f64>,
+    damping_from: &str,
 ) -> anyhow::Result<LawChoice> {
     let law = LawChoice {
         tangential: tangential
@@ -164,12 +239,11 @@ pub fn law_choice(
             .unwrap_or_default(),
         rolling_damping: rolling_damping.unwrap_or(0.0),
     };
-    if !(law.rolling_damping >= 0.0 && law.rolling_damping <= 1.0) {
-        anyhow::bail!(
-            "the rolling damping ratio must be in [0, 1], got {}",
-            law.rolling_damping
-        );
-    }
+    check_range(
+        damping_from,
+        &hop_core::material::ROLLING_DAMPING,
+        law.rolling_damping,
+    )?;
     Ok(law)
 }
 
@@ -337,11 +411,7 @@ pub fn simulate_hop(
         }
         Ground::Rigid => {
             let mut world = new_world();
-            let rg = RigidGround {
-                ground: Material::sand(bed.sand.friction, bed.sand.rolling_friction),
-                gravity: g,
-                mean_radius: bed.mean_radius,
-            };
+            let rg = rigid_ground(bed, g);
             let r = run_rigid_hop(&mut *world, &rg, hop, observe).map_err(|e| anyhow!("{e}"))?;
             Ok((r, None, world))
         }

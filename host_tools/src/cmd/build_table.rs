@@ -2,7 +2,6 @@
 
 use crate::evaluator::{EvalContext, make_evaluator};
 use crate::output;
-use crate::scenario::{apply_law, bed_params, check_sand_scenario, hop_params};
 use crate::sweep::params::{ParamOverrides, SweepFile, resolve_params};
 use crate::sweep::run::Grid;
 use crate::sweep::{Progress, RunOptions, Shard, SweepStatus, run_sweep};
@@ -125,23 +124,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.out.display()
     );
     // Every cell's scenario, before any run (and for --dry-run): a bed or hop the engine
-    // would refuse is refused now, not as a table of failed cells.
-    for &mu in &params.mu.values {
-        for &mu_r in &params.mu_r.values {
-            for &omega in &params.omega.values {
-                let mut bed = bed_params(params.bed, mu, mu_r, params.seed_base);
-                let mut hop = hop_params(mu, mu_r, omega);
-                apply_law(&mut bed, &mut hop, params.law);
-                crate::scenario::apply_rover(&mut hop, params.rover, bed.mean_radius)?;
-                check_sand_scenario(&bed, &hop).map_err(|e| {
-                    anyhow::anyhow!(
-                        "bed {} at mu {mu}, mu_r {mu_r}, omega {omega}: {e:#}",
-                        params.bed
-                    )
-                })?;
-            }
-        }
-    }
+    // would refuse, or a quantity outside its physical range, is refused now, not as a
+    // table of failed cells.
+    crate::scenario::check_sweep(&params)?;
     if args.dry_run {
         return Ok(ExitCode::SUCCESS);
     }

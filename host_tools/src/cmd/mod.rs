@@ -119,7 +119,17 @@ impl SettledBed {
             .bed_cache
             .clone()
             .unwrap_or_else(crate::scenario::BedCache::default_dir);
+        // Checked against core's physical ranges before minutes of settling.
+        crate::scenario::check_range("--mu", &hop_core::material::FRICTION, self.mu)?;
+        crate::scenario::check_range(
+            "--mu-r",
+            &hop_core::material::ROLLING_FRICTION,
+            self.mu_r,
+        )?;
         let params = crate::scenario::bed_params(self.bed, self.mu, self.mu_r, self.seed);
+        params
+            .check_ranges()
+            .map_err(|e| anyhow::anyhow!("--bed {}: invalid bed: {e}", self.bed))?;
         crate::scenario::BedCache::new(dir).get(&params, &mut |_| {})
     }
 }

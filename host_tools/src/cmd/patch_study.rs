@@ -312,11 +312,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         // Fail on a bad bed before hours of computing.
         study::footprint(bed)?;
     }
-    // Every sweep's parameters (axes, seeds) are checked before the first run.
+    // Every sweep's parameters (axes, seeds) and every cell's scenario (physical ranges
+    // included) are checked before the first run.
     sweep_for(reference, reference_seeds)
+        .and_then(|p| crate::scenario::check_sweep(&p))
         .map_err(|e| anyhow::anyhow!("the reference ({reference_seeds} seeds): {e:#}"))?;
     for bed in &candidates {
         sweep_for(*bed, seeds_of.get(bed).copied().unwrap_or(seeds))
+            .and_then(|p| crate::scenario::check_sweep(&p))
             .map_err(|e| anyhow::anyhow!("candidate {bed}: {e:#}"))?;
     }
 

@@ -138,6 +138,11 @@ impl Scenario {
             law: crate::scenario::law_choice(
                 a.law.tangential.as_deref().or(f.tangential.as_deref()),
                 a.law.rolling_damping.or(f.rolling_damping),
+                if a.law.rolling_damping.is_some() {
+                    "--rolling-damping"
+                } else {
+                    "rolling_damping (scenario file)"
+                },
             )
             .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?,
             rover: a
@@ -172,13 +177,27 @@ impl Scenario {
                 bail!("{name} must be a finite number, got {v}");
             }
         }
-        if s.g < 0.0 {
-            bail!(
-                "invalid scenario: {} (gravity) must be finite and >= 0, got {}",
-                name("--g", a.g.is_some(), "g"),
-                s.g
-            );
-        }
+        // Each against its physical range in core, before any bed is built.
+        use crate::scenario::{check_omega, check_range};
+        use hop_core::{hop, material, world};
+        check_range(
+            &name("--mu", a.mu.is_some(), "mu"),
+            &material::FRICTION,
+            s.mu,
+        )?;
+        check_range(
+            &name("--mu-r", a.mu_r.is_some(), "mu_r"),
+            &material::ROLLING_FRICTION,
+            s.mu_r,
+        )?;
+        check_omega(&name("--omega", a.omega.is_some(), "omega"), s.omega)?;
+        check_range(&name("--g", a.g.is_some(), "g"), &world::GRAVITY, s.g)?;
+        check_range(
+            &name("--max-time", a.max_time.is_some(), "max_time"),
+            &hop::MAX_TIME,
+            s.max_time,
+        )?;
+        check_range(&name("", false, "rest_time"), &hop::REST_TIME, s.rest_time)?;
         Ok(s)
     }
 }
@@ -212,9 +231,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     hop.rest_time = s.rest_time;
     hop.validate()
         .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?;
-    if s.ground == Ground::Sand {
+    let bed_from = if a.bed.is_some() { "--bed" } else { "bed" };
+    match s.ground {
         // Before minutes of bed settling.
-        crate::scenario::check_sand_scenario(&bed, &hop)?;
+        Ground::Sand => crate::scenario::check_sand_scenario(&bed, &hop, s.g)
+            .map_err(|e| anyhow::anyhow!("{bed_from} {}: {e:#}", s.bed))?,
+        Ground::Rigid => crate::scenario::check_rigid_scenario(&bed, &hop, s.g)?,
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let cache = BedCache::new(a.bed_cache.clone().unwrap_or_else(BedCache::default_dir));

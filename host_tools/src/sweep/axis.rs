@@ -45,27 +45,22 @@ impl AxisKind {
         }
     }
 
-    /// Checks one value against the quantity's physical domain.
-    fn check_domain(self, v: f64) -> Result<(), AxisError> {
-        let ok = match self {
-            AxisKind::Omega => v > 0.0,
-            AxisKind::Mu => v > 0.0,
-            AxisKind::MuR => v >= 0.0,
-            AxisKind::G => v > 0.0,
-        };
-        if ok {
-            Ok(())
-        } else {
-            let need = match self {
-                AxisKind::MuR => "≥ 0",
-                _ => "> 0",
-            };
-            Err(AxisError::OutOfDomain {
-                axis: self,
-                value: v,
-                need,
-            })
+    /// The quantity's physical range in core (for ω, its value: a table's ω is positive).
+    pub fn range(self) -> &'static hop_core::Range {
+        match self {
+            AxisKind::Omega => &hop_core::rover::TORQUER_SPEED,
+            AxisKind::Mu => &hop_core::material::FRICTION,
+            AxisKind::MuR => &hop_core::material::ROLLING_FRICTION,
+            AxisKind::G => &hop_core::world::GRAVITY,
         }
+    }
+
+    /// Checks one value against the quantity's physical range in core.
+    fn check_domain(self, v: f64) -> Result<(), AxisError> {
+        self.range()
+            .check(v)
+            .map(|_| ())
+            .map_err(|error| AxisError::OutOfDomain { axis: self, error })
     }
 }
 
@@ -161,15 +156,13 @@ pub enum AxisError {
         /// The number of values asked for (as text: it may not fit any integer type).
         count: String,
     },
-    /// A value outside the quantity's physical domain.
-    #[error("{axis} axis: value {value} is out of range (must be {need})")]
+    /// A value outside the quantity's physical range (hop-core's, DESIGN §2.8).
+    #[error("{axis} axis: {error}")]
     OutOfDomain {
         /// The axis.
         axis: AxisKind,
-        /// The value.
-        value: f64,
-        /// The domain, as text.
-        need: &'static str,
+        /// The quantity, its range and the value.
+        error: hop_core::RangeError,
     },
 }
 
@@ -410,7 +403,7 @@ mod tests {
             );
             assert!(e.to_string().contains("more than the 32"), "{e}");
         }
-        assert_eq!(Axis::parse(k, "1:2:32").unwrap().len(), 32);
+        assert_eq!(Axis::parse(k, "10:20:32").unwrap().len(), 32);
         let list = vec!["1"; 33].join(",");
         assert!(matches!(Axis::parse(k, &list), Err(TooLong { .. })));
         assert!(matches!(

@@ -390,6 +390,11 @@ pub fn resolve_params(
         flags
             .rolling_damping
             .or(file.and_then(|f| f.rolling_damping)),
+        if flags.rolling_damping.is_some() {
+            "--rolling-damping"
+        } else {
+            "rolling_damping (sweep file)"
+        },
     )?;
     if let Some(r) = flags
         .rover
@@ -486,12 +491,12 @@ mod tests {
             (
                 None,
                 Some(1.5),
-                "rolling damping ratio must be in [0, 1], got 1.5",
+                "--rolling-damping: rolling damping ratio η_r must lie in [0, 1], got 1.5",
             ),
             (
                 None,
                 Some(f64::NAN),
-                "rolling damping ratio must be in [0, 1], got NaN",
+                "--rolling-damping: rolling damping ratio η_r must lie in [0, 1], got NaN",
             ),
         ] {
             let flags = ParamOverrides {
