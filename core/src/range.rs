@@ -125,20 +125,44 @@ impl fmt::Display for Bounds<'_> {
 }
 
 /// A number as messages print it: plain between 10⁻³ and 10⁶, else in exponent form
-/// (`1e300`, `4.9e-324`), so that no message carries hundreds of digits.
+/// (`1e300`, `5e-324`), so that no message carries hundreds of digits; a number whose
+/// shortest form has more than 10 digits (a computed one) is rounded to 5.
 #[derive(Debug, Clone, Copy)]
 pub struct Num(pub f64);
+
+/// Counts the digits a value's shortest form writes.
+struct Digits(usize);
+
+impl fmt::Write for Digits {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        self.0 += s.bytes().filter(u8::is_ascii_digit).count();
+        Ok(())
+    }
+}
 
 impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let v = self.0;
         let m = libm::fabs(v);
         if v.is_infinite() {
-            f.write_str(if v > 0.0 { "∞" } else { "-∞" })
-        } else if v.is_nan() || m == 0.0 || (1.0e-3..1.0e6).contains(&m) {
-            write!(f, "{v}")
+            return f.write_str(if v > 0.0 { "∞" } else { "-∞" });
+        }
+        if v.is_nan() || m == 0.0 {
+            return write!(f, "{v}");
+        }
+        let plain = (1.0e-3..1.0e6).contains(&m);
+        let mut digits = Digits(0);
+        if plain {
+            fmt::write(&mut digits, format_args!("{v}"))?;
         } else {
-            write!(f, "{v:e}")
+            fmt::write(&mut digits, format_args!("{v:e}"))?;
+        }
+        // Leading zeros of a plain number below 1 and an exponent's digits count too;
+        // 10 leaves room for them.
+        match (plain, digits.0 > 10) {
+            (true, false) => write!(f, "{v}"),
+            (false, false) => write!(f, "{v:e}"),
+            (_, true) => write!(f, "{v:.4e}"),
         }
     }
 }
@@ -255,5 +279,8 @@ mod tests {
         assert_eq!(Num(1.0e-6).to_string(), "1e-6");
         assert_eq!(Num(5.0e7).to_string(), "5e7");
         assert_eq!(Num(2650.0).to_string(), "2650");
+        assert_eq!(Num(0.0070921985815602835).to_string(), "7.0922e-3");
+        assert_eq!(Num(0.001234).to_string(), "0.001234");
+        assert_eq!(Num(1.0e-7).to_string(), "1e-7");
     }
 }

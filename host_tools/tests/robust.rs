@@ -828,6 +828,214 @@ fn bad_numeric_flags_are_refused_cleanly() {
     }
 }
 
+/// Issue 20 item 5: every quantity has a physical range in core, and each path (flag,
+/// scenario file, sweep file and axes, study file, bed string) refuses a value outside it
+/// before any work, with one `error:` line naming the flag or key and the range. None of
+/// these creates the output folder or a bed.
+#[test]
+fn absurd_values_are_refused_with_their_range_on_every_path() {
+    let dir = tmp("absurd");
+    let out = dir.join("out");
+    let o = s(&out).to_string();
+    let beds = dir.join("beds");
+    let cache = s(&beds).to_string();
+    let file = |name: &str, text: &str| -> String {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        s(&p).to_string()
+    };
+    let rest = file("rest.toml", "rest_time = 1e300\n");
+    let scen_mu = file("scen_mu.toml", "mu = 0.0\n");
+    let scen_time = file("scen_time.toml", "max_time = 61.0\nomega = 1000.0\n");
+    let sweep_mu = file("sweep_mu.toml", "mu = [0.0, 0.5]\n");
+    let sweep_omega = file("sweep_omega.toml", "omega = [5, 1000]\n");
+    let sweep_g = file("sweep_g.toml", "g = \"1e-4:20:2\"\n");
+    let sweep_eta = file("sweep_eta.toml", "rolling_damping = 1.5\n");
+    let study_mu = file("study_mu.toml", "mu = \"0,0.5\"\n");
+    // A bed that builds in seconds: on an engine without the ranges these cases run a
+    // whole hop and succeed, which the test refuses.
+    let bed = "spheres=200,width=0.08";
+    let sim = |extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = ["simulate", "-q", "--bed-cache", &cache, "--out", &o]
+            .iter()
+            .map(|a| a.to_string())
+            .collect();
+        if !extra.contains(&"--bed") {
+            v.extend(["--bed".to_string(), bed.to_string()]);
+        }
+        v.extend(extra.iter().map(|a| a.to_string()));
+        v
+    };
+    let bt = |extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = ["build-table", "-q", "--out", &o]
+            .iter()
+            .map(|a| a.to_string())
+            .collect();
+        v.extend(extra.iter().map(|a| a.to_string()));
+        v
+    };
+    let mu = "[0.01, 2]";
+    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+        (
+            sim(&["--mu", "0"]),
+            vec!["--mu", "sand friction μ", mu, "got 0"],
+        ),
+        (sim(&["--mu", "1e308"]), vec!["--mu", mu, "got 1e308"]),
+        (sim(&["--mu", "4.9e-324"]), vec!["--mu", mu, "subnormal"]),
+        (sim(&["--mu", "2.5"]), vec!["--mu", mu]),
+        (
+            sim(&["--max-time", "1e300", "--omega", "1e-3"]),
+            vec![
+                "--omega",
+                "torquer speed |ω|",
+                "[10, 10000] rad/s",
+                "got 0.001",
+            ],
+        ),
+        (
+            sim(&["--max-time", "1e300"]),
+            vec![
+                "--max-time",
+                "maximum simulated time",
+                "(0, 60] s",
+                "got 1e300",
+            ],
+        ),
+        (sim(&["--max-time", "0"]), vec!["--max-time", "(0, 60] s"]),
+        (
+            sim(&["--omega", "-20000"]),
+            vec!["--omega", "[10, 10000] rad/s"],
+        ),
+        (
+            sim(&["--g", "0"]),
+            vec!["--g", "gravity g", "[1e-6, 10] m/s²"],
+        ),
+        (sim(&["--g", "11"]), vec!["--g", "[1e-6, 10] m/s²"]),
+        (
+            sim(&["--mu-r", "1.5"]),
+            vec!["--mu-r", "rolling friction μ_r", "[0, 1]"],
+        ),
+        (sim(&["--mu-r", "1e-320"]), vec!["--mu-r", "subnormal"]),
+        (
+            sim(&["--rolling-damping", "2"]),
+            vec!["--rolling-damping", "[0, 1]"],
+        ),
+        (sim(&["--ground", "rigid", "--mu", "0"]), vec!["--mu", mu]),
+        (
+            sim(&["--scenario", &rest]),
+            vec![
+                "rest_time (scenario file)",
+                "rest time",
+                "[0, 1] s",
+                "got 1e300",
+            ],
+        ),
+        (
+            sim(&["--scenario", &scen_mu]),
+            vec!["mu (scenario file)", mu],
+        ),
+        (
+            sim(&["--scenario", &scen_time]),
+            vec!["max_time (scenario file)", "(0, 60] s", "got 61"],
+        ),
+        // One sphere in a 0.2 m box: the rover would rest on the floor and "hop".
+        (
+            sim(&["--bed", "spheres=1,width=0.2"]),
+            vec!["--bed", "bed depth", "[3, ∞)"],
+        ),
+        (
+            sim(&["--bed", "spheres=2000,width=0.16,coarse=20"]),
+            vec!["--bed", "mean sphere radius", "[5e-5, 0.005] m"],
+        ),
+        (
+            sim(&["--bed", "spheres=2000,width=2.5,coarse=3"]),
+            vec!["--bed", "bed width W", "[0.02, 2] m"],
+        ),
+        // build-table: flags, sweep files, beds; dry runs and real runs alike.
+        (bt(&["--dry-run", "--mu", "0"]), vec!["--mu", mu]),
+        (
+            bt(&["--dry-run", "--mu", "4.9e-324"]),
+            vec!["--mu", "subnormal"],
+        ),
+        (
+            bt(&["--dry-run", "--omega", "1e-3"]),
+            vec!["--omega", "[10, 10000] rad/s"],
+        ),
+        (
+            bt(&["--dry-run", "--g", "1e-7"]),
+            vec!["--g", "[1e-6, 10] m/s²"],
+        ),
+        (
+            bt(&["--dry-run", "--sweep", &sweep_mu]),
+            vec!["mu (sweep file)", mu, "got 0"],
+        ),
+        (
+            bt(&["--sweep", &sweep_mu]),
+            vec!["mu (sweep file)", mu, "got 0"],
+        ),
+        (
+            bt(&["--dry-run", "--sweep", &sweep_omega]),
+            vec!["omega (sweep file)", "[10, 10000] rad/s", "got 5"],
+        ),
+        (
+            bt(&["--sweep", &sweep_g]),
+            vec!["g (sweep file)", "[1e-6, 10] m/s²", "got 20"],
+        ),
+        (
+            bt(&["--dry-run", "--sweep", &sweep_eta]),
+            vec!["rolling_damping (sweep file)", "[0, 1]"],
+        ),
+        (
+            bt(&["--dry-run", "--bed", "spheres=1,width=0.2"]),
+            vec!["bed spheres=1,width=0.2", "bed depth", "[3, ∞)"],
+        ),
+        (
+            bt(&["--bed", "spheres=1,width=0.2"]),
+            vec!["bed spheres=1,width=0.2", "bed depth", "[3, ∞)"],
+        ),
+        // The settled-bed commands, before settling.
+        (
+            ["bench", "--bed", bed, "--bed-cache", &cache, "--mu", "0"]
+                .iter()
+                .map(|a| a.to_string())
+                .collect(),
+            vec!["--mu", mu],
+        ),
+        (
+            [
+                "export-bed",
+                "--bed",
+                "spheres=1,width=0.2",
+                "--bed-cache",
+                &cache,
+                "--out",
+                &o,
+            ]
+            .iter()
+            .map(|a| a.to_string())
+            .collect(),
+            vec!["--bed", "bed depth"],
+        ),
+        // patch-study: its study file's axes.
+        (
+            ["patch-study", "--study", &study_mu, "--out", &o]
+                .iter()
+                .map(|a| a.to_string())
+                .collect(),
+            vec!["mu (study file)", mu],
+        ),
+    ];
+    let t = Instant::now();
+    for (args, needles) in &cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused(&args, needles);
+        assert!(!out.exists(), "{args:?} created {}", out.display());
+        assert!(!beds.exists(), "{args:?} created {}", beds.display());
+    }
+    // Refused at once: no bed built, no hop run.
+    assert!(t.elapsed() < Duration::from_secs(60), "{:?}", t.elapsed());
+}
+
 /// `kill -9` of `merge` or `pool-tables` at any moment leaves the output folder without
 /// a table or with the whole, right one: never half a file, never the lock of a live
 /// holder (the next run takes the dead one's over).

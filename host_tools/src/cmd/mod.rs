@@ -121,11 +121,7 @@ impl SettledBed {
             .unwrap_or_else(crate::scenario::BedCache::default_dir);
         // Checked against core's physical ranges before minutes of settling.
         crate::scenario::check_range("--mu", &hop_core::material::FRICTION, self.mu)?;
-        crate::scenario::check_range(
-            "--mu-r",
-            &hop_core::material::ROLLING_FRICTION,
-            self.mu_r,
-        )?;
+        crate::scenario::check_range("--mu-r", &hop_core::material::ROLLING_FRICTION, self.mu_r)?;
         let params = crate::scenario::bed_params(self.bed, self.mu, self.mu_r, self.seed);
         params
             .check_ranges()

@@ -157,7 +157,7 @@ pub enum AxisError {
         count: String,
     },
     /// A value outside the quantity's physical range (hop-core's, DESIGN §2.8).
-    #[error("{axis} axis: {error}")]
+    #[error("{axis} axis: out of range: {error}")]
     OutOfDomain {
         /// The axis.
         axis: AxisKind,
