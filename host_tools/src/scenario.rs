@@ -422,6 +422,34 @@ pub fn simulate_hop(
 mod tests {
     use super::*;
 
+    /// Every sweep preset, on every bed preset and the patch study's default candidates,
+    /// lies inside core's physical ranges (DESIGN §2.8), as does simulate's default.
+    #[test]
+    fn every_preset_lies_inside_the_physical_ranges() {
+        use crate::sweep::params::Preset;
+        let mut beds = vec![
+            BedPreset::Patch,
+            BedPreset::Paper,
+            BedPreset::Onboard,
+            BedPreset::Graded,
+        ];
+        for name in crate::cmd::patch_study::DEFAULT_CANDIDATES {
+            beds.push(name.parse().unwrap());
+        }
+        for preset in [Preset::Quick, Preset::Paper] {
+            for &bed in &beds {
+                let mut p = preset.params();
+                p.bed = bed;
+                check_sweep(&p).unwrap_or_else(|e| panic!("{preset} on {bed}: {e:#}"));
+            }
+            check_sweep(&preset.params()).unwrap();
+        }
+        let bed = bed_params(BedPreset::Patch, 0.5, 0.2, 0);
+        let hop = hop_params(0.5, 0.2, 1000.0);
+        check_sand_scenario(&bed, &hop, 1.0e-4).unwrap();
+        check_rigid_scenario(&bed, &hop, 1.0e-4).unwrap();
+    }
+
     /// A host world is megabytes; configuring it must work in place, with no temporary
     /// copy of a part of it on the stack: sweep workers run on threads whose stack is
     /// smaller than the world. (On 2026-12-13 `configure` built a fresh contact store and
