@@ -391,6 +391,11 @@ pub fn resolve_params(
         flags
             .rolling_damping
             .or(file.and_then(|f| f.rolling_damping)),
+        if flags.rolling_damping.is_some() {
+            "--rolling-damping"
+        } else {
+            "rolling_damping (sweep file)"
+        },
     )?;
     if let Some(r) = flags
         .rover
@@ -487,12 +492,12 @@ mod tests {
             (
                 None,
                 Some(1.5),
-                "rolling damping ratio must be in [0, 1], got 1.5",
+                "--rolling-damping: rolling damping ratio η_r must lie in [0, 1], got 1.5",
             ),
             (
                 None,
                 Some(f64::NAN),
-                "rolling damping ratio must be in [0, 1], got NaN",
+                "--rolling-damping: rolling damping ratio η_r must lie in [0, 1], got NaN",
             ),
         ] {
             let flags = ParamOverrides {
