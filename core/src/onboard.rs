@@ -2,42 +2,83 @@
 //! DEM patch preset, the traits an integrator implements for the torquer and the hop
 //! observation, and [`HopCycle`], the plan → command → observe → learn → plan loop.
 //!
+//! # In flight software
+//!
+//! The integrator implements [`Torquer`] (spin the wheel up to ω and return when the hop
+//! is made) and [`HopObserver`] (the launch angle and speed measured), and runs a
+//! [`HopCycle`] on a table from `host-tools build-table`. In firmware the table and the
+//! cycle live in statics (`Table::empty()` and `World::new()` are `const fn`, all zero, so
+//! they land in `.bss`; `tests/firmware/src/bin/rover_cycle.rs` is such a program, run
+//! under QEMU by the tests). This example is compiled and run by the test command:
+//!
+//! ```
+//! use hop_core::onboard::{CycleConfig, CycleError, HopCycle, HopObserver, ObservedHop, Torquer};
+//! use hop_core::planner::{Direction, Limits, MuEstimate, Planner, RigidModel};
+//! use hop_core::table::Table;
+//!
+//! // A table from `host-tools build-table` (here the firmware tests' fixture).
+//! static TABLE_BYTES: &[u8] = include_bytes!("../../tests/firmware/fixtures/table.bin");
+//!
+//! /// The torquer driver and the hop measurement (IMU, camera). This stand-in reports a
+//! /// hop at 41° from the vertical, 0.14 mm/s per rad/s.
+//! struct Wheel {
+//!     omega: f32,
+//! }
+//! impl Torquer for Wheel {
+//!     type Error = ();
+//!     fn command(&mut self, omega_rad_s: f32) -> Result<(), ()> {
+//!         self.omega = omega_rad_s; // spin up, wait for the hop
+//!         Ok(())
+//!     }
+//! }
+//! impl HopObserver for Wheel {
+//!     type Error = ();
+//!     fn observe(&mut self) -> Result<ObservedHop, ()> {
+//!         Ok(ObservedHop { theta_deg: 41.0, speed_m_s: 1.4e-4 * self.omega.abs() })
+//!     }
+//! }
+//!
+//! # fn main() -> Result<(), hop_core::planner::PlanError> {
+//! let mut table = Table::<64>::empty(); // firmware: a static
+//! // A corrupted or missing table is refused with a typed error; the planner then plans
+//! // with the rigid-ground model alone.
+//! let decoded = table.decode_into(TABLE_BYTES).map(|()| &table);
+//! let rigid = RigidModel::from_rover(1.0, 0.05, 5e-5, 0.5)?; // mass, side, wheel I, spin-up
+//! let limits = Limits::new(2000.0, 0.6, 0.9)?; // |ω| max, escape speed, fraction of it
+//! let planner = Planner::from_decoded(decoded.as_ref().map(|t| *t), rigid, limits);
+//! let config = CycleConfig { mu_r: Some(0.2), g_m_s2: 1e-4, theta_sigma_deg: 2.0, speed_sigma_m_s: 0.02 };
+//! let mut cycle = HopCycle::<8>::new(planner, MuEstimate { mu: 0.3, sigma: 0.2 }, config)?;
+//! let mut wheel = Wheel { omega: 0.0 };
+//! for distance_m in [150.0, 150.0] {
+//!     // plan → command the torquer → observe → learn μ
+//!     match cycle.hop(distance_m, Direction::Positive, &mut wheel) {
+//!         Ok(r) => assert!(r.plan.omega_rad_s > 0.0 && r.estimate.sigma <= r.estimate_before.sigma),
+//!         Err(CycleError::Plan(e)) => return Err(e), // e.g. no hop reaches that far
+//!         Err(_) => break,                            // the torquer or the observation failed
+//!     }
+//! }
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! # The reduced patch preset
 //!
-//! [`patch_bed`] is the patch the firmware runs (QEMU, Cortex-M4F): **1 030 spheres of
-//! mean radius 2.5 × the study's 0.63 mm (1.575 mm, same material and ±10 % spread) in a
-//! 0.16 m wide box** (3.2 rover widths), 23 lattice rows (8.5 cm of lattice, ≈ 6.4 cm
-//! settled: the depth of the study's 16 081-sphere bed), 0.1 m of headroom as on the host.
-//! A [`PatchWorld`] (1 030 spheres, 8 contacts each, 2 440 cells) is 132.9 KiB of static
-//! RAM on the target (122 B per sphere, 4 B per cell); the firmware adds ≈ 2.4 KiB of
-//! statics (table, planner) and its stack (5 KiB peak).
+//! [`patch_bed`] is the patch the firmware's rover cycle runs (QEMU, Cortex-M4F):
+//! **1 030 spheres of mean radius 2.5 × the study's 0.63 mm (1.575 mm, same material and
+//! ±10 % spread) in a 0.16 m wide box** (3.2 rover widths), 23 lattice rows (8.5 cm of
+//! lattice, ≈ 6.4 cm settled: the depth of the study's 16 081-sphere bed), 0.1 m of
+//! headroom as on the host. It is the cheapest candidate of the patch study
+//! (`host-tools patch-study`, docs/PATCH_STUDY.md) whose hops are valid in every cell of
+//! the quick grid, and it does not agree with the full bed within 2° and 10 %: it is
+//! unbiased in θ on average but hops ≈ 17 % too fast, and one bed differs from the next by
+//! ≈ 3° and 21 %. Depth matters most (shallow patches over the rigid floor hop too fast),
+//! and coarse grains scatter from bed to bed (a 5 cm rover rests on ≈ 15 of them).
 //!
-//! It was chosen by the patch study (`host-tools patch-study`, docs/PATCH_STUDY.md): the
-//! quick table grid on candidate patches against the 16 081-sphere bed. **No candidate
-//! whose world fits the 224 KiB budget agrees with the full bed within 2° and 10 %**;
-//! this preset is the closest that fits (smallest worst-cell error in units of the
-//! tolerances, every cell valid). What the study found:
-//! * **depth** matters most: shallow patches over the rigid floor hop too fast (the
-//!   previous 300-sphere preset, ≈ 2 cm deep: v up to +200 %, θ −20°);
-//! * **coarse-graining** changes the hop: at the bed's depth, 2.5 × spheres give θ within
-//!   a few degrees but v off by tens of percent, with a large seed-to-seed scatter (a
-//!   5 cm rover rests on ≈ 15 grains);
-//! * **width** matters less: the full-resolution sand at the bed's depth in the same
-//!   0.16 m box agrees with the 0.40 m bed within 1.6° and 4.1 % in the 6 cells with
-//!   ω ≤ 1000 rad/s and μ ≤ 0.5 (at 2000 the rover strikes its side walls), but needs
-//!   6 441 spheres (1.1 MiB).
-//!
-//! Against the full bed this preset is unbiased in θ on average (worst cell 4.3°) but hops
-//! 17 % too fast on average (worst cell +50 %), and one bed differs from the next by ≈ 3°
-//! and 21 %. The rover's tables should come from the full bed; this patch refines only
-//! where the table has no cell, with those errors (docs/PATCH_STUDY.md).
-//!
-//! [`graded_patch_bed`] is the patch of the study that agrees with the full bed and fits
-//! (17 rows of fine sand poured level on a 3 × substrate in the full bed's 0.40 m box,
-//! [`GradedPatchWorld`] 187.2 KiB with a contact pool of 2 entries per sphere): against the
-//! full bed's four seeds per cell, with eight of its own, all 12 cells of the quick grid
-//! within 2° and 10 %, the worst at the bound (ω 500, μ 0.7: −1.98° ± 0.77°), mean −0.52°
-//! and −1.1 %, at ≈ 30 × the instructions per hop.
+//! [`graded_patch_bed`] is the patch that agrees with the full bed in every cell of the
+//! quick grid (at the edge of the tolerance) and fits the target: 17 rows of fine sand
+//! poured level on a 3 × substrate in the full bed's 0.40 m box, at ≈ 25 × the
+//! instructions per hop. The sizes of [`PatchWorld`] and [`GradedPatchWorld`] and the
+//! instruction counts are in BENCHMARKS.md.
 
 use crate::bed::{self, BedError, BedParams};
 use crate::error::SetupError;
@@ -106,11 +147,11 @@ pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
 /// μ 0.5, seed 1; on the 4 × substrate predecessor 2 029 of 1 990 spheres), though one
 /// sphere may hold 5 or 6 (docs/NOTES.md "Memory"). A hop that needs more stops with
 /// `Capacity::Contacts`; the host fails it as the target would
-/// (`World::contact_pool_peak`). Before the contact pool every sphere had 6 fixed slots.
+/// (`World::contact_pool_peak`).
 pub const GRADED_CONTACT_SLOTS: usize = 2;
 /// Cell capacity of [`GradedPatchWorld`] (the grid of its domain, 4 320 cells).
 pub const GRADED_CELLS: usize = 4320;
-/// The world type of the graded patch, in the target's precision (191 736 B, 187.2 KiB).
+/// The world type of the graded patch, in the target's precision.
 pub type GradedPatchWorld =
     World<f32, { GRADED_SPHERES as usize }, GRADED_CONTACT_SLOTS, GRADED_CELLS>;
 
@@ -118,25 +159,14 @@ pub type GradedPatchWorld =
 /// target (docs/PATCH_STUDY.md, "Eight seeds of a 3 × substrate"): **1 220 spheres of the
 /// study's sand in a 0.10 m layer poured level (`BedParams::surface_level`), 17.4 rows
 /// deep, onto 1 410 spheres 3 × larger of similarity-scaled sand (15 full rows of 94), in
-/// the full bed's 0.40 m box**, 9.0 cm of lattice in all, headroom 0.1 m. Against the
-/// 16 081-sphere bed over the quick grid (8 seeds of this bed, 4 of the full bed): every
-/// cell within 2° and 10 %, the worst at 0.99 of the tolerance (ω 500, μ 0.7:
-/// −1.98° ± 0.77°, one standard error of the difference), mean −0.52° and −1.1 %, seed
-/// scatter 1.40° and 6.5 % (the reference's own 1.06° and 6.0 %); with its first four
-/// seeds 10 of 12 (worst 2.35°). Its predecessor, the same fine layer on 770 spheres of a
-/// 4 × substrate (1 990 spheres), agreed in 11 of 12 cells with 8 seeds (−3.28° ± 1.13° at
-/// ω 500, μ 0.7) and was steeper in every cell (mean −1.13°): a finer substrate under the
-/// same fine sand halves the bias. It fits since the contact pool (2 entries per sphere
-/// instead of 6 fixed slots; 66 B per sphere): [`GradedPatchWorld`] is 191 736 B
-/// (187.2 KiB), 37 KiB inside the study's 224 KiB budget. Its time step is the fine
-/// sand's (2.5 × shorter than [`patch_bed`]'s), a particle-step costs ≈ 1.3 × as many
-/// instructions on the Cortex-M4F (2 161 against 1 666, QEMU), and the rover stays in
-/// contact longer: ≈ 2.1·10¹¹ instructions per hop (37 445 steps at ω 1000, μ 0.5,
-/// seed 1), ≈ 30 × [`patch_bed`]'s. Its bed is settled in f64 and rounded into the f32
-/// world ([`bed::load_converted`]): settled in f32 the predecessor's bed did not reach
-/// the settle threshold. The firmware's rover cycle still runs [`patch_bed`];
-/// `tests/tests/qemu_onboard/graded.rs` runs a segment of a graded hop on target,
-/// bit-identical with the host.
+/// the full bed's 0.40 m box**, 9.0 cm of lattice in all, headroom 0.1 m. It fits with
+/// the contact pool of 2 entries per sphere. Its time step is the fine sand's (2.5 ×
+/// shorter than [`patch_bed`]'s) and the rover stays in contact longer, so a hop costs
+/// ≈ 25 × [`patch_bed`]'s instructions (sizes and counts: BENCHMARKS.md). Its bed is
+/// settled in f64 and rounded into the f32 world ([`bed::load_converted`]): settled in
+/// f32 a graded bed can stay above the settle threshold. The firmware's rover cycle runs
+/// [`patch_bed`]; `tests/tests/qemu_onboard/graded.rs` runs a segment of a graded hop on
+/// target, bit-identical with the host.
 ///
 /// # Examples
 /// ```
