@@ -162,25 +162,47 @@ impl fmt::Display for CapacityError {
 
 impl core::error::Error for CapacityError {}
 
+/// The body a step failed on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Body {
+    /// A sphere of the bed (its index).
+    Sphere(u32),
+    /// The rover.
+    Rover,
+}
+
+impl fmt::Display for Body {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Body::Sphere(i) => write!(f, "sphere {i}"),
+            Body::Rover => f.write_str("the rover"),
+        }
+    }
+}
+
 /// Failure of one time step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[non_exhaustive]
 pub enum StepError {
-    /// A position, velocity or force became NaN or infinite (body index).
+    /// The world was stepped before [`crate::World::configure`] succeeded.
+    NotConfigured,
+    /// A position, velocity or force became NaN or infinite.
     NonFinite {
-        /// Index of the first offending body (`u32::MAX` for the rover).
-        body: u32,
+        /// The first offending body.
+        body: Body,
     },
     /// A speed far beyond anything the scenario can produce (blow-up).
     Runaway {
-        /// Index of the first offending body (`u32::MAX` for the rover).
-        body: u32,
+        /// The first offending body.
+        body: Body,
     },
-    /// An overlap beyond the engine's validity (a sphere passed through another body).
+    /// An overlap beyond the engine's validity (a sphere passed through another body, or
+    /// a rover corner through a wall).
     Penetration {
-        /// Index of the sphere.
-        body: u32,
+        /// The sphere, or the rover for a corner in a wall.
+        body: Body,
     },
     /// A fixed capacity ran out.
     Capacity(CapacityError),
@@ -195,11 +217,12 @@ impl From<CapacityError> for StepError {
 impl fmt::Display for StepError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            StepError::NonFinite { body } => write!(f, "non-finite state (body {body})"),
+            StepError::NotConfigured => f.write_str("the world is not configured"),
+            StepError::NonFinite { body } => write!(f, "non-finite state ({body})"),
             StepError::Runaway { body } => {
-                write!(f, "runaway speed, numerical blow-up (body {body})")
+                write!(f, "runaway speed, numerical blow-up ({body})")
             }
-            StepError::Penetration { body } => write!(f, "excessive overlap (sphere {body})"),
+            StepError::Penetration { body } => write!(f, "excessive overlap ({body})"),
             StepError::Capacity(c) => c.fmt(f),
         }
     }

@@ -14,7 +14,7 @@ use crate::contact::rolling::pair_rolling_inertia;
 use crate::contact::store::ContactStore;
 use crate::contact::store::MAX_PER_OWNER;
 use crate::contact::{ContactHistory, Kinematics, PairLaw, Partner, resolve};
-use crate::error::{Capacity, CapacityError, ParamError, SetupError, StepError};
+use crate::error::{Body, Capacity, CapacityError, ParamError, SetupError, StepError};
 use crate::grains::{Grains, check_radius};
 use crate::grid::Grid;
 use crate::material::Material;
@@ -686,7 +686,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// world is left in the failed state (for inspection); reconfigure to reuse it.
     pub fn step(&mut self) -> Result<StepReport, StepError> {
         if !self.configured {
-            return Err(StepError::NonFinite { body: u32::MAX });
+            return Err(StepError::NotConfigured);
         }
         let (ejected, moved) = self.kick_drift();
         if ejected > 0 || !self.neighbours.advance(moved, self.p.skin) {
@@ -780,7 +780,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         if r.enabled {
             r.vel += r.force * (h / r.mass);
             r.omega += r.torque * h / r.inertia;
-            let rover = u32::MAX;
+            let rover = Body::Rover;
             if !(r.pos.x.is_finite()
                 && r.pos.y.is_finite()
                 && r.vel.x.is_finite()
@@ -810,14 +810,20 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 && v.y.is_finite()
                 && w.is_finite())
             {
-                return Err(StepError::NonFinite { body: i as u32 });
+                return Err(StepError::NonFinite {
+                    body: Body::Sphere(i as u32),
+                });
             }
             if v.dot(&v) > max_speed_sq {
-                return Err(StepError::Runaway { body: i as u32 });
+                return Err(StepError::Runaway {
+                    body: Body::Sphere(i as u32),
+                });
             }
             let r = g.radius[i];
             if p.y < -r || p.x < -r || p.x > width + r {
-                return Err(StepError::Penetration { body: i as u32 });
+                return Err(StepError::Penetration {
+                    body: Body::Sphere(i as u32),
+                });
             }
         }
         Ok(())
@@ -1030,7 +1036,9 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let q = Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
         let (dist_sq, inside) = cl.path_distance_sq(&q);
         if inside {
-            return Err(StepError::Penetration { body: i as u32 });
+            return Err(StepError::Penetration {
+                body: Body::Sphere(i as u32),
+            });
         }
         let reach = cl.radius + ri;
         let out_to = cl.arc_radius + reach;
@@ -1113,7 +1121,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                         continue;
                     };
                     if geom.overlap > cl.radius {
-                        return Err(StepError::Penetration { body: u32::MAX });
+                        return Err(StepError::Penetration { body: Body::Rover });
                     }
                     let code = (k * 3 + u32::from(wall.index())) as u16;
                     // Both tables are in increasing code order.
@@ -1160,7 +1168,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     continue;
                 };
                 if geom.overlap > r.corner_radius {
-                    return Err(StepError::Penetration { body: u32::MAX });
+                    return Err(StepError::Penetration { body: Body::Rover });
                 }
                 let bit = 1 << (k * 3 + wall.index() as usize);
                 if r.wall_live & bit == 0 {
@@ -1322,7 +1330,9 @@ fn check_penetration<R: Real>(
     i: usize,
 ) -> Result<(), StepError> {
     if geom.overlap > R::HALF * radius {
-        Err(StepError::Penetration { body: i as u32 })
+        Err(StepError::Penetration {
+            body: Body::Sphere(i as u32),
+        })
     } else {
         Ok(())
     }

@@ -171,14 +171,13 @@ fn vel<R: Real>(v: &Vec2<R>) -> [f64; 2] {
 /// `max_steps`), recording the collision.
 ///
 /// # Errors
-/// A failed step, or no complete collision within `max_steps` (reported as
-/// `StepError::NonFinite { body: u32::MAX - 1 }`).
+/// A failed step, or no complete collision within `max_steps`.
 pub fn record_impact<R: Real, const N: usize, const K: usize, const C: usize>(
     w: &mut World<R, N, K, C>,
     i: usize,
     target: Target,
     max_steps: u64,
-) -> Result<Impact, StepError> {
+) -> Result<Impact, ImpactError> {
     let dt = w.dt().to_f64();
     let j = match target {
         Target::Sphere(j) => Some(j),
@@ -244,7 +243,25 @@ pub fn record_impact<R: Real, const N: usize, const K: usize, const C: usize>(
         }
         prev = d;
     }
-    Err(StepError::NonFinite { body: u32::MAX - 1 })
+    Err(ImpactError::Incomplete { max_steps })
+}
+
+/// Why [`record_impact`] has no collision to report.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ImpactError {
+    /// A step failed.
+    Step(StepError),
+    /// The sphere had not touched and separated again within this many steps.
+    Incomplete {
+        /// The step budget.
+        max_steps: u64,
+    },
+}
+
+impl From<StepError> for ImpactError {
+    fn from(e: StepError) -> Self {
+        ImpactError::Step(e)
+    }
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use hop_core::bed::{BedError, BedParams, build_bed};
 use hop_core::contact::damping::DampingModel;
 use hop_core::material::Material;
 use hop_core::world::{TimeStep, WorldConfig};
-use hop_core::{Capacity, CapacityError, ParamError, SetupError, StepError, Vec2, World};
+use hop_core::{Body, Capacity, CapacityError, ParamError, SetupError, StepError, Vec2, World};
 
 type W = World<f64, 16, 4, 256>;
 
@@ -272,19 +272,47 @@ fn cell_capacity_exceeded() {
 }
 
 #[test]
+fn a_step_before_configure_is_refused() {
+    let mut w: Box<W> = bytemuck::zeroed_box();
+    assert_eq!(w.step(), Err(StepError::NotConfigured));
+    // A configuration that fails leaves the world unconfigured.
+    let mut bad = valid();
+    bad.sand.friction = f64::NAN;
+    assert!(w.configure(&bad).is_err());
+    assert_eq!(w.step(), Err(StepError::NotConfigured));
+    w.configure(&valid()).unwrap();
+    assert!(w.step().is_ok());
+}
+
+#[test]
 fn blow_up_is_detected() {
     let mut w: Box<W> = bytemuck::zeroed_box();
     w.configure(&valid()).unwrap();
     w.add_sphere(Vec2::new(0.005, 0.005), 6.3e-4).unwrap();
     w.grains_mut().vel[0] = Vec2::new(100.0, 0.0); // above max_speed = 50
-    assert_eq!(w.step(), Err(StepError::Runaway { body: 0 }));
+    assert_eq!(
+        w.step(),
+        Err(StepError::Runaway {
+            body: Body::Sphere(0)
+        })
+    );
     w.configure(&valid()).unwrap();
     w.add_sphere(Vec2::new(0.005, 0.005), 6.3e-4).unwrap();
     w.grains_mut().vel[0] = Vec2::new(f64::NAN, 0.0);
-    assert_eq!(w.step(), Err(StepError::NonFinite { body: 0 }));
+    assert_eq!(
+        w.step(),
+        Err(StepError::NonFinite {
+            body: Body::Sphere(0)
+        })
+    );
     // two spheres placed almost on top of each other
     w.configure(&valid()).unwrap();
     w.add_sphere(Vec2::new(0.005, 0.005), 6.3e-4).unwrap();
     w.add_sphere(Vec2::new(0.0052, 0.005), 6.3e-4).unwrap();
-    assert_eq!(w.step(), Err(StepError::Penetration { body: 0 }));
+    assert_eq!(
+        w.step(),
+        Err(StepError::Penetration {
+            body: Body::Sphere(0)
+        })
+    );
 }
