@@ -1,5 +1,6 @@
 //! `host-tools plan`: the onboard hop planner (`hop_core::planner`) on the host.
 
+use crate::scenario::{check_omega, check_range};
 use anyhow::Context;
 use hop_core::planner::{
     Direction, FallbackReason, HopPlan, HopRequest, Limits, MuEstimate, Planner, RigidModel,
@@ -124,14 +125,18 @@ pub struct PlanAnswer {
 
 /// Runs `plan`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    for (name, v) in [
-        ("--mu", args.mu),
-        ("--g", args.g),
-        ("--distance", args.distance),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            anyhow::bail!("{name} must be a positive number, not {v}");
-        }
+    // The physical quantities share the ranges of every other command (DESIGN §2.8).
+    check_range("--mu", &hop_core::material::FRICTION, args.mu)?;
+    check_range("--g", &hop_core::world::GRAVITY, args.g)?;
+    if let Some(r) = args.mu_r {
+        check_range("--mu-r", &hop_core::material::ROLLING_FRICTION, r)?;
+    }
+    check_omega("--omega-max", args.omega_max)?;
+    if !(args.distance.is_finite() && args.distance > 0.0) {
+        anyhow::bail!(
+            "--distance must be a positive number, not {}",
+            args.distance
+        );
     }
     if !(args.mu_sigma.is_finite() && args.mu_sigma >= 0.0) {
         anyhow::bail!("--mu-sigma must be ≥ 0, not {}", args.mu_sigma);
@@ -226,11 +231,6 @@ fn compute(args: &Args) -> anyhow::Result<PlanAnswer> {
         }
     }
     .map_err(|e| anyhow::anyhow!("bad rigid-ground model: {e}"))?;
-    if let Some(r) = args.mu_r
-        && !(r.is_finite() && r >= 0.0)
-    {
-        anyhow::bail!("--mu-r must be ≥ 0, not {r}");
-    }
     let bytes = std::fs::read(&args.table);
     let direction = if args.direction < 0 {
         Direction::Negative

@@ -270,7 +270,7 @@ fn plan_arguments() {
             "--distance",
             "1",
         ],
-        "--mu must be a positive number",
+        "--mu: sand friction μ must lie in [0.01, 2], got -0.3",
     );
 }
 

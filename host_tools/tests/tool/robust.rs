@@ -674,7 +674,10 @@ fn negative_numbers_reach_the_range_check() {
             "--omega-max",
             "1e300",
         ],
-        &["--omega-max", "overflows f32"],
+        &[
+            "--omega-max",
+            "torquer speed |ω| must lie in [10, 10000] rad/s, got 1e300",
+        ],
     );
 }
 
@@ -807,6 +810,20 @@ fn bad_numeric_flags_are_refused_cleanly() {
     };
     for v in ["NaN", "inf", "0", "-1", "1e300", sub] {
         cases.push((plan("--omega-max", v), "--omega-max"));
+        // The planner's physical inputs have the engine's ranges (DESIGN §2.8).
+        for flag in ["--mu", "--g", "--mu-r"] {
+            if flag == "--mu-r" && v == "0" {
+                continue; // μ_r = 0 (smooth spheres) is in range
+            }
+            let mut args: Vec<String> = ["plan", "--table", &table, "--distance", "1"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
+            for (f, ok) in [("--mu", "0.5"), ("--g", "1e-4"), ("--mu-r", "0.2")] {
+                args.extend([f.to_string(), if f == flag { v } else { ok }.to_string()]);
+            }
+            cases.push((args, flag));
+        }
     }
     for v in ["NaN", "inf", "0", "-1", "1e300"] {
         cases.push((plan("--escape-fraction", v), "--escape-fraction"));
