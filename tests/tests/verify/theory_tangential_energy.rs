@@ -7,7 +7,7 @@
 //! brought. The total-spring `history` form (F_t = −k_t(δ) ξ) changes its stored energy
 //! ½ k_t ξ² with δ while nothing moves tangentially, so it can create energy; the test
 //! measures how much, per form, for a sphere on the floor, a pair, and a three-sphere
-//! stack under load.
+//! column squeezed from both ends (its middle sphere under two loaded contacts at once).
 //!
 //! Tolerances: the forms that cannot create energy gain ≤ 10⁻⁶ of the initial energy;
 //! `history` is reported and must gain (the defect this test pins down).
@@ -93,6 +93,40 @@ fn pair_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f6
     kinetic(&*w) / e0 - 1.0
 }
 
+/// Relative energy change of a three-sphere column squeezed from both ends: the outer
+/// spheres close on the middle one at VN / 2 each with opposite tangential velocities
+/// ± `ratio` × VN / 2 and spins, so that the middle sphere carries two loaded sticking
+/// contacts at once, whose overlaps and springs change together; measured when all three
+/// have separated again.
+fn stack_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f64 {
+    let m = sphere_mass(R, elastic_sticking(model).density);
+    let mut w = impact_world(model, 0.5 * m, 0.5 * R, steps_per_contact);
+    let (dt, size) = (w.dt(), 40.0 * R);
+    let gap = 2.0 * VN * dt + 1e-4 * R;
+    let c = 0.5 * size;
+    for k in [-1.0, 0.0, 1.0] {
+        w.add_sphere(Vec2::new(c, c + k * (2.0 * R + gap)), R)
+            .unwrap();
+    }
+    let g = w.grains_mut();
+    g.vel[0] = Vec2::new(0.5 * ratio * VN, 0.5 * VN);
+    g.vel[2] = Vec2::new(-0.5 * ratio * VN, -0.5 * VN);
+    g.omega[0] = 0.2 * ratio * VN / R;
+    g.omega[1] = -0.1 * ratio * VN / R;
+    g.omega[2] = 0.2 * ratio * VN / R;
+    let e0 = kinetic(&*w);
+    let mut touched = false;
+    for _ in 0..10_000_000 {
+        w.step().unwrap();
+        let live = w.contact_count();
+        touched |= live > 0;
+        if touched && live == 0 {
+            return kinetic(&*w) / e0 - 1.0;
+        }
+    }
+    panic!("{}: the column did not separate", model.name());
+}
+
 /// Tangential speeds of the sweep, as multiples of the normal speed (ψ₁ = κ v_t/(μ v_n)
 /// ≤ 0.18 at μ = 10: sticking throughout).
 const RATIOS: [f64; 4] = [0.1, 0.5, 1.0, 2.0];
@@ -105,6 +139,7 @@ fn elastic_sticking_impacts_gain_no_energy_with_the_rescaled_springs() {
             floor_impact as fn(TangentialModel, f64, f64) -> f64,
         ),
         ("pair", pair_impact),
+        ("stack", stack_impact),
     ] {
         for model in TangentialModel::ALL {
             for spc in [400.0, 1600.0] {
