@@ -73,47 +73,29 @@ fn floor_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f
     kinetic(&*w) / e0 - 1.0
 }
 
-/// Relative energy change of two spheres colliding head-on at relative normal speed VN
-/// with an offset tangential velocity `ratio` × VN and opposite spins.
-fn pair_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f64 {
+/// Relative energy change of a column of `n` spheres whose two ends close on each other
+/// at relative normal speed VN, with opposite tangential velocities ± `ratio` × VN / 2 and
+/// spins (a middle sphere, if any, spinning the other way), measured when all have
+/// separated again. With n = 2 a head-on pair; with n = 3 a column squeezed from both
+/// ends, whose middle sphere carries two loaded sticking contacts at once, their overlaps
+/// and springs changing together.
+fn column_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64, n: usize) -> f64 {
     let m = sphere_mass(R, elastic_sticking(model).density);
     let mut w = impact_world(model, 0.5 * m, 0.5 * R, steps_per_contact);
     let (dt, size) = (w.dt(), 40.0 * R);
     let gap = 2.0 * VN * dt + 1e-4 * R;
     let c = 0.5 * size;
-    w.add_sphere(Vec2::new(c, c - R - 0.5 * gap), R).unwrap();
-    w.add_sphere(Vec2::new(c, c + R + 0.5 * gap), R).unwrap();
-    let g = w.grains_mut();
-    g.vel[0] = Vec2::new(0.5 * ratio * VN, 0.5 * VN);
-    g.vel[1] = Vec2::new(-0.5 * ratio * VN, -0.5 * VN);
-    g.omega[0] = 0.2 * ratio * VN / R;
-    g.omega[1] = 0.2 * ratio * VN / R;
-    let e0 = kinetic(&*w);
-    record_impact(&mut *w, 1, Target::Sphere(0), 10_000_000).unwrap();
-    kinetic(&*w) / e0 - 1.0
-}
-
-/// Relative energy change of a three-sphere column squeezed from both ends: the outer
-/// spheres close on the middle one at VN / 2 each with opposite tangential velocities
-/// ± `ratio` × VN / 2 and spins, so that the middle sphere carries two loaded sticking
-/// contacts at once, whose overlaps and springs change together; measured when all three
-/// have separated again.
-fn stack_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f64 {
-    let m = sphere_mass(R, elastic_sticking(model).density);
-    let mut w = impact_world(model, 0.5 * m, 0.5 * R, steps_per_contact);
-    let (dt, size) = (w.dt(), 40.0 * R);
-    let gap = 2.0 * VN * dt + 1e-4 * R;
-    let c = 0.5 * size;
-    for k in [-1.0, 0.0, 1.0] {
-        w.add_sphere(Vec2::new(c, c + k * (2.0 * R + gap)), R)
-            .unwrap();
+    for k in 0..n {
+        let offset = (k as f64 - 0.5 * (n - 1) as f64) * (2.0 * R + gap);
+        w.add_sphere(Vec2::new(c, c + offset), R).unwrap();
     }
     let g = w.grains_mut();
     g.vel[0] = Vec2::new(0.5 * ratio * VN, 0.5 * VN);
-    g.vel[2] = Vec2::new(-0.5 * ratio * VN, -0.5 * VN);
-    g.omega[0] = 0.2 * ratio * VN / R;
-    g.omega[1] = -0.1 * ratio * VN / R;
-    g.omega[2] = 0.2 * ratio * VN / R;
+    g.vel[n - 1] = Vec2::new(-0.5 * ratio * VN, -0.5 * VN);
+    for k in 0..n {
+        let end = k == 0 || k == n - 1;
+        g.omega[k] = if end { 0.2 } else { -0.1 } * ratio * VN / R;
+    }
     let e0 = kinetic(&*w);
     let mut touched = false;
     for _ in 0..10_000_000 {
@@ -124,7 +106,15 @@ fn stack_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f
             return kinetic(&*w) / e0 - 1.0;
         }
     }
-    panic!("{}: the column did not separate", model.name());
+    panic!("{}: the column of {n} did not separate", model.name());
+}
+
+fn pair_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f64 {
+    column_impact(model, ratio, steps_per_contact, 2)
+}
+
+fn stack_impact(model: TangentialModel, ratio: f64, steps_per_contact: f64) -> f64 {
+    column_impact(model, ratio, steps_per_contact, 3)
 }
 
 /// Tangential speeds of the sweep, as multiples of the normal speed (ψ₁ = κ v_t/(μ v_n)
