@@ -5,6 +5,7 @@ use crate::scenario::{
     BedCache, Ground, apply_law, bed_params, engine_version, hop_params, simulate_hop,
 };
 use crate::sweep::{Evaluator, FailKind, HopOutcome, RunResult, RunSpec, SweepParams};
+use hop_core::hop::ReleaseRule;
 use hop_core::hop::{self, NoHop};
 use hop_core::material::LawChoice;
 use hop_core::rover::RoverShape;
@@ -27,6 +28,8 @@ pub struct DemEvaluator {
     law: LawChoice,
     /// The rover's contact surface in every run.
     rover: RoverShape,
+    /// The release rule of every run.
+    release: ReleaseRule,
 }
 
 impl DemEvaluator {
@@ -42,7 +45,14 @@ impl DemEvaluator {
             bed,
             law: LawChoice::SEED,
             rover: RoverShape::Smooth,
+            release: ReleaseRule::Horizon,
         }
+    }
+
+    /// This evaluator with the release rule `release` for every run.
+    #[must_use]
+    pub fn with_release(self, release: ReleaseRule) -> Self {
+        DemEvaluator { release, ..self }
     }
 
     /// This evaluator with the rover's contact surface `rover` for every run.
@@ -63,6 +73,7 @@ impl Evaluator for DemEvaluator {
         let mut bed = bed_params(spec.bed, spec.mu, spec.mu_r, spec.seed);
         let mut hop = hop_params(spec.mu, spec.mu_r, spec.omega_rad_s);
         apply_law(&mut bed, &mut hop, self.law);
+        hop.release = self.release;
         if let Err(e) = crate::scenario::apply_rover(&mut hop, self.rover, bed.mean_radius) {
             return RunResult::failed(FailKind::Other, format!("{e:#}"));
         }
@@ -149,6 +160,11 @@ impl Evaluator for DemEvaluator {
                      "relax_time_s": bed.relax_time, "time_step": format!("{:?}", bed.time_step) },
             "slab_factor": 2.0 * bed.mean_radius / hop.rover.side,
         });
+        // The `flight` release rule is named (the study's `horizon` is not, so its sweeps
+        // keep their parameter hash).
+        if !self.release.is_horizon() {
+            d["hop"]["release"] = serde_json::json!(self.release.name());
+        }
         // A clumped rover is named (the smooth one is not, so its sweeps keep their
         // parameter hash).
         if !self.rover.is_smooth() {
@@ -185,7 +201,8 @@ pub fn make_evaluator(
     Ok(Box::new(
         DemEvaluator::with_bed(ctx.bed_cache_dir.clone(), params.bed)
             .with_law(params.law)
-            .with_rover(params.rover),
+            .with_rover(params.rover)
+            .with_release(params.release),
     ))
 }
 

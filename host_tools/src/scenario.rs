@@ -7,7 +7,9 @@ use hop_core::Material;
 use hop_core::World;
 use hop_core::bed::{self, BedParams, BedReport};
 use hop_core::contact::tangential::TangentialModel;
-use hop_core::hop::{HopParams, HopReport, HopSample, RigidGround, run_hop, run_rigid_hop};
+use hop_core::hop::{
+    HopParams, HopReport, HopSample, ReleaseRule, RigidGround, run_hop, run_rigid_hop,
+};
 use hop_core::material::LawChoice;
 use hop_core::range::Range;
 use hop_core::rover::{ClumpLayout, RoverParams, RoverShape};
@@ -42,6 +44,17 @@ pub fn bed_params(preset: BedPreset, mu: f64, mu_r: f64, seed: u64) -> BedParams
 /// The hop parameters of the study at (μ, μ_r, ω): the rover's skin is the sand's material.
 pub fn hop_params(mu: f64, mu_r: f64, omega: f64) -> HopParams {
     HopParams::study(RoverParams::study(Material::sand(mu, mu_r)), omega)
+}
+
+/// Parse a release rule: `horizon` (the study's) or `flight` (DESIGN §2.5).
+pub fn parse_release(text: &str) -> anyhow::Result<ReleaseRule> {
+    match text.trim() {
+        "horizon" => Ok(ReleaseRule::Horizon),
+        "flight" => Ok(ReleaseRule::Flight),
+        _ => Err(anyhow!(
+            "unknown release rule `{text}` (known: horizon, flight)"
+        )),
+    }
 }
 
 /// Parse a rover shape: `smooth`, `clump` (the default sphere count, neighbours

@@ -1,5 +1,5 @@
 //! The hop (DESIGN §2.5): place the rover on the bed, spin up the torquer, follow the
-//! DEM until the rover is released (look-ahead), and report the launch state.
+//! DEM until the rover is released (`release`), and report the launch state.
 
 pub mod outcome;
 pub mod release;
@@ -7,9 +7,10 @@ pub mod rigid;
 pub mod run;
 
 pub use outcome::{HopOutcome, HopReport, HopResult, HopSample, NoHop};
+pub use release::{HORIZON, ReleaseRule};
 pub use rigid::{RigidGround, run_rigid_hop};
 pub use run::{
-    HOP_STEPS, HORIZON, HopParams, MAX_TIME, REST_TIME, STUCK_SPEED, place_rover_on_bed, run_hop,
+    HOP_STEPS, HopParams, MAX_TIME, REST_TIME, STUCK_SPEED, place_rover_on_bed, run_hop,
 };
 
 use crate::bed::BedParams;

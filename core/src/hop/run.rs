@@ -1,7 +1,7 @@
 //! The hop procedure on a settled bed (DESIGN §2.5).
 
 use super::outcome::{HopOutcome, HopReport, HopResult, HopSample, NoHop};
-use super::release::clear_ahead;
+use super::release::{HORIZON, ReleaseRule, clear_ahead, clear_for_flight};
 use crate::error::{ParamError, SetupError};
 use crate::math::{Real, Vec2, lit, norm};
 use crate::range::{Range, RangeError};
@@ -15,8 +15,6 @@ pub static REST_TIME: Range = Range::closed("rest time", "s", 0.0, 1.0);
 /// the study's hops release within 0.2 s and its limit is 2 s; beyond a minute a hop
 /// that has not released is not a hop of this rover.
 pub static MAX_TIME: Range = Range::open_low("maximum simulated time", "s", 0.0, 60.0);
-/// Look-ahead horizon of the release test ([`HopParams::horizon`]; the study's 10 ms).
-pub static HORIZON: Range = Range::closed("release look-ahead horizon", "s", 0.0, 1.0);
 /// Speed below which a rover in contact is `stuck` ([`HopParams::stuck_speed`]; the
 /// study's 10⁻⁴ m/s).
 pub static STUCK_SPEED: Range = Range::closed("stuck speed", "m/s", 0.0, 0.1);
@@ -41,7 +39,9 @@ pub struct HopParams {
     pub rest_time: f64,
     /// End as `timeout` if not released this long after the torquer started (s).
     pub max_time: f64,
-    /// Look-ahead horizon of the release test (s).
+    /// The test that decides the launch is final.
+    pub release: ReleaseRule,
+    /// Look-ahead horizon of the `horizon` release rule (s).
     pub horizon: f64,
     /// After spin-up, a rover in contact slower than this (centre and rim, m/s) is `stuck`.
     pub stuck_speed: f64,
@@ -55,6 +55,7 @@ impl HopParams {
             torquer: TorquerParams::study(omega),
             rest_time: 0.005,
             max_time: 2.0,
+            release: ReleaseRule::Horizon,
             horizon: 0.01,
             stuck_speed: 1.0e-4,
         }
@@ -235,10 +236,19 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
             },
             world,
         );
+        let released = |world: &World<R, N, K, C>| match hop.release {
+            ReleaseRule::Horizon => clear_ahead(world, swept, horizon),
+            // The proof needs a free body: no contact (a launch state exists) and the
+            // torquer off.
+            ReleaseRule::Flight => {
+                !world.torquer_running_next()
+                    && clear_for_flight(world, lit(max_steps.saturating_sub(k) as f64 * dt))
+            }
+        };
         if let Some((kl, l)) = launch
             && l.vel.y > R::ZERO
             && k.is_multiple_of(8)
-            && clear_ahead(world, swept, horizon)
+            && released(world)
         {
             let (vx, vy) = (l.vel.x.to_f64(), l.vel.y.to_f64());
             let speed = libm::sqrt(vx * vx + vy * vy);

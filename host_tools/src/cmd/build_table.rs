@@ -84,6 +84,11 @@ pub struct Args {
     /// touching) or `clump:N` (also `rover` in the sweep file) [default: smooth].
     #[arg(long, value_name = "SHAPE")]
     pub rover: Option<String>,
+    /// Release rule: `horizon` (the study's swept circle over 10 ms) or `flight` (a proof
+    /// of no contact over the rest of the flight in the box; docs/DESIGN.md §2.5; also
+    /// `release` in the sweep file) [default: horizon].
+    #[arg(long, value_name = "RULE")]
+    pub release: Option<String>,
 }
 
 /// Runs `build-table`.
@@ -101,6 +106,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         tangential: args.law.tangential.clone(),
         rolling_damping: args.law.rolling_damping,
         rover: args.rover.clone(),
+        release: args.release.clone(),
         axes_from: None,
     };
     let params = resolve_params(file.as_ref(), &flags)?;

@@ -304,6 +304,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 tangential: None,
                 rolling_damping: None,
                 rover: None,
+                release: None,
                 axes_from: Some("study file".into()),
             },
         )

@@ -6,6 +6,7 @@ use crate::scenario::{BedCache, Ground, bed_params, engine_version, hop_params, 
 use crate::snapshot::{Snapshot, draw_snapshot};
 use crate::sweep::BedPreset;
 use anyhow::{Context, bail};
+use hop_core::hop::ReleaseRule;
 use hop_core::hop::{HopOutcome, HopSample};
 use hop_core::material::LawChoice;
 use hop_core::rover::RoverShape;
@@ -18,7 +19,7 @@ use std::process::ExitCode;
 /// Arguments of `simulate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A TOML scenario file (keys: mu, mu_r, omega, g, bed, ground, seed, max_time, rest_time, tangential, rolling_damping, rover); flags override it.
+    /// A TOML scenario file (keys: mu, mu_r, omega, g, bed, ground, seed, max_time, rest_time, tangential, rolling_damping, rover, release); flags override it.
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
     /// Sand friction μ (sand–sand and sand–rover) [default: 0.5].
@@ -65,6 +66,11 @@ pub struct Args {
     /// §2.1) [default: smooth].
     #[arg(long, value_name = "SHAPE")]
     pub rover: Option<String>,
+    /// Release rule: `horizon` (the study's swept circle over 10 ms) or `flight` (a proof
+    /// of no contact over the rest of the flight in the box; docs/DESIGN.md §2.5)
+    /// [default: horizon].
+    #[arg(long, value_name = "RULE")]
+    pub release: Option<String>,
 }
 
 /// A resolved scenario (what the files record).
@@ -96,6 +102,9 @@ pub struct Scenario {
     /// sphere count is in the rover's parameters).
     #[serde(default, skip_serializing_if = "RoverShape::is_smooth")]
     pub rover: RoverShape,
+    /// The release rule (left out when the study's `horizon`).
+    #[serde(default, skip_serializing_if = "ReleaseRule::is_horizon")]
+    pub release: ReleaseRule,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -113,6 +122,7 @@ struct ScenarioFile {
     tangential: Option<String>,
     rolling_damping: Option<f64>,
     rover: Option<String>,
+    release: Option<String>,
 }
 
 impl Scenario {
@@ -150,6 +160,14 @@ impl Scenario {
                 .as_deref()
                 .or(f.rover.as_deref())
                 .map(crate::scenario::parse_rover)
+                .transpose()
+                .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))?
+                .unwrap_or_default(),
+            release: a
+                .release
+                .as_deref()
+                .or(f.release.as_deref())
+                .map(crate::scenario::parse_release)
                 .transpose()
                 .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))?
                 .unwrap_or_default(),
@@ -229,6 +247,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))?;
     hop.max_time = s.max_time;
     hop.rest_time = s.rest_time;
+    hop.release = s.release;
     hop.validate()
         .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?;
     let bed_from = if a.bed.is_some() { "--bed" } else { "bed" };
@@ -328,7 +347,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let scenario_json = serde_json::json!({
         "scenario": s,
         "rover": hop.rover, "torquer": hop.torquer,
-        "hop": { "rest_time_s": hop.rest_time, "max_time_s": hop.max_time, "horizon_s": hop.horizon, "stuck_speed_m_s": hop.stuck_speed },
+        "hop": { "rest_time_s": hop.rest_time, "max_time_s": hop.max_time, "release": hop.release.name(), "horizon_s": hop.horizon, "stuck_speed_m_s": hop.stuck_speed },
         "bed": if s.ground == Ground::Sand { serde_json::to_value(bed)? } else { serde_json::Value::Null },
         "engine": engine_version(),
         "git": crate::GIT_DESCRIBE,

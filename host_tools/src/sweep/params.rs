@@ -4,6 +4,7 @@
 //! then the command-line flags.
 
 use super::axis::{Axis, AxisError, AxisKind, AxisSpec};
+use hop_core::hop::ReleaseRule;
 use hop_core::material::LawChoice;
 use hop_core::rover::RoverShape;
 use serde::{Deserialize, Serialize};
@@ -44,6 +45,7 @@ impl Preset {
                 bed: BedPreset::Graded,
                 law: LawChoice::SEED,
                 rover: RoverShape::Smooth,
+                release: ReleaseRule::Horizon,
             },
             Preset::Paper => SweepParams {
                 preset: Some(self),
@@ -56,6 +58,7 @@ impl Preset {
                 bed: BedPreset::Paper,
                 law: LawChoice::SEED,
                 rover: RoverShape::Smooth,
+                release: ReleaseRule::Horizon,
             },
         }
     }
@@ -109,6 +112,10 @@ pub struct SweepParams {
     /// keep their parameter hash).
     #[serde(default, skip_serializing_if = "RoverShape::is_smooth")]
     pub rover: RoverShape,
+    /// The release rule (left out when the study's `horizon`, so its sweeps keep their
+    /// parameter hash).
+    #[serde(default, skip_serializing_if = "ReleaseRule::is_horizon")]
+    pub release: ReleaseRule,
 }
 
 impl SweepParams {
@@ -149,6 +156,11 @@ impl SweepParams {
             law
         } else {
             format!("{law} rover={}", crate::scenario::rover_name(&self.rover))
+        };
+        let law = if self.release.is_horizon() {
+            law
+        } else {
+            format!("{law} release={}", self.release.name())
         };
         format!(
             "preset={} bed={} omega_rad_s=[{}] mu=[{}] mu_r=[{}] g_m_s2=[{}] seeds={} seed_base={}{law}",
@@ -278,6 +290,8 @@ pub struct SweepFile {
     pub rolling_damping: Option<f64>,
     /// Rover shape (`smooth`, `clump`, `clump:N`).
     pub rover: Option<String>,
+    /// Release rule (`horizon`, `flight`).
+    pub release: Option<String>,
 }
 
 impl SweepFile {
@@ -319,6 +333,8 @@ pub struct ParamOverrides {
     pub rolling_damping: Option<f64>,
     /// `--rover`.
     pub rover: Option<String>,
+    /// `--release`.
+    pub release: Option<String>,
     /// Where the axes came from, for messages: `None` for the command line (an error
     /// names the flag, `--mu: …`), else e.g. `"study file"` (`mu (study file): …`).
     pub axes_from: Option<String>,
@@ -407,6 +423,13 @@ pub fn resolve_params(
         let mut hop = crate::scenario::hop_params(0.5, 0.2, 1000.0);
         let radius = crate::scenario::bed_params(p.bed, 0.5, 0.2, 0).mean_radius;
         crate::scenario::apply_rover(&mut hop, p.rover, radius)?;
+    }
+    if let Some(r) = flags
+        .release
+        .as_deref()
+        .or(file.and_then(|f| f.release.as_deref()))
+    {
+        p.release = crate::scenario::parse_release(r)?;
     }
     p.validate()?;
     Ok(p)
@@ -558,5 +581,36 @@ mod tests {
             let e = resolve_params(None, &flags).unwrap_err();
             assert!(format!("{e:#}").contains(msg), "{r}: {e:#}");
         }
+    }
+
+    #[test]
+    fn the_release_rule_comes_from_the_file_then_the_flags_and_the_horizon_is_not_written() {
+        use hop_core::hop::ReleaseRule;
+        let file: SweepFile = toml::from_str("release = 'flight'").unwrap();
+        let p = resolve_params(Some(&file), &ParamOverrides::default()).unwrap();
+        assert_eq!(p.release, ReleaseRule::Flight);
+        assert!(p.summary().ends_with(" release=flight"), "{}", p.summary());
+        assert!(
+            serde_json::to_string(&p)
+                .unwrap()
+                .contains("\"release\":\"flight\"")
+        );
+        let flags = ParamOverrides {
+            release: Some("horizon".into()),
+            ..Default::default()
+        };
+        let p = resolve_params(Some(&file), &flags).unwrap();
+        assert_eq!(p.release, ReleaseRule::Horizon);
+        // The study's rule leaves the JSON form (and the parameter hash) as it was.
+        assert!(!serde_json::to_string(&p).unwrap().contains("release"));
+        let flags = ParamOverrides {
+            release: Some("late".into()),
+            ..Default::default()
+        };
+        let e = resolve_params(None, &flags).unwrap_err();
+        assert!(
+            format!("{e:#}").contains("unknown release rule `late`"),
+            "{e:#}"
+        );
     }
 }
