@@ -36,6 +36,8 @@ pub enum ParamError {
     Gravity,
     /// Box width must be finite and > 0, and hold at least a few spheres.
     BoxWidth,
+    /// A sphere placed outside the box.
+    OutsideBox,
     /// Domain height must be finite and above the bed.
     DomainHeight,
     /// Sphere count must be ≥ 1 and fit the capacity.
@@ -46,6 +48,10 @@ pub enum ParamError {
     Rover,
     /// The rover does not fit in the bed's box.
     RoverWiderThanBed,
+    /// The call needs a placed rover and none is (e.g. starting the torquer).
+    NoRover,
+    /// The call needs a world without a rover and one is placed (e.g. mirroring a bed).
+    RoverPlaced,
     /// A clumped rover's sphere count is refused: it must be a positive multiple of 4, at
     /// most [`crate::contact::store::MAX_ROVER_SPHERES`], and space the spheres' centres
     /// between one radius and three radii (1.5 diameters) apart along the outline
@@ -94,6 +100,7 @@ impl fmt::Display for ParamError {
             }
             ParamError::Gravity => "gravity must be finite and >= 0",
             ParamError::BoxWidth => "box width must be finite and hold several spheres",
+            ParamError::OutsideBox => "a sphere must be placed inside the box",
             ParamError::DomainHeight => "domain height must be finite and above the bed",
             ParamError::SphereCount => "sphere count must be >= 1 and fit the capacity",
             ParamError::Threshold => {
@@ -101,6 +108,8 @@ impl fmt::Display for ParamError {
             }
             ParamError::Rover => "rover side, mass and corner radius must be finite and positive",
             ParamError::RoverWiderThanBed => "the rover is wider than the bed",
+            ParamError::NoRover => "no rover is placed",
+            ParamError::RoverPlaced => "a rover is placed (mirror the bed before placing it)",
             ParamError::ClumpSpheres => {
                 "clumped rover: the sphere count must be a multiple of 4 (at most 1024) spacing the spheres between 0.5 and 1.5 diameters apart along the outline"
             }

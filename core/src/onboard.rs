@@ -149,6 +149,14 @@ pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
 /// `Capacity::Contacts`; the host fails it as the target would
 /// (`World::contact_pool_peak`).
 pub const GRADED_CONTACT_SLOTS: usize = 2;
+
+/// Static RAM a firmware world may take: 224 KiB of the target's 256 KiB, leaving 32 KiB
+/// for the stack and the rest of the flight software. Both onboard worlds are checked
+/// against it when this crate compiles.
+pub const TARGET_WORLD_BUDGET: usize = 224 * 1024;
+
+const _: () = assert!(core::mem::size_of::<PatchWorld>() <= TARGET_WORLD_BUDGET);
+const _: () = assert!(core::mem::size_of::<GradedPatchWorld>() <= TARGET_WORLD_BUDGET);
 /// Cell capacity of [`GradedPatchWorld`] (the grid of its domain, 4 320 cells).
 pub const GRADED_CELLS: usize = 4320;
 /// The world type of the graded patch, in the target's precision.
@@ -574,10 +582,8 @@ mod tests {
         // Static RAM: 78 B per sphere (66 B with its 2 contact-pool entries, 12 B of
         // neighbour list), 4 B per cell, 2 012 B of the rest (992 B of it the clumped
         // rover's layout and wall-contact table, 96 entries): within the study's 224 KiB
-        // budget (229 376 B), which leaves 32 KiB of 256 KiB for the stack (5 KiB peak)
-        // and the rest of the flight software.
+        // budget ([`TARGET_WORLD_BUDGET`], asserted at compile time).
         let size = core::mem::size_of::<GradedPatchWorld>();
-        assert!(size <= 224 * 1024, "{size} B");
         assert_eq!(size, 2630 * 78 + 4320 * 4 + 2012);
     }
 }

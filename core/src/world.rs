@@ -431,11 +431,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// I_w,slab ω).
     ///
     /// # Errors
-    /// Invalid torquer, or no rover placed.
+    /// Invalid torquer, or [`ParamError::NoRover`].
     pub fn start_torquer(&mut self, torquer: &TorquerParams) -> Result<(), ParamError> {
         torquer.validate()?;
         if !self.rover.enabled {
-            return Err(ParamError::Rover);
+            return Err(ParamError::NoRover);
         }
         let dt = self.p.dt.to_f64();
         let steps = libm::round(torquer.spin_up_time / dt).max(1.0);
@@ -518,7 +518,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             return Err(ParamError::NotFinite.into());
         }
         if pos.x < R::ZERO || pos.x > self.p.width || pos.y < R::ZERO || pos.y > self.p.height {
-            return Err(ParamError::BoxWidth.into());
+            return Err(ParamError::OutsideBox.into());
         }
         let i = self.grains.push(pos, radius, species)?;
         self.contacts.clear_owner(i as usize);
@@ -1231,10 +1231,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// Used to test mirror symmetry.
     ///
     /// # Errors
-    /// [`ParamError::Rover`] if a rover is placed (mirror the bed before placing it).
+    /// [`ParamError::RoverPlaced`] if a rover is placed (mirror the bed before placing it).
     pub fn mirror_x(&mut self) -> Result<(), ParamError> {
         if self.rover.enabled {
-            return Err(ParamError::Rover);
+            return Err(ParamError::RoverPlaced);
         }
         let w = self.p.width;
         self.neighbours.invalidate();

@@ -55,7 +55,7 @@ pub struct BedSpec {
     pub level: bool,
     /// Contact pool entries per sphere of the firmware world that would hold this bed
     /// (K of `World<f32, N, K, C>`, whose pool holds N · K contacts); the host runs with
-    /// [`crate::scenario::CONTACT_SLOTS`] and fails a hop whose contacts needed more than
+    /// [`crate::scenario::HOST_CONTACT_SLOTS`] and fails a hop whose contacts needed more than
     /// K times the bed's spheres (`World::contact_pool_peak`).
     pub contact_slots: usize,
 }
@@ -297,10 +297,10 @@ impl FromStr for BedPreset {
                 }
                 "slots" => {
                     let k: usize = v.trim().parse().map_err(|_| bad("a whole number"))?;
-                    if !(1..=crate::scenario::CONTACT_SLOTS).contains(&k) {
+                    if !(1..=crate::scenario::HOST_CONTACT_SLOTS).contains(&k) {
                         return Err(bad(&format!(
                             "1 to {} (the host world's slots)",
-                            crate::scenario::CONTACT_SLOTS
+                            crate::scenario::HOST_CONTACT_SLOTS
                         )));
                     }
                     contact_slots = k;

@@ -18,13 +18,13 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 /// The host's world: room for the study's 16 081-sphere bed (f64 reference precision).
-pub type HostWorld = World<f64, HOST_SPHERES, CONTACT_SLOTS, HOST_CELLS>;
+pub type HostWorld = World<f64, HOST_SPHERES, HOST_CONTACT_SLOTS, HOST_CELLS>;
 /// Spheres the host's world holds.
 pub const HOST_SPHERES: usize = 16384;
 /// Grid cells the host's world holds.
 pub const HOST_CELLS: usize = 65536;
 /// Contact history slots per sphere of the host's worlds.
-pub const CONTACT_SLOTS: usize = 8;
+pub const HOST_CONTACT_SLOTS: usize = 8;
 
 /// A zeroed host world on the heap (never built on the stack: it is ≈5 MB).
 pub fn new_world() -> Box<HostWorld> {

@@ -16,7 +16,7 @@ use std::mem::size_of;
 
 /// Contact pool entries per sphere of the world types [`target_world_bytes`] measures its
 /// formula from (any K gives the same formula).
-pub const TARGET_CONTACT_SLOTS: usize = 8;
+pub const MEASURED_SLOTS: usize = 8;
 
 /// Static RAM (bytes) of a target world `World<f32, spheres, slots, cells>`, from the sizes
 /// of concrete instantiations: the world is fixed-size arrays, so its size is linear in
@@ -24,16 +24,16 @@ pub const TARGET_CONTACT_SLOTS: usize = 8;
 /// covers (tested: never below the true size, at most [`PADDING_BOUND`] bytes above it).
 pub fn target_world_bytes(spheres: usize, slots: usize, cells: usize) -> usize {
     let slot = hop_core::contact::slot_bytes::<f32>();
-    let with_8 = target_world_bytes_8(spheres, cells);
-    let fewer = TARGET_CONTACT_SLOTS.saturating_sub(slots) * slot * spheres;
-    let more = slots.saturating_sub(TARGET_CONTACT_SLOTS) * slot * spheres;
-    with_8 - fewer + more
+    let measured = target_world_bytes_measured(spheres, cells);
+    let fewer = MEASURED_SLOTS.saturating_sub(slots) * slot * spheres;
+    let more = slots.saturating_sub(MEASURED_SLOTS) * slot * spheres;
+    measured - fewer + more
 }
 
-fn target_world_bytes_8(spheres: usize, cells: usize) -> usize {
-    type W1 = World<f32, 1, TARGET_CONTACT_SLOTS, 1>;
-    type WN = World<f32, 1025, TARGET_CONTACT_SLOTS, 1>;
-    type WC = World<f32, 1, TARGET_CONTACT_SLOTS, 1025>;
+fn target_world_bytes_measured(spheres: usize, cells: usize) -> usize {
+    type W1 = World<f32, 1, MEASURED_SLOTS, 1>;
+    type WN = World<f32, 1025, MEASURED_SLOTS, 1>;
+    type WC = World<f32, 1, MEASURED_SLOTS, 1025>;
     let base = size_of::<W1>();
     let per_sphere = (size_of::<WN>() - base).div_ceil(1024);
     let per_cell = (size_of::<WC>() - base).div_ceil(1024);

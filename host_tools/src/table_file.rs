@@ -13,7 +13,7 @@ use hop_core::table::{Axes, Cell, HopValues, Provenance, Table, TableError, Vali
 /// The largest table the host tools read or write, in cells. hop-core's tables have a
 /// const-generic capacity; the host uses a large one (each axis is limited to
 /// [`hop_core::table::MAX_AXIS_LEN`] values anyway).
-pub const HOST_CELLS: usize = 1 << 16;
+pub const HOST_TABLE_CELLS: usize = 1 << 16;
 
 /// A finished sweep: one [`CellStats`] per cell in table order (ω fastest, then μ, μ_r,
 /// g), with everything that produced it.
@@ -122,7 +122,7 @@ pub fn cell_stats(c: &Cell, seeds: u32) -> Option<CellStats> {
     })
 }
 
-/// Runs `f` on a thread with a large stack: a `Table<HOST_CELLS>` is a few MiB inline.
+/// Runs `f` on a thread with a large stack: a `Table<HOST_TABLE_CELLS>` is a few MiB inline.
 pub fn with_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
     std::thread::scope(|s| {
         std::thread::Builder::new()
@@ -142,7 +142,7 @@ pub fn encode(table: &SweepTable) -> anyhow::Result<Vec<u8>> {
     let cells: Vec<Cell> = table.cells.iter().map(core_cell).collect();
     let provenance = table.provenance.clone();
     with_big_stack(move || {
-        let t = Box::new(Table::<HOST_CELLS>::new(axes, provenance, &cells)?);
+        let t = Box::new(Table::<HOST_TABLE_CELLS>::new(axes, provenance, &cells)?);
         let mut buf = vec![0u8; t.encoded_len()?];
         let n = t.encode(&mut buf)?;
         buf.truncate(n);
@@ -216,7 +216,7 @@ impl LoadedTable {
             self.cells.clone(),
         );
         with_big_stack(move || {
-            let t = Box::new(Table::<HOST_CELLS>::new(axes, provenance, &cells)?);
+            let t = Box::new(Table::<HOST_TABLE_CELLS>::new(axes, provenance, &cells)?);
             let mut buf = vec![0u8; t.encoded_len()?];
             let n = t.encode(&mut buf)?;
             buf.truncate(n);
@@ -238,9 +238,9 @@ pub struct FileInfo {
 
 /// Parses and verifies the bytes of `table.bin`.
 pub fn decode(bytes: &[u8]) -> Result<(LoadedTable, FileInfo), TableError> {
-    let header = Table::<HOST_CELLS>::decode_header(bytes)?;
+    let header = Table::<HOST_TABLE_CELLS>::decode_header(bytes)?;
     let table = with_big_stack(|| {
-        let mut t = Box::new(Table::<HOST_CELLS>::empty());
+        let mut t = Box::new(Table::<HOST_TABLE_CELLS>::empty());
         t.decode_into(bytes)?;
         Ok::<_, TableError>(LoadedTable {
             axes: t.axes().clone(),

@@ -1029,6 +1029,11 @@ fn finish_settling<R: Real, const N: usize, const K: usize, const C: usize>(
     })
 }
 
+/// Most columns over which [`bed_stats`] and [`surface_relief`] take the surface's tops
+/// (a fixed array on the stack, 4 KiB): the study's 0.40 m bed has 317 columns of one
+/// mean diameter.
+pub const SURFACE_COLUMNS: usize = 512;
+
 /// Surface height, bulk area fraction, largest overlap and kinetic energy of a bed.
 pub fn bed_stats<R: Real, const N: usize, const K: usize, const C: usize>(
     world: &World<R, N, K, C>,
@@ -1038,8 +1043,8 @@ pub fn bed_stats<R: Real, const N: usize, const K: usize, const C: usize>(
     let n = g.len();
     let width = world.width().to_f64();
     let bin = 2.0 * mean_radius;
-    let bins = (libm::floor(width / bin) as usize).clamp(1, 512);
-    let mut tops = [0.0f64; 512];
+    let bins = (libm::floor(width / bin) as usize).clamp(1, SURFACE_COLUMNS);
+    let mut tops = [0.0f64; SURFACE_COLUMNS];
     let mut spheres = 0u32;
     for ((p, r), a) in g.pos.iter().zip(&g.radius).zip(&g.active).take(n) {
         if !*a {
@@ -1110,8 +1115,8 @@ pub fn surface_relief<R: Real, const N: usize, const K: usize, const C: usize>(
     if !(x0.is_finite() && x1.is_finite() && column.is_finite() && x1 > x0 && column > 0.0) {
         return None;
     }
-    let columns = (libm::ceil((x1 - x0) / column) as usize).clamp(1, 512);
-    let mut tops = [0.0f64; 512];
+    let columns = (libm::ceil((x1 - x0) / column) as usize).clamp(1, SURFACE_COLUMNS);
+    let mut tops = [0.0f64; SURFACE_COLUMNS];
     let g = &world.grains();
     for ((p, r), a) in g.pos.iter().zip(&g.radius).zip(&g.active).take(g.len()) {
         let x = p.x.to_f64();

@@ -170,10 +170,10 @@ impl OneOrMany {
 pub const DEFAULT_CANDIDATES: [&str; 3] =
     ["onboard", "patch", "spheres=1000,width=0.16,coarse=2.5"];
 
-/// Default RAM budget for the patch world: 256 KiB less 32 KiB for the rest of the
-/// firmware (stack, decoded table, planner state; the rover_cycle firmware uses ≈ 20 KiB
-/// besides its world).
-pub const DEFAULT_WORLD_BUDGET_KIB: f64 = 224.0;
+/// Default RAM budget for the patch world, KiB: the firmware's
+/// [`hop_core::onboard::TARGET_WORLD_BUDGET`] (256 KiB less 32 KiB for the stack, decoded
+/// table and planner state; the rover_cycle firmware uses ≈ 20 KiB besides its world).
+pub const DEFAULT_WORLD_BUDGET_KIB: f64 = (hop_core::onboard::TARGET_WORLD_BUDGET / 1024) as f64;
 
 /// The largest `world_budget_kib` taken (1 GiB: far above any target's RAM).
 pub const MAX_WORLD_BUDGET_KIB: f64 = 1_048_576.0;

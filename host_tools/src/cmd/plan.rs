@@ -11,9 +11,9 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Table capacity, cells (as `host_tools::table_file::HOST_CELLS`): each axis is limited
+/// Table capacity, cells (as `host_tools::table_file::HOST_TABLE_CELLS`): each axis is limited
 /// to 32 values anyway.
-const CELLS: usize = crate::table_file::HOST_CELLS;
+const CELLS: usize = crate::table_file::HOST_TABLE_CELLS;
 
 /// Plan a hop with the onboard planner: given the table, the estimated sand friction, the
 /// local gravity and the desired distance, pick the torquer speed ω and predict the hop.

@@ -198,10 +198,10 @@ impl SweepParams {
         }
         crate::table_file::core_axes(self).map_err(|e| ParamError::Table(e.to_string()))?;
         let cells: usize = self.axes().iter().map(|a| a.len()).product();
-        if cells > crate::table_file::HOST_CELLS {
+        if cells > crate::table_file::HOST_TABLE_CELLS {
             return Err(ParamError::Table(format!(
                 "{cells} cells, more than the {} a table may hold",
-                crate::table_file::HOST_CELLS
+                crate::table_file::HOST_TABLE_CELLS
             )));
         }
         Ok(())

@@ -316,3 +316,44 @@ fn blow_up_is_detected() {
         })
     );
 }
+
+#[test]
+fn misused_calls_have_their_own_errors() {
+    let mut w: Box<W> = bytemuck::zeroed_box();
+    w.configure(&valid()).expect("valid");
+    // A sphere outside the 0.01 m box (not a box that is too narrow).
+    for p in [(-1.0e-3, 5.0e-3), (0.011, 5.0e-3), (5.0e-3, -1.0e-3)] {
+        assert_eq!(
+            w.add_sphere(Vec2::new(p.0, p.1), 6.3e-4),
+            Err(SetupError::Param(ParamError::OutsideBox)),
+            "{p:?}"
+        );
+    }
+    // The torquer needs a placed rover; a mirror needs none.
+    let torquer = hop_core::rover::TorquerParams::study(1000.0);
+    assert_eq!(w.start_torquer(&torquer), Err(ParamError::NoRover));
+    assert_eq!(w.mirror_x(), Ok(()));
+    let rover = hop_core::rover::RoverParams::study(Material::sand(0.5, 0.1));
+    let mut small = rover;
+    small.side = 4.0e-3;
+    small.corner_radius = 5.0e-4;
+    let body = hop_core::rover::rover_slab::<f64>(
+        &small,
+        &valid().sand,
+        &valid().sand,
+        &valid().wall,
+        valid().damping,
+        6.3e-4,
+    )
+    .expect("slab");
+    w.place_rover(body, Vec2::new(5.0e-3, 5.0e-3), 0.0)
+        .expect("place");
+    assert_eq!(w.mirror_x(), Err(ParamError::RoverPlaced));
+    for e in [
+        ParamError::OutsideBox,
+        ParamError::NoRover,
+        ParamError::RoverPlaced,
+    ] {
+        assert!(!e.to_string().is_empty());
+    }
+}
