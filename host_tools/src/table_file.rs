@@ -8,10 +8,12 @@ use crate::sweep::aggregate::{CellStats, CellValidity};
 use crate::sweep::params::SweepParams;
 use crate::sweep::run::{FailKind, Grid};
 use anyhow::Context;
-use hop_core::table::{Axes, Cell, HopValues, Provenance, Table, TableError, Validity};
+use hop_core::table::{
+    Axes, Cell, HopValues, Provenance, TableError, TableHeader, TableView, Validity,
+};
 
-/// The largest table the host tools read or write, in cells. hop-core's tables have a
-/// const-generic capacity; the host uses a large one (each axis is limited to
+/// The largest table the host tools read or write, in cells: the codec writes into a
+/// `Vec` of at most this many (each axis is limited to
 /// [`hop_core::table::MAX_AXIS_LEN`] values anyway).
 pub const HOST_TABLE_CELLS: usize = 1 << 16;
 
@@ -122,16 +124,31 @@ pub fn cell_stats(c: &Cell, seeds: u32) -> Option<CellStats> {
     })
 }
 
-/// Runs `f` on a thread with a large stack: a `Table<HOST_TABLE_CELLS>` is a few MiB inline.
-pub fn with_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
-    std::thread::scope(|s| {
-        std::thread::Builder::new()
-            .stack_size(256 << 20)
-            .spawn_scoped(s, f)
-            .expect("cannot start a thread for the table codec or planner")
-            .join()
-            .unwrap_or_else(|p| std::panic::resume_unwind(p))
-    })
+/// Encodes checked parts into a new buffer.
+fn encode_parts(
+    axes: &Axes,
+    provenance: &Provenance,
+    cells: &[Cell],
+) -> Result<Vec<u8>, TableError> {
+    let view = TableView::new(axes, provenance, cells)?;
+    let mut buf =
+        vec![0u8; hop_core::table::encoded_len(view.axes(), view.provenance(), view.cells())?];
+    let n = hop_core::table::encode(view.axes(), view.provenance(), view.cells(), &mut buf)?;
+    buf.truncate(n);
+    Ok(buf)
+}
+
+/// Decodes `table.bin` bytes into a `Vec` of cells (at most [`HOST_TABLE_CELLS`]).
+///
+/// # Errors
+/// As [`hop_core::table::decode`].
+pub fn decode_parts(bytes: &[u8]) -> Result<(hop_core::table::Decoded, Vec<Cell>), TableError> {
+    let header = TableHeader::decode(bytes)?;
+    let unset = Cell::no_hop(Validity::NotComputed, 0);
+    let mut cells = vec![unset; (header.cell_count as usize).min(HOST_TABLE_CELLS)];
+    let d = hop_core::table::decode(bytes, &mut cells)?;
+    cells.truncate(d.cells);
+    Ok((d, cells))
 }
 
 /// Encodes a sweep's table into the bytes of `table.bin` (hop-core's format).
@@ -140,15 +157,8 @@ pub fn encode(table: &SweepTable) -> anyhow::Result<Vec<u8>> {
     let axes =
         core_axes(&table.params).map_err(|e| anyhow::anyhow!("cannot build the table: {e}"))?;
     let cells: Vec<Cell> = table.cells.iter().map(core_cell).collect();
-    let provenance = table.provenance.clone();
-    with_big_stack(move || {
-        let t = Box::new(Table::<HOST_TABLE_CELLS>::new(axes, provenance, &cells)?);
-        let mut buf = vec![0u8; t.encoded_len()?];
-        let n = t.encode(&mut buf)?;
-        buf.truncate(n);
-        Ok::<_, TableError>(buf)
-    })
-    .map_err(|e| anyhow::anyhow!("cannot encode the table: {e}"))
+    encode_parts(&axes, &table.provenance, &cells)
+        .map_err(|e| anyhow::anyhow!("cannot encode the table: {e}"))
 }
 
 /// A decoded, verified table.
@@ -210,18 +220,7 @@ impl LoadedTable {
 
     /// Re-encodes the table (for checks).
     pub fn encode(&self) -> Result<Vec<u8>, TableError> {
-        let (axes, provenance, cells) = (
-            self.axes.clone(),
-            self.provenance.clone(),
-            self.cells.clone(),
-        );
-        with_big_stack(move || {
-            let t = Box::new(Table::<HOST_TABLE_CELLS>::new(axes, provenance, &cells)?);
-            let mut buf = vec![0u8; t.encoded_len()?];
-            let n = t.encode(&mut buf)?;
-            buf.truncate(n);
-            Ok(buf)
-        })
+        encode_parts(&self.axes, &self.provenance, &self.cells)
     }
 }
 
@@ -238,16 +237,13 @@ pub struct FileInfo {
 
 /// Parses and verifies the bytes of `table.bin`.
 pub fn decode(bytes: &[u8]) -> Result<(LoadedTable, FileInfo), TableError> {
-    let header = Table::<HOST_TABLE_CELLS>::decode_header(bytes)?;
-    let table = with_big_stack(|| {
-        let mut t = Box::new(Table::<HOST_TABLE_CELLS>::empty());
-        t.decode_into(bytes)?;
-        Ok::<_, TableError>(LoadedTable {
-            axes: t.axes().clone(),
-            provenance: t.provenance().clone(),
-            cells: t.cells().to_vec(),
-        })
-    })?;
+    let header = TableHeader::decode(bytes)?;
+    let (d, cells) = decode_parts(bytes)?;
+    let table = LoadedTable {
+        axes: d.axes,
+        provenance: d.provenance,
+        cells,
+    };
     Ok((
         table,
         FileInfo {

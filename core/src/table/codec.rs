@@ -1,4 +1,6 @@
-//! [`Table`]: the cells with their axes and provenance, and its encode/decode.
+//! The table codec over caller-lent cells ([`encode`], [`decode`], [`TableView::new`]),
+//! and [`Table`], which lends its own inline storage: the firmware keeps a `static`
+//! table, the host a `Vec<Cell>`.
 
 use super::axes::{Axes, GridIndex, GridPoint};
 use super::cell::Cell;
@@ -30,6 +32,27 @@ pub struct TableView<'a> {
 }
 
 impl<'a> TableView<'a> {
+    /// A view of cells kept elsewhere (e.g. a host `Vec` filled by [`decode`]).
+    ///
+    /// # Errors
+    /// [`TableError::CellCount`] unless there is one cell per grid point (so the axes
+    /// must be non-empty), [`TableError::BadCell`] for a malformed cell.
+    pub fn new(
+        axes: &'a Axes,
+        provenance: &'a Provenance,
+        cells: &'a [Cell],
+    ) -> Result<Self, TableError> {
+        if cells.is_empty() {
+            return Err(TableError::BadAxes(AxesError::Empty(Axis::Omega)));
+        }
+        check_cells(axes, cells)?;
+        Ok(TableView {
+            axes,
+            provenance,
+            cells,
+        })
+    }
+
     /// The axes.
     pub fn axes(&self) -> &'a Axes {
         self.axes
@@ -201,69 +224,21 @@ impl<const CELLS: usize> Table<CELLS> {
         }
     }
 
-    fn header(&self) -> HeaderRef<'_> {
-        HeaderRef {
-            axes: &self.axes,
-            provenance: &self.provenance,
-            cell_count: len_u32(self.cells.len()),
-        }
-    }
-
-    fn body_len(&self) -> Result<usize, TableError> {
-        if self.is_empty() {
-            return Err(TableError::BadAxes(AxesError::Empty(Axis::Omega)));
-        }
-        let mut n =
-            postcard_len(&self.header()).map_err(|_| TableError::Malformed(Part::Header))?;
-        for c in self.cells.iter() {
-            n += postcard_len(c).map_err(|_| TableError::Malformed(Part::Cells))?;
-        }
-        Ok(n)
-    }
-
     /// Exact number of bytes [`Table::encode`] writes.
     ///
     /// # Errors
     /// [`TableError::BadAxes`] for the empty table.
     pub fn encoded_len(&self) -> Result<usize, TableError> {
-        Ok(PREFIX_LEN + self.body_len()? + CRC_LEN)
+        encoded_len(&self.axes, &self.provenance, &self.cells)
     }
 
-    /// Encodes the table into `buf`; returns the number of bytes written.
+    /// Encodes the table into `buf`; returns the number of bytes written ([`encode`]).
     ///
     /// # Errors
     /// [`TableError::BufferTooSmall`] (nothing useful is left in `buf`),
     /// [`TableError::BadAxes`] for the empty table.
     pub fn encode(&self, buf: &mut [u8]) -> Result<usize, TableError> {
-        let body_len = self.body_len()?;
-        let total = PREFIX_LEN + body_len + CRC_LEN;
-        let too_small = TableError::BufferTooSmall {
-            needed: len_u32(total),
-            available: len_u32(buf.len()),
-        };
-        let out = buf.get_mut(..total).ok_or(too_small)?;
-        let body_len_u32 = u32::try_from(body_len).map_err(|_| too_small)?;
-        let (prefix, rest) = out.split_at_mut_checked(PREFIX_LEN).ok_or(too_small)?;
-        let (magic, after_magic) = prefix.split_first_chunk_mut::<4>().ok_or(too_small)?;
-        *magic = MAGIC;
-        let (version, len) = after_magic.split_first_chunk_mut::<2>().ok_or(too_small)?;
-        *version = FORMAT_VERSION.to_le_bytes();
-        *len.first_chunk_mut::<4>().ok_or(too_small)? = body_len_u32.to_le_bytes();
-        let (body, crc_out) = rest.split_at_mut_checked(body_len).ok_or(too_small)?;
-        let mut free = &mut *body;
-        let used = postcard::to_slice(&self.header(), free)
-            .map_err(|_| too_small)?
-            .len();
-        free = free.get_mut(used..).ok_or(too_small)?;
-        for c in self.cells.iter() {
-            let used = postcard::to_slice(c, free).map_err(|_| too_small)?.len();
-            free = free.get_mut(used..).ok_or(too_small)?;
-        }
-        let mut digest = CRC.digest();
-        digest.update(prefix.get(4..).ok_or(too_small)?);
-        digest.update(body);
-        *crc_out.first_chunk_mut::<4>().ok_or(too_small)? = digest.finalize().to_le_bytes();
-        Ok(total)
+        encode(&self.axes, &self.provenance, &self.cells, buf)
     }
 
     /// Decodes the header only (no capacity check, CRC reported, not enforced).
@@ -294,45 +269,175 @@ impl<const CELLS: usize> Table<CELLS> {
     /// # Errors
     /// As [`Table::decode`].
     pub fn decode_into(&mut self, bytes: &[u8]) -> Result<(), TableError> {
-        let (header, cell_bytes) = parse(bytes)?;
-        capacity_check(header.cell_count as usize, CELLS)?;
-        if !header.crc_ok() {
-            return Err(TableError::Crc {
-                stored: header.crc_stored,
-                computed: header.crc_computed,
-            });
-        }
-        // Pass 1 checks every cell without touching `self`.
-        let mut rest = cell_bytes;
-        for index in 0..header.cell_count {
-            let (cell, r) = postcard::take_from_bytes::<Cell>(rest)
-                .map_err(|_| TableError::Malformed(Part::Cells))?;
-            if !cell.is_well_formed() {
-                return Err(TableError::BadCell { index });
-            }
-            // Refuse overlong varints (one byte string per table).
-            if postcard_len(&cell).ok() != Some(rest.len() - r.len()) {
-                return Err(TableError::Malformed(Part::Cells));
-            }
-            rest = r;
-        }
-        if !rest.is_empty() {
-            return Err(TableError::Malformed(Part::Cells));
-        }
-        // Pass 2 cannot fail after pass 1; errors are still propagated, never unwrapped.
+        let (header, cell_bytes) = check_bytes(bytes, CELLS)?;
+        let unset = Cell::no_hop(super::cell::Validity::NotComputed, 0);
         self.cells.clear();
-        let mut rest = cell_bytes;
-        for _ in 0..header.cell_count {
-            let (cell, r) = postcard::take_from_bytes::<Cell>(rest)
-                .map_err(|_| TableError::Malformed(Part::Cells))?;
-            self.cells.push(cell).map_err(|_| TableError::TooLarge {
+        self.cells
+            .resize(header.cell_count as usize, unset)
+            .map_err(|_| TableError::TooLarge {
                 needed: header.cell_count,
                 capacity: len_u32(CELLS),
             })?;
-            rest = r;
-        }
+        write_cells(cell_bytes, &mut self.cells)?;
         self.axes = header.axes;
         self.provenance = header.provenance;
         Ok(())
     }
+}
+
+fn header_ref<'a>(axes: &'a Axes, provenance: &'a Provenance, cells: &[Cell]) -> HeaderRef<'a> {
+    HeaderRef {
+        axes,
+        provenance,
+        cell_count: len_u32(cells.len()),
+    }
+}
+
+fn body_len(axes: &Axes, provenance: &Provenance, cells: &[Cell]) -> Result<usize, TableError> {
+    if cells.is_empty() {
+        return Err(TableError::BadAxes(AxesError::Empty(Axis::Omega)));
+    }
+    let mut n = postcard_len(&header_ref(axes, provenance, cells))
+        .map_err(|_| TableError::Malformed(Part::Header))?;
+    for c in cells {
+        n += postcard_len(c).map_err(|_| TableError::Malformed(Part::Cells))?;
+    }
+    Ok(n)
+}
+
+/// Exact number of bytes [`encode`] writes for these parts.
+///
+/// # Errors
+/// [`TableError::BadAxes`] for no cells.
+pub fn encoded_len(
+    axes: &Axes,
+    provenance: &Provenance,
+    cells: &[Cell],
+) -> Result<usize, TableError> {
+    Ok(PREFIX_LEN + body_len(axes, provenance, cells)? + CRC_LEN)
+}
+
+/// Encodes a table from its parts into `buf`; returns the number of bytes written. The
+/// parts are taken as they are: build them with [`TableView::new`] (or a [`Table`]) to
+/// have them checked.
+///
+/// # Errors
+/// [`TableError::BufferTooSmall`] (nothing useful is left in `buf`),
+/// [`TableError::BadAxes`] for no cells.
+pub fn encode(
+    axes: &Axes,
+    provenance: &Provenance,
+    cells: &[Cell],
+    buf: &mut [u8],
+) -> Result<usize, TableError> {
+    let body_len = body_len(axes, provenance, cells)?;
+    let total = PREFIX_LEN + body_len + CRC_LEN;
+    let too_small = TableError::BufferTooSmall {
+        needed: len_u32(total),
+        available: len_u32(buf.len()),
+    };
+    let out = buf.get_mut(..total).ok_or(too_small)?;
+    let body_len_u32 = u32::try_from(body_len).map_err(|_| too_small)?;
+    let (prefix, rest) = out.split_at_mut_checked(PREFIX_LEN).ok_or(too_small)?;
+    let (magic, after_magic) = prefix.split_first_chunk_mut::<4>().ok_or(too_small)?;
+    *magic = MAGIC;
+    let (version, len) = after_magic.split_first_chunk_mut::<2>().ok_or(too_small)?;
+    *version = FORMAT_VERSION.to_le_bytes();
+    *len.first_chunk_mut::<4>().ok_or(too_small)? = body_len_u32.to_le_bytes();
+    let (body, crc_out) = rest.split_at_mut_checked(body_len).ok_or(too_small)?;
+    let mut free = &mut *body;
+    let used = postcard::to_slice(&header_ref(axes, provenance, cells), free)
+        .map_err(|_| too_small)?
+        .len();
+    free = free.get_mut(used..).ok_or(too_small)?;
+    for c in cells {
+        let used = postcard::to_slice(c, free).map_err(|_| too_small)?.len();
+        free = free.get_mut(used..).ok_or(too_small)?;
+    }
+    let mut digest = CRC.digest();
+    digest.update(prefix.get(4..).ok_or(too_small)?);
+    digest.update(body);
+    *crc_out.first_chunk_mut::<4>().ok_or(too_small)? = digest.finalize().to_le_bytes();
+    Ok(total)
+}
+
+/// What [`decode`] read besides the cells it wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decoded {
+    /// The axes (validated).
+    pub axes: Axes,
+    /// The scenario.
+    pub provenance: Provenance,
+    /// Cells written to the front of the lent slice: the product of the axis lengths.
+    pub cells: usize,
+}
+
+/// Every stage of [`decode`] for a destination of `capacity` cells, writing nothing:
+/// the header and the cells' bytes.
+fn check_bytes(bytes: &[u8], capacity: usize) -> Result<(TableHeader, &[u8]), TableError> {
+    let (header, cell_bytes) = parse(bytes)?;
+    capacity_check(header.cell_count as usize, capacity)?;
+    if !header.crc_ok() {
+        return Err(TableError::Crc {
+            stored: header.crc_stored,
+            computed: header.crc_computed,
+        });
+    }
+    let mut rest = cell_bytes;
+    for index in 0..header.cell_count {
+        let (cell, r) = postcard::take_from_bytes::<Cell>(rest)
+            .map_err(|_| TableError::Malformed(Part::Cells))?;
+        if !cell.is_well_formed() {
+            return Err(TableError::BadCell { index });
+        }
+        // Refuse overlong varints (one byte string per table).
+        if postcard_len(&cell).ok() != Some(rest.len() - r.len()) {
+            return Err(TableError::Malformed(Part::Cells));
+        }
+        rest = r;
+    }
+    if !rest.is_empty() {
+        return Err(TableError::Malformed(Part::Cells));
+    }
+    Ok((header, cell_bytes))
+}
+
+/// Decodes a table into caller-lent cells: `cells` must hold at least the table's cell
+/// count; the first [`Decoded::cells`] entries are written, in the order of
+/// [`Axes::flat_index`].
+///
+/// Stages (STYLE 4.8): framing (magic, version, length); header (axes validated, cell
+/// count equal to their product); capacity; CRC; cells (each well-formed). Every byte is
+/// checked before the first cell is written, so on error `cells` is unchanged.
+///
+/// # Errors
+/// Every [`TableError`] variant except [`TableError::BufferTooSmall`]
+/// ([`TableError::TooLarge`] when `cells` is too short); never panics.
+pub fn decode(bytes: &[u8], cells: &mut [Cell]) -> Result<Decoded, TableError> {
+    let (header, cell_bytes) = check_bytes(bytes, cells.len())?;
+    let n = header.cell_count as usize;
+    let capacity = len_u32(cells.len());
+    let out = cells.get_mut(..n).ok_or(TableError::TooLarge {
+        needed: header.cell_count,
+        capacity,
+    })?;
+    write_cells(cell_bytes, out)?;
+    Ok(Decoded {
+        axes: header.axes,
+        provenance: header.provenance,
+        cells: n,
+    })
+}
+
+/// Writes the checked cells' bytes into `out` (one cell per entry); cannot fail after
+/// [`check_bytes`], and its errors are still propagated, never unwrapped.
+fn write_cells(cell_bytes: &[u8], out: &mut [Cell]) -> Result<(), TableError> {
+    let mut rest = cell_bytes;
+    for slot in out {
+        let (cell, r) = postcard::take_from_bytes::<Cell>(rest)
+            .map_err(|_| TableError::Malformed(Part::Cells))?;
+        *slot = cell;
+        rest = r;
+    }
+    Ok(())
 }

@@ -49,7 +49,7 @@ mod provenance;
 
 pub use axes::{Axes, AxisValues, GridIndex, GridPoint, MAX_AXIS_LEN};
 pub use cell::{Cell, HopValues, Validity};
-pub use codec::{Table, TableView};
+pub use codec::{Decoded, Table, TableView, decode, encode, encoded_len};
 pub use error::{AxesError, Axis, Part, TableError};
 pub use format::{CRC, CRC_LEN, FORMAT_VERSION, MAGIC, PREFIX_LEN, TableHeader};
 pub use provenance::{ENGINE_VERSION_LEN, Provenance};

@@ -508,3 +508,46 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn lent_cells_decode_and_encode_as_the_inline_table_does() {
+    let t = sample_table();
+    let bytes = encode(&t);
+    // Encoding from the parts gives the inline table's bytes.
+    let mut again =
+        std::vec![0u8; super::encoded_len(t.axes(), t.provenance(), t.cells()).unwrap()];
+    let n = super::encode(t.axes(), t.provenance(), t.cells(), &mut again).unwrap();
+    assert_eq!(&again[..n], &bytes[..]);
+    // Decoding into a longer lent slice fills its front and leaves the rest.
+    let filler = Cell::no_hop(Validity::NotComputed, 0);
+    let mut cells = std::vec![filler; 20];
+    let d = super::decode(&bytes, &mut cells).unwrap();
+    assert_eq!(d.cells, 18);
+    assert_eq!(&cells[..18], t.cells());
+    assert_eq!(cells[18], filler);
+    assert_eq!(&d.axes, t.axes());
+    assert_eq!(&d.provenance, t.provenance());
+    let view = TableView::new(&d.axes, &d.provenance, &cells[..d.cells]).unwrap();
+    assert_eq!(Some(view), t.view());
+    // Too few cells: refused, and the slice is untouched.
+    let mut short = std::vec![filler; 17];
+    assert_eq!(
+        super::decode(&bytes, &mut short),
+        Err(TableError::TooLarge {
+            needed: 18,
+            capacity: 17
+        })
+    );
+    assert!(short.iter().all(|c| *c == filler));
+    // A corrupted cell is refused before any cell is written.
+    let mut bad = bytes.clone();
+    let last = bad.len() - CRC_LEN - 1;
+    bad[last] ^= 0x55;
+    reseal(&mut bad);
+    let mut cells = std::vec![filler; 18];
+    assert!(super::decode(&bad, &mut cells).is_err());
+    assert!(cells.iter().all(|c| *c == filler));
+    // A view needs one cell per grid point.
+    assert!(TableView::new(&d.axes, &d.provenance, &t.cells()[..17]).is_err());
+    assert!(TableView::new(&d.axes, &d.provenance, &[]).is_err());
+}

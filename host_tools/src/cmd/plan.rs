@@ -6,14 +6,10 @@ use hop_core::planner::{
     Direction, FallbackReason, HopPlan, HopRequest, Limits, MuEstimate, Planner, RigidModel,
     Source, escape_speed,
 };
-use hop_core::table::{Provenance, Table, TableError};
+use hop_core::table::{Axes, Provenance, TableView};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
-
-/// Table capacity, cells (as `host_tools::table_file::HOST_TABLE_CELLS`): each axis is limited
-/// to 32 values anyway.
-const CELLS: usize = crate::table_file::HOST_TABLE_CELLS;
 
 /// Plan a hop with the onboard planner: given the table, the estimated sand friction, the
 /// local gravity and the desired distance, pick the torquer speed ω and predict the hop.
@@ -200,8 +196,8 @@ fn reason_text(reason: &FallbackReason, read_error: Option<&str>) -> String {
 }
 
 /// The table's middle μ_r value, if it sweeps μ_r.
-fn middle_mu_r(t: &Table<CELLS>) -> Option<f32> {
-    let v = t.axes().mu_r();
+fn middle_mu_r(axes: &Axes) -> Option<f32> {
+    let v = axes.mu_r();
     (v.len() > 1).then(|| v[v.len() / 2])
 }
 
@@ -238,23 +234,26 @@ fn compute(args: &Args) -> anyhow::Result<PlanAnswer> {
         Direction::Positive
     };
 
-    let (plan, mu_r, reason) = crate::table_file::with_big_stack(|| {
-        let (read_error, decoded): (Option<String>, Result<Box<Table<CELLS>>, TableError>) =
-            match &bytes {
-                Ok(b) => {
-                    let mut t = Box::new(Table::<CELLS>::empty());
-                    (None, t.decode_into(b).map(|()| t))
-                }
-                Err(e) => (
-                    Some(format!("cannot read {}: {e}", args.table.display())),
-                    Ok(Box::new(Table::<CELLS>::empty())),
-                ),
-            };
-        let planner = Planner::from_decoded(decoded.as_deref(), rigid, limits);
-        let mu_r = args
-            .mu_r
-            .map(|r| r as f32)
-            .or_else(|| decoded.as_deref().ok().and_then(middle_mu_r));
+    let (plan, mu_r, reason) = {
+        let (read_error, decoded) = match &bytes {
+            Ok(b) => (None, Some(crate::table_file::decode_parts(b))),
+            Err(e) => (
+                Some(format!("cannot read {}: {e}", args.table.display())),
+                None,
+            ),
+        };
+        let planner = match &decoded {
+            Some(Ok((d, cells))) => match TableView::new(&d.axes, &d.provenance, cells) {
+                Ok(view) => Planner::new(view, rigid, limits),
+                Err(e) => Planner::rigid_only(rigid, limits, FallbackReason::Rejected(e)),
+            },
+            Some(Err(e)) => Planner::rigid_only(rigid, limits, FallbackReason::Rejected(*e)),
+            None => Planner::rigid_only(rigid, limits, FallbackReason::NoTable),
+        };
+        let mu_r = args.mu_r.map(|r| r as f32).or_else(|| match &decoded {
+            Some(Ok((d, _))) => middle_mu_r(&d.axes),
+            _ => None,
+        });
         let req = HopRequest {
             mu: MuEstimate {
                 mu: args.mu as f32,
@@ -270,7 +269,7 @@ fn compute(args: &Args) -> anyhow::Result<PlanAnswer> {
             Source::RigidFallback { reason } => Some(reason_text(&reason, read_error.as_deref())),
         };
         (planner.plan(&req), mu_r, reason)
-    });
+    };
     let plan: HopPlan = plan.map_err(|e| {
         anyhow::anyhow!(
             "no plan for a {} m hop ({}): {e}",
