@@ -410,7 +410,7 @@ fn candidate_runs_come_from_other_folders(
     }
 }
 
-/// The study's folder of a bed (`host_tools::cmd::patch_study::folder_name`).
+/// The study's folder of a bed (`host_tools::study::runs::folder_name`).
 fn folder(bed: &str) -> String {
     bed.replace('=', "").replace(',', "_")
 }

@@ -7,6 +7,10 @@
 //! rule), so the comparison carries the seed-to-seed scatter of both beds; the report
 //! states the reference's own scatter next to the errors.
 
+pub mod figure;
+pub mod report;
+pub mod runs;
+
 use crate::bed_preset::BedPreset;
 use crate::sweep::SweepParams;
 use crate::table_file::SweepTable;
