@@ -5,6 +5,7 @@
 
 use crate::error::{Capacity, CapacityError, ParamError};
 use crate::math::{Real, Vec2};
+use crate::world::Species;
 
 /// The spheres of a bed.
 #[derive(Debug, Clone, Copy, bytemuck::Zeroable)]
@@ -26,13 +27,13 @@ pub struct Grains<R: Real, const N: usize> {
     /// Density of each species (kg/m³; index [`Self::species`]), set by the world when it
     /// is configured. A sphere's mass, 1 / mass and moment of inertia are computed from its
     /// radius and this ([`Self::mass`], [`Self::inverse_mass`], [`Self::inverse_inertia`])
-    /// with the same operations as when the mass was stored at [`Self::push`], so the same
-    /// bits, in 4 fewer bytes per sphere (since 2026-12-13).
+    /// with the same operations as a stored mass would take, so the same bits, in 4 fewer
+    /// bytes per sphere.
     pub density: [R; 2],
     /// False once a sphere has left the domain (ejecta) and is retired.
     pub active: [bool; N],
-    /// Species (0 fine, 1 coarse; see [`crate::world::COARSE`]).
-    pub species: [u8; N],
+    /// Species of each sphere.
+    pub species: [Species; N],
 }
 
 impl<R: Real, const N: usize> Grains<R, N> {
@@ -49,7 +50,7 @@ impl<R: Real, const N: usize> Grains<R, N> {
             radius: [R::ZERO; N],
             density: [R::ZERO; 2],
             active: [false; N],
-            species: [0; N],
+            species: [Species::Fine; N],
         }
     }
 
@@ -74,7 +75,12 @@ impl<R: Real, const N: usize> Grains<R, N> {
     ///
     /// # Errors
     /// [`Capacity::Particles`] when N spheres are stored already.
-    pub fn push(&mut self, pos: Vec2<R>, radius: R, species: u8) -> Result<u32, CapacityError> {
+    pub fn push(
+        &mut self,
+        pos: Vec2<R>,
+        radius: R,
+        species: Species,
+    ) -> Result<u32, CapacityError> {
         let i = self.len();
         if i >= N || i >= u32::MAX as usize - 16 {
             return Err(CapacityError {
@@ -109,9 +115,12 @@ impl<R: Real, const N: usize> Grains<R, N> {
 
     /// Density of `species` (the fine one's for an unknown species).
     #[inline]
-    fn species_density(&self, species: u8) -> R {
+    fn species_density(&self, species: Species) -> R {
         let [fine, coarse] = self.density;
-        if species & 1 == 1 { coarse } else { fine }
+        match species {
+            Species::Fine => fine,
+            Species::Coarse => coarse,
+        }
     }
 
     /// 1 / mass of sphere `i` (0 for an index beyond the store).

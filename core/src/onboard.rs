@@ -572,7 +572,7 @@ mod tests {
         assert_eq!(world.grains().len(), GRADED_SPHERES as usize);
         let fine = world.grains().species.iter().take(world.grains().len());
         assert_eq!(
-            fine.filter(|&&s| s == crate::world::FINE).count(),
+            fine.filter(|&&s| s == crate::world::Species::Fine).count(),
             GRADED_SURFACE_SPHERES as usize
         );
         // 15 whole rows of 94 coarse spheres under 17 rows of 70 fine ones and 30 more (the

@@ -105,10 +105,26 @@ fn one() -> f64 {
     1.0
 }
 
-/// Species of a sphere: index into the world's per-species constants.
-pub const FINE: u8 = 0;
-/// The coarse species of a graded world ([`WorldConfig::coarse_grain`] > 1).
-pub const COARSE: u8 = 1;
+/// Species of a sphere (one byte per sphere): which of the world's per-species
+/// constants (density, laws) it uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, bytemuck::Zeroable)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[repr(u8)]
+pub enum Species {
+    /// The sand (the only species of a uniform world).
+    #[default]
+    Fine = 0,
+    /// The coarse species of a graded world ([`WorldConfig::coarse_grain`] > 1).
+    Coarse = 1,
+}
+
+impl Species {
+    /// Index into per-species arrays: 0 fine, 1 coarse.
+    #[inline]
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+}
 
 impl WorldConfig {
     /// A box of sand of the study's material (DESIGN §2.7) with walls of the same material.
@@ -508,9 +524,9 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 && radius <= self.p.max_radius * scale * lit(1.000_001)
         };
         let species = if in_range(R::ONE) {
-            FINE
+            Species::Fine
         } else if self.p.coarse_grain > R::ONE && in_range(self.p.coarse_grain) {
-            COARSE
+            Species::Coarse
         } else {
             return Err(ParamError::Radius.into());
         };
@@ -858,7 +874,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             self.contacts.visit(i)?;
             let pi = self.grains.pos[i];
             let ri = self.grains.radius[i];
-            let species_i = self.grains.species[i] & 1;
+            let species_i = self.grains.species[i];
             // The touching partners j > i from the neighbour list, resolved in the order a
             // scan of the current cells would visit them (cells in row order around i,
             // indices increasing): the same sums, bit for bit, as a grid scan every step.
@@ -890,7 +906,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     v_j: self.grains.vel[j],
                     omega_j: self.grains.omega[j],
                 };
-                let law = &self.p.sand_laws[(species_i + (self.grains.species[j] & 1)) as usize];
+                let law = &self.p.sand_laws[species_i.index() + self.grains.species[j].index()];
                 let hist = self
                     .contacts
                     .find_or_insert(i, Partner::Sphere(j as u32))?
@@ -921,7 +937,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                     continue;
                 };
                 check_penetration(&geom, ri, i)?;
-                let law = &self.p.wall_laws[species_i as usize];
+                let law = &self.p.wall_laws[species_i.index()];
                 let hist = self
                     .contacts
                     .find_or_insert(i, Partner::Wall(wall.index()))?
@@ -954,7 +970,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                         omega_j: self.rover.omega,
                         ..kin
                     };
-                    let law = if species_i == COARSE {
+                    let law = if species_i == Species::Coarse {
                         &self.rover.coarse_sand_law
                     } else {
                         &self.rover.sand_law
@@ -1050,7 +1066,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             omega_j: rover.omega,
             ..*kin
         };
-        let law = if self.grains.species[i] & 1 == COARSE {
+        let law = if self.grains.species[i] == Species::Coarse {
             &rover.coarse_sand_law
         } else {
             &rover.sand_law

@@ -33,7 +33,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         env!("HOPDEM_GIT_DESCRIBE")
     );
     let active: Vec<usize> = (0..g.len()).filter(|&i| g.active[i]).collect();
-    let types = if g.species.iter().take(g.len()).any(|s| *s != 0) {
+    let types = if g
+        .species
+        .iter()
+        .take(g.len())
+        .any(|s| *s != hop_core::world::Species::Fine)
+    {
         2
     } else {
         1
@@ -51,12 +56,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     writeln!(data, "Atoms # sphere\n")?;
     for (id, &i) in active.iter().enumerate() {
         let (p, r, s) = (g.pos[i], g.radius[i], g.species[i]);
-        let rho = g.density[usize::from(s & 1)];
+        let rho = g.density[s.index()];
         writeln!(
             data,
             "{} {} {:e} {:e} {:e} {:e} 0",
             id + 1,
-            s + 1,
+            s.index() + 1,
             2.0 * r,
             rho,
             p.x,
@@ -65,8 +70,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         let (v, w) = (g.vel[i], g.omega[i]);
         writeln!(
             csv,
-            "{},{s},{r:e},{rho:e},{:e},{:e},{:e},{:e},{w:e}",
+            "{},{},{r:e},{rho:e},{:e},{:e},{:e},{:e},{w:e}",
             id + 1,
+            s.index(),
             p.x,
             p.y,
             v.x,

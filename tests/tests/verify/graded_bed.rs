@@ -32,7 +32,7 @@ use hop_core::contact::damping::DampingModel;
 use hop_core::error::{ParamError, SetupError};
 use hop_core::material::Material;
 use hop_core::math::Vec2;
-use hop_core::world::{COARSE, FINE, TimeStep};
+use hop_core::world::{Species, TimeStep};
 use hop_tests::{Target, impact_config, record_impact, rel_err};
 
 type Small = World<f64, 8, 8, 4096>;
@@ -106,8 +106,8 @@ fn species_follow_the_radius() {
     let p = Vec2::new(0.01, 0.01);
     let fine = w.add_sphere(p, 5.0e-4).expect("fine") as usize;
     let coarse = w.add_sphere(Vec2::new(0.03, 0.01), 1.0e-3).expect("coarse") as usize;
-    assert_eq!(w.grains().species[fine], FINE);
-    assert_eq!(w.grains().species[coarse], COARSE);
+    assert_eq!(w.grains().species[fine], Species::Fine);
+    assert_eq!(w.grains().species[coarse], Species::Coarse);
     let rho = 2650.0;
     let m = |r: f64, rho: f64| 4.0 / 3.0 * std::f64::consts::PI * r * r * r * rho;
     assert!(rel_err(w.grains().mass(fine), m(5.0e-4, rho)) < 1e-12);
@@ -137,7 +137,8 @@ fn assert_fine_on_top(g: &BedGrains, x0: f64, x1: f64) {
             .max_by(|&a, &b| (g.pos[a].y + g.radius[a]).total_cmp(&(g.pos[b].y + g.radius[b])))
             .expect("a sphere in the strip");
         assert_eq!(
-            g.species[top], FINE,
+            g.species[top],
+            Species::Fine,
             "strip at x = {x}: top sphere {top} is coarse"
         );
         x += strip;
@@ -171,7 +172,7 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
     );
     assert_eq!(rep.stats.spheres, 266, "no sphere lost");
     assert!(rep.stats.max_overlap_ratio < 0.01);
-    let fine: Vec<usize> = (0..n).filter(|&i| g.species[i] == FINE).collect();
+    let fine: Vec<usize> = (0..n).filter(|&i| g.species[i] == Species::Fine).collect();
     assert_eq!(fine.len(), 126);
     assert!(fine.iter().all(|&i| i < 126), "fine spheres come first");
     // Fine spheres stay near the pocket (released onto the settled substrate, the layer
@@ -200,7 +201,7 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
         .map(|&i| g.pos[i].y)
         .fold(f64::INFINITY, f64::min);
     let highest_coarse = (0..n)
-        .filter(|i| g.species[*i] == COARSE && middle(i))
+        .filter(|i| g.species[*i] == Species::Coarse && middle(i))
         .map(|i| g.pos[i].y)
         .fold(f64::NEG_INFINITY, f64::max);
     eprintln!(
@@ -213,7 +214,7 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
     );
     // Coarse spheres: ρ/F.
     let i = (0..n)
-        .find(|&i| g.species[i] == COARSE)
+        .find(|&i| g.species[i] == Species::Coarse)
         .expect("a coarse sphere");
     let r = g.radius[i];
     let m = 4.0 / 3.0 * std::f64::consts::PI * r * r * r * 2650.0 / 3.0;
@@ -241,7 +242,7 @@ fn a_graded_bed_settles_keeps_its_layers_and_round_trips() {
 
 /// The mean of the column tops of `species` spheres over `x0..x1`, in columns `col` wide
 /// (a column without such a sphere is skipped).
-fn mean_top(g: &BedGrains, species: u8, x0: f64, x1: f64, col: f64) -> f64 {
+fn mean_top(g: &BedGrains, species: Species, x0: f64, x1: f64, col: f64) -> f64 {
     let columns = ((x1 - x0) / col).round() as usize;
     let mut tops = vec![f64::NEG_INFINITY; columns];
     for i in 0..g.len() {
@@ -270,7 +271,9 @@ fn an_inlaid_layer_settles_level_with_its_shoulders() {
     // Confined: every fine sphere stays in the pocket, give or take one coarse radius
     // (a shoulder's inner face is a row of coarse spheres; fine ones fill the gaps).
     let coarse_r = 3.0 * 6.3e-4;
-    let fine: Vec<usize> = (0..g.len()).filter(|&i| g.species[i] == FINE).collect();
+    let fine: Vec<usize> = (0..g.len())
+        .filter(|&i| g.species[i] == Species::Fine)
+        .collect();
     assert_eq!(fine.len(), 126);
     let outside = fine
         .iter()
@@ -282,10 +285,10 @@ fn an_inlaid_layer_settles_level_with_its_shoulders() {
     // by about the same fraction, the fine one a little more as it also fills the dips of
     // the substrate under it (measured: 2.44 mm lower here, 1.3 coarse radii); a plateau
     // instead stands its whole settled height above the bare substrate.
-    let fine_top = mean_top(g, FINE, 0.02, 0.04, 2.0 * 6.3e-4);
+    let fine_top = mean_top(g, Species::Fine, 0.02, 0.04, 2.0 * 6.3e-4);
     let shoulder_top = 0.5
-        * (mean_top(g, COARSE, 0.0, 0.0129, 6.0 * 6.3e-4)
-            + mean_top(g, COARSE, 0.0471, 0.06, 6.0 * 6.3e-4));
+        * (mean_top(g, Species::Coarse, 0.0, 0.0129, 6.0 * 6.3e-4)
+            + mean_top(g, Species::Coarse, 0.0471, 0.06, 6.0 * 6.3e-4));
     eprintln!(
         "inlaid bed: fine surface {fine_top:.5} m, shoulders {shoulder_top:.5} m, settle {} + relax {} steps",
         rep.settle_steps, rep.relax_steps
