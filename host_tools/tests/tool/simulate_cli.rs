@@ -216,6 +216,43 @@ fn clumped_rover_on_rigid_ground_end_to_end() {
     assert!(smooth["parameters"]["scenario"].get("rover").is_none());
 }
 
+/// The `flight` release rule on rigid ground: the same hop as `horizon` (nothing but the
+/// floor to touch), recorded in the outputs; `horizon` is not named.
+#[test]
+fn the_release_rule_is_taken_and_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |rule: &str| {
+        let out = dir.path().join(rule);
+        let st = host_tools()
+            .args([
+                "simulate",
+                "--ground",
+                "rigid",
+                "--mu",
+                "0.3",
+                "--omega",
+                "800",
+                "-q",
+                "--release",
+                rule,
+                "--out",
+            ])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        check_outputs(&out, "hop")
+    };
+    let (h, f) = (run("horizon"), run("flight"));
+    for key in ["theta_deg", "speed_m_s", "release_time_s"] {
+        assert!(h[key].is_f64(), "{key}: {h:#}");
+        assert_eq!(h[key], f[key], "{key}");
+    }
+    assert_eq!(f["parameters"]["scenario"]["release"], "flight");
+    assert_eq!(f["parameters"]["hop"]["release"], "flight");
+    assert!(h["parameters"]["scenario"].get("release").is_none());
+}
+
 #[test]
 fn bad_scenarios_are_refused_with_a_reason() {
     let dir = tempfile::tempdir().unwrap();
@@ -227,6 +264,7 @@ fn bad_scenarios_are_refused_with_a_reason() {
         (vec!["--rover", "clump:102"], "multiple of 4"),
         (vec!["--rover", "clump:x"], "whole number"),
         (vec!["--rover", "blob"], "unknown rover"),
+        (vec!["--release", "late"], "unknown release rule"),
     ] {
         let o = host_tools()
             .arg("simulate")
