@@ -214,34 +214,21 @@ impl<R: Real> Flight<R> {
         let reach = self.corner_radius + r + eps;
         let h = self.half_inner;
         let speed = ww.sqrt();
-        let mut t = R::ZERO;
-        let mut steps = 0u32;
-        loop {
+        advance(span, budget, |t| {
             let d = d0 + w * t;
             let dist = norm(&d);
             // Receding from outside the circle: |d| only grows from here.
             if d.dot(&w) >= R::ZERO && dist > far {
-                return true;
+                return None;
             }
             let phi = self.angle + self.omega * t;
             let (c, s) = (phi.cos(), phi.sin());
             let q = Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
             let e = Vec2::new(q.x - q.x.clamp_to(-h, h), q.y - q.y.clamp_to(-h, h));
             let margin = norm(&e) - reach - R::HALF * g * t * t;
-            if !positive(margin) {
-                return false;
-            }
             let rate = speed + self.omega.abs() * (dist + speed * (span - t)) + g * span;
-            if t >= span || !positive(rate) {
-                return true;
-            }
-            if steps >= STEPS_PER_BODY || *budget == 0 {
-                return false;
-            }
-            t = (t + margin / rate).min(span);
-            steps += 1;
-            *budget -= 1;
-        }
+            Some((margin, rate))
+        })
     }
 
     /// True if the rover's lowest point stays above the floor (y = 0) for `span` seconds.
@@ -257,25 +244,37 @@ impl<R: Real> Flight<R> {
         let rate = self.vel.y.abs()
             + g * span
             + h * lit::<R>(core::f64::consts::SQRT_2) * self.omega.abs();
-        let mut t = R::ZERO;
-        let mut steps = 0u32;
-        loop {
+        advance(span, budget, |t| {
             let phi = self.angle + self.omega * t;
             let lowest = height(t) - h * (phi.cos().abs() + phi.sin().abs()) - self.corner_radius;
-            let margin = lowest - eps;
-            if !positive(margin) {
-                return false;
-            }
-            if t >= span || !positive(rate) {
-                return true;
-            }
-            if steps >= STEPS_PER_BODY || *budget == 0 {
-                return false;
-            }
-            t = (t + margin / rate).min(span);
-            steps += 1;
-            *budget -= 1;
+            Some((lowest - eps, rate))
+        })
+    }
+}
+
+/// Conservative advancement over [0, `span`]: `at(t)` gives the margin to contact at t and
+/// a bound on how fast it can shrink from t on (or `None`: clear from t on). Clear if the
+/// margin stays positive up to `span`, stepping by margin / rate; not proved if it does
+/// not, or after [`STEPS_PER_BODY`] steps or when `budget` runs out.
+fn advance<R: Real>(span: R, budget: &mut u32, mut at: impl FnMut(R) -> Option<(R, R)>) -> bool {
+    let mut t = R::ZERO;
+    let mut steps = 0u32;
+    loop {
+        let Some((margin, rate)) = at(t) else {
+            return true;
+        };
+        if !positive(margin) {
+            return false;
         }
+        if t >= span || !positive(rate) {
+            return true;
+        }
+        if steps >= STEPS_PER_BODY || *budget == 0 {
+            return false;
+        }
+        t = (t + margin / rate).min(span);
+        steps += 1;
+        *budget -= 1;
     }
 }
 
