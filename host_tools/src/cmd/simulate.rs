@@ -125,6 +125,20 @@ struct ScenarioFile {
     release: Option<String>,
 }
 
+/// The flag's text, else the scenario file's, parsed (the default if neither is given).
+fn flag_or_key<T: Default>(
+    flag: &Option<String>,
+    key: &Option<String>,
+    parse: impl Fn(&str) -> anyhow::Result<T>,
+) -> anyhow::Result<T> {
+    flag.as_deref()
+        .or(key.as_deref())
+        .map(parse)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))
+        .map(Option::unwrap_or_default)
+}
+
 impl Scenario {
     fn resolve(a: &Args) -> anyhow::Result<Self> {
         let f: ScenarioFile = match &a.scenario {
@@ -155,22 +169,8 @@ impl Scenario {
                 },
             )
             .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?,
-            rover: a
-                .rover
-                .as_deref()
-                .or(f.rover.as_deref())
-                .map(crate::scenario::parse_rover)
-                .transpose()
-                .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))?
-                .unwrap_or_default(),
-            release: a
-                .release
-                .as_deref()
-                .or(f.release.as_deref())
-                .map(crate::scenario::parse_release)
-                .transpose()
-                .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))?
-                .unwrap_or_default(),
+            rover: flag_or_key(&a.rover, &f.rover, crate::scenario::parse_rover)?,
+            release: flag_or_key(&a.release, &f.release, crate::scenario::parse_release)?,
         };
         // Named as the user gave them: the flag, or the scenario file's key.
         let name = |flag: &'static str, given: bool, key: &'static str| {
