@@ -606,21 +606,21 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// The most contacts any one sphere holds now (of
     /// [`crate::contact::store::MAX_PER_OWNER`]): how close it is to
     /// [`crate::error::Capacity::ContactsPerParticle`].
-    pub fn max_slots_in_use(&self) -> usize {
+    pub fn most_contacts_of_one_sphere(&self) -> usize {
         (0..self.grains.len())
-            .map(|i| self.contacts.slots(i).count())
+            .map(|i| self.contacts.entries(i).count())
             .max()
             .unwrap_or(0)
     }
 
-    /// The most contacts one sphere has held since the last [`Self::reset_slot_peak`] (or
+    /// The most contacts one sphere has held since the last [`Self::reset_contact_peaks`] (or
     /// since it was configured or loaded).
-    pub fn slot_peak(&self) -> usize {
+    pub fn one_sphere_contact_peak(&self) -> usize {
         self.contacts.peak()
     }
 
     /// The most entries of the contact pool in use at once since the last
-    /// [`Self::reset_slot_peak`] (or since it was configured or loaded): the world would
+    /// [`Self::reset_contact_peaks`] (or since it was configured or loaded): the world would
     /// have run identically, bit for bit, with any pool of N · K ≥ this entries, and with a
     /// smaller one it would have stopped with [`crate::error::Capacity::Contacts`]. Divided
     /// by a target world's N, it is the least K that world needs.
@@ -628,18 +628,18 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.contacts.pool_peak()
     }
 
-    /// Restart [`Self::slot_peak`] and [`Self::contact_pool_peak`] from the contacts held
+    /// Restart [`Self::one_sphere_contact_peak`] and [`Self::contact_pool_peak`] from the contacts held
     /// now.
-    pub fn reset_slot_peak(&mut self) {
+    pub fn reset_contact_peaks(&mut self) {
         self.contacts.reset_peak();
     }
 
     /// Live contacts of sphere `i`, in the order they were last visited.
-    pub fn contact_slots(
+    pub fn contacts_of(
         &self,
         i: usize,
-    ) -> impl Iterator<Item = crate::contact::ContactSlot<R>> + '_ {
-        self.contacts.slots(i)
+    ) -> impl Iterator<Item = crate::contact::ContactEntry<R>> + '_ {
+        self.contacts.entries(i)
     }
 
     /// Energy of the spheres (kinetic, gravitational, elastic at the last evaluation).
@@ -686,7 +686,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 d.push_real(v.y);
                 d.push_real(*w);
             }
-            for s in self.contacts.slots(i) {
+            for s in self.contacts.entries(i) {
                 d.push(s.partner as u64);
                 d.push_real(s.history.tangential.spring);
                 d.push_real(s.history.rolling.moment);
@@ -1272,7 +1272,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             *t = -*t;
         }
         let (left, right) = (Partner::Wall(1).code(), Partner::Wall(2).code());
-        self.contacts.for_each_slot_mut(|partner, history| {
+        self.contacts.for_each_entry_mut(|partner, history| {
             history.tangential.spring = -history.tangential.spring;
             history.rolling.moment = -history.rolling.moment;
             if partner == left {
@@ -1289,7 +1289,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// Borrow the contact store's history for (owner, partner) if the contact is live.
     pub fn history(&self, owner: usize, partner: Partner) -> Option<ContactHistory<R>> {
         self.contacts
-            .slots(owner)
+            .entries(owner)
             .find(|s| s.partner == partner.code())
             .map(|s| s.history)
     }

@@ -417,7 +417,7 @@ pub fn simulate_hop(
             world.set_gravity(g).map_err(|e| anyhow!("{e}"))?;
             // Count the contact slots the hop needs from the bed as it is now, not those
             // its settling needed (a firmware loads the settled bed).
-            world.reset_slot_peak();
+            world.reset_contact_peaks();
             let r =
                 run_hop(&mut *world, hop, bed.mean_radius, observe).map_err(|e| anyhow!("{e}"))?;
             Ok((r, report, world))

@@ -16,7 +16,7 @@ use super::BedError;
 use crate::contact::damping::DampingModel;
 use crate::contact::rolling::RollingState;
 use crate::contact::tangential::TangentialState;
-use crate::contact::{ContactHistory, ContactSlot, Partner};
+use crate::contact::{ContactEntry, ContactHistory, Partner};
 use crate::error::{Capacity, CapacityError, SetupError};
 use crate::material::{LawChoice, Material};
 use crate::math::{Real, Vec2, lit};
@@ -229,7 +229,7 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
         put(&law, buf, &mut at)?;
     }
     for i in 0..g.len() {
-        let live = world.contact_slots(i).count() as u8;
+        let live = world.contacts_of(i).count() as u8;
         if let (Some(p), Some(v), Some(w), Some(f), Some(t), Some(r), Some(act)) = (
             g.pos.get(i),
             g.vel.get(i),
@@ -252,7 +252,7 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
             };
             put(&rec, buf, &mut at)?;
         }
-        for (s, slot) in world.contact_slots(i).enumerate() {
+        for (s, slot) in world.contacts_of(i).enumerate() {
             if slot.partner == 0 {
                 continue;
             }
@@ -353,7 +353,7 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
             if Partner::from_code(s.partner).is_none() {
                 return Err(BedError::Decode);
             }
-            let slot = ContactSlot {
+            let slot = ContactEntry {
                 partner: s.partner,
                 history: ContactHistory {
                     tangential: TangentialState {
@@ -377,7 +377,7 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
     }
     world.step = h.step;
     world.ejected = h.ejected;
-    world.reset_slot_peak();
+    world.reset_contact_peaks();
     Ok(config)
 }
 

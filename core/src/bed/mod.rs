@@ -1325,7 +1325,7 @@ mod tests {
             assert_eq!(b.pos[i].x, a.pos[i].x as f32);
             assert_eq!(b.vel[i].y, a.vel[i].y as f32);
             assert_eq!(b.radius[i], a.radius[i] as f32);
-            for (s, t) in w.contact_slots(i).zip(v.contact_slots(i)) {
+            for (s, t) in w.contacts_of(i).zip(v.contacts_of(i)) {
                 assert_eq!(s.partner, t.partner);
                 let h = s.history.tangential.spring as f32;
                 assert_eq!(t.history.tangential.spring, h);
@@ -1338,7 +1338,7 @@ mod tests {
         // The loaded contacts fill the pool's first entries, one sphere after another
         // (a pool too small for them is refused: contact::store's tests).
         assert_eq!(v.contact_pool_peak(), v.contact_count());
-        assert!(v.slot_peak() > 1);
+        assert!(v.one_sphere_contact_peak() > 1);
     }
 
     #[test]

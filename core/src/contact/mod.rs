@@ -22,4 +22,4 @@ pub mod tangential;
 pub use geometry::{ContactGeometry, Wall};
 pub use law::{ContactHistory, ContactOutput, Kinematics, resolve};
 pub use mix::PairLaw;
-pub use store::{ContactSlot, MAX_SPHERES, Partner, slot_bytes};
+pub use store::{ContactEntry, MAX_SPHERES, Partner, entry_bytes};

@@ -71,13 +71,13 @@ impl Partner {
     }
 }
 
-/// One history slot, as read from the store (the store keeps partners and histories in
+/// One contact entry of the pool, as read from the store (the store keeps partners and histories in
 /// arrays of their own, so that a 16-bit partner code costs no padding).
 #[derive(
     Debug, Clone, Copy, PartialEq, Default, bytemuck::Zeroable, serde::Serialize, serde::Deserialize,
 )]
 #[serde(bound = "")]
-pub struct ContactSlot<R: Real> {
+pub struct ContactEntry<R: Real> {
     /// Partner code ([`Partner::code`]; 0 = empty slot).
     pub partner: u32,
     /// History of the contact.
@@ -126,7 +126,7 @@ const fn unpack(stored: StoredCode) -> u32 {
 
 /// Bytes of one contact slot in a store of precision `R`: a 16-bit partner code and its
 /// history.
-pub const fn slot_bytes<R: Real>() -> usize {
+pub const fn entry_bytes<R: Real>() -> usize {
     core::mem::size_of::<StoredCode>() + core::mem::size_of::<ContactHistory<R>>()
 }
 
@@ -285,7 +285,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
 
     /// Live contacts of sphere `owner`, in the order they were visited (none if out of
     /// range).
-    pub fn slots(&self, owner: usize) -> impl Iterator<Item = ContactSlot<R>> + '_ {
+    pub fn entries(&self, owner: usize) -> impl Iterator<Item = ContactEntry<R>> + '_ {
         let r = self.range(owner);
         let codes = self.codes().get(r.clone()).unwrap_or(&[]);
         let hist = self.histories().get(r).unwrap_or(&[]);
@@ -293,7 +293,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             .iter()
             .zip(hist)
             .filter(|(c, _)| **c != EMPTY as StoredCode)
-            .map(|(c, h)| ContactSlot {
+            .map(|(c, h)| ContactEntry {
                 partner: unpack(*c),
                 history: *h,
             })
@@ -301,7 +301,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
 
     /// True when `owner` holds at least one live contact.
     pub fn has_contacts(&self, owner: usize) -> bool {
-        self.slots(owner).next().is_some()
+        self.entries(owner).next().is_some()
     }
 
     /// Start a sweep over the owners (a force evaluation): moves the entries in use to the
@@ -513,7 +513,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     /// beyond [`MAX_PER_OWNER`] of one sphere; [`Capacity::Particles`] for a partner beyond
     /// the store, an owner beyond it, one before the last owner appended to, or a call
     /// during a sweep.
-    pub fn append(&mut self, owner: usize, slot: ContactSlot<R>) -> Result<(), CapacityError> {
+    pub fn append(&mut self, owner: usize, slot: ContactEntry<R>) -> Result<(), CapacityError> {
         let code = pack(slot.partner).ok_or(Self::beyond())?;
         if self.sweep.active || owner >= N || owner + 1 < self.owners as usize {
             return Err(Self::beyond());
@@ -574,7 +574,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     /// Apply `f` to the partner code and history of every live contact; `f` returns the
     /// contact's new partner code (which must name a wall or the rover if the old one did,
     /// or a sphere of the store; a code that cannot be stored leaves the old one).
-    pub fn for_each_slot_mut(&mut self, mut f: impl FnMut(u32, &mut ContactHistory<R>) -> u32) {
+    pub fn for_each_entry_mut(&mut self, mut f: impl FnMut(u32, &mut ContactHistory<R>) -> u32) {
         let end = self.end as usize;
         let codes = self.partners.as_flattened_mut();
         let hist = self.history.as_flattened_mut();
@@ -635,7 +635,7 @@ mod tests {
         owner: usize,
         p: Partner,
     ) -> Option<f64> {
-        s.slots(owner)
+        s.entries(owner)
             .find(|c| c.partner == p.code())
             .map(|c| c.history.tangential.spring)
     }
@@ -700,7 +700,7 @@ mod tests {
         s.end_sweep(2);
         assert_eq!(s.live(), 0);
         // A 16-bit code and two f32 per entry: 10 bytes, no padding in the pool.
-        assert_eq!(slot_bytes::<f32>(), 10);
+        assert_eq!(entry_bytes::<f32>(), 10);
         // Per sphere: K entries of 10 B and its start (4 B).
         let size = |n: usize, k: usize| match (n, k) {
             (100, 5) => core::mem::size_of::<ContactStore<f32, 100, 5>>(),
@@ -755,7 +755,7 @@ mod tests {
         for st in steps {
             sweep(&mut fits, st).unwrap();
         }
-        assert!(fits.slots(0).eq(big.slots(0)) && fits.slots(1).eq(big.slots(1)));
+        assert!(fits.entries(0).eq(big.entries(0)) && fits.entries(1).eq(big.entries(1)));
         // One entry fewer (a pool of 3) fails on the step that needed 4.
         let mut small = ContactStore::<f64, 3, 1>::new();
         sweep(&mut small, steps[0]).unwrap();
@@ -817,7 +817,7 @@ mod tests {
         assert_eq!(spring(&s, 0, s1), Some(1.0), "a new contact after forget");
 
         let mut t = ContactStore::<f64, 3, 2>::new();
-        let slot = |p: Partner, x: f64| ContactSlot {
+        let slot = |p: Partner, x: f64| ContactEntry {
             partner: p.code(),
             history: ContactHistory {
                 tangential: crate::contact::tangential::TangentialState { spring: x },
@@ -827,7 +827,7 @@ mod tests {
         t.append(0, slot(s1, 5.0)).unwrap();
         t.append(2, slot(r, 7.0)).unwrap();
         assert!(t.append(1, slot(r, 1.0)).is_err(), "out of order");
-        assert_eq!(t.slots(2).count(), 1);
+        assert_eq!(t.entries(2).count(), 1);
         assert!(!t.has_contacts(1));
         t.reset_peak();
         assert_eq!((t.peak(), t.pool_peak()), (1, 2));

@@ -332,7 +332,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     // Exact: the most slots any sphere needed from placing the rover to the end.
-    let max_slots = world.slot_peak();
+    let max_slots = world.one_sphere_contact_peak();
     let end = Snapshot::capture(
         &world,
         if report.outcome.hop().is_some() {

@@ -27,7 +27,7 @@ pub const MEASURED_SLOTS: usize = 8;
 /// its three capacities up to alignment padding of its byte-sized arrays, which this bound
 /// covers (tested: never below the true size, at most [`PADDING_BOUND`] bytes above it).
 pub fn target_world_bytes(spheres: usize, slots: usize, cells: usize) -> usize {
-    let slot = hop_core::contact::slot_bytes::<f32>();
+    let slot = hop_core::contact::entry_bytes::<f32>();
     let measured = target_world_bytes_measured(spheres, cells);
     let fewer = MEASURED_SLOTS.saturating_sub(slots) * slot * spheres;
     let more = slots.saturating_sub(MEASURED_SLOTS) * slot * spheres;

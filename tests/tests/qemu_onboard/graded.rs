@@ -70,7 +70,7 @@ fn make_bed() -> Vec<u8> {
         rep.energy_threshold,
         world.contact_pool_peak(),
         onboard::GRADED_CONTACT_SLOTS * onboard::GRADED_SPHERES as usize,
-        world.slot_peak(),
+        world.one_sphere_contact_peak(),
     );
     let n = bed::save(&*world, &cfg, &mut buf).expect("save bed");
     buf.truncate(n);

@@ -140,7 +140,7 @@ fn check<Rl: Real>(
     assert_eq!(seen, expected, "for_each_overlap vs brute force");
     let mut slots = Set::new();
     for i in 0..pos.len() {
-        for s in w.contact_slots(i) {
+        for s in w.contacts_of(i) {
             if let Some(p) = Partner::from_code(s.partner) {
                 assert!(slots.insert((i, conv(p))));
             }

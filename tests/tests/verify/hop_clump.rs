@@ -187,7 +187,7 @@ fn a_grain_touching_two_clump_spheres_has_two_contacts_with_their_own_histories(
     let v = Vec2::new(1.0e-3, 0.4e-3);
     w.grains_mut().vel[0] = v;
     w.step().unwrap();
-    let slots: Vec<_> = w.contact_slots(0).collect();
+    let slots: Vec<_> = w.contacts_of(0).collect();
     let codes: Vec<_> = slots
         .iter()
         .map(|s| Partner::from_code(s.partner))
@@ -225,7 +225,7 @@ fn a_grain_touching_two_clump_spheres_has_two_contacts_with_their_own_histories(
     w.grains_mut().vel[0] = Vec2::zeros();
     w.step().unwrap();
     let codes: Vec<_> = w
-        .contact_slots(0)
+        .contacts_of(0)
         .map(|s| Partner::from_code(s.partner))
         .collect();
     assert_eq!(codes, vec![Some(Partner::RoverSphere(11))]);
@@ -309,7 +309,7 @@ fn clump_hop_digest<Rl: Real>() -> (u64, usize, u32) {
         contacts = contacts.max(w.rover.contacts);
         for i in 0..w.grains().len() {
             let k = w
-                .contact_slots(i)
+                .contacts_of(i)
                 .filter(|s| matches!(Partner::from_code(s.partner), Some(Partner::RoverSphere(_))))
                 .count();
             most = most.max(k);
