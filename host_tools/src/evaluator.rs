@@ -4,7 +4,7 @@
 use crate::scenario::{
     BedCache, Ground, apply_law, bed_params, engine_version, hop_params, simulate_hop,
 };
-use crate::sweep::{Evaluator, FailKind, HopOutcome, RunResult, RunSpec, SweepParams};
+use crate::sweep::{Evaluator, FailKind, LaunchVelocity, RunResult, RunSpec, SweepParams};
 use hop_core::hop::ReleaseRule;
 use hop_core::hop::{self, NoHop};
 use hop_core::material::LawChoice;
@@ -97,7 +97,9 @@ impl Evaluator for DemEvaluator {
                 )
             }
             Ok((report, _, _)) => match report.outcome {
-                hop::HopOutcome::Hop(h) => RunResult::Hop(HopOutcome::from_velocity(h.vx, h.vy)),
+                hop::HopOutcome::Hop(h) => {
+                    RunResult::Hop(LaunchVelocity::from_velocity(h.vx, h.vy))
+                }
                 hop::HopOutcome::NoHop(NoHop::Stuck) => RunResult::failed(FailKind::Stuck, ""),
                 hop::HopOutcome::NoHop(NoHop::Timeout) => RunResult::failed(
                     FailKind::Timeout,

@@ -13,7 +13,7 @@
 //! Sums run in seed order, so the result does not depend on the order in which runs
 //! finished.
 
-use super::run::{FailKind, HopOutcome, RunResult};
+use super::run::{FailKind, LaunchVelocity, RunResult};
 use serde::{Deserialize, Serialize};
 
 /// Aggregated values of one cell.
@@ -78,7 +78,7 @@ impl CellStats {
 
 /// Aggregates the results of one cell's seeds, given in seed order.
 pub fn aggregate(results: &[&RunResult]) -> CellStats {
-    let hops: Vec<&HopOutcome> = results
+    let hops: Vec<&LaunchVelocity> = results
         .iter()
         .filter_map(|r| match r {
             RunResult::Hop(h) => Some(h),
@@ -217,7 +217,7 @@ mod tests {
     use super::*;
 
     fn hop(vx: f64, vy: f64) -> RunResult {
-        RunResult::Hop(HopOutcome::from_velocity(vx, vy))
+        RunResult::Hop(LaunchVelocity::from_velocity(vx, vy))
     }
 
     #[test]

@@ -15,4 +15,4 @@ pub mod run;
 pub use axis::{Axis, AxisError, AxisKind};
 pub use exec::{Progress, RunOptions, SweepReport, SweepStatus, merge, merge_with, run_sweep};
 pub use params::{BedPreset, Preset, Shard, SweepParams};
-pub use run::{Evaluator, FailKind, HopOutcome, RunResult, RunSpec};
+pub use run::{Evaluator, FailKind, LaunchVelocity, RunResult, RunSpec};

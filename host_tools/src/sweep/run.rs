@@ -68,9 +68,9 @@ impl BedKey {
     }
 }
 
-/// The measured launch state of a hop (DESIGN §2.5, 4).
+/// The measured launch velocity of a hop, as a sweep run records it (DESIGN §2.5).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct HopOutcome {
+pub struct LaunchVelocity {
     /// Hop angle θ from the vertical, radians (`atan(v_x / v_y)`).
     pub theta_rad: f64,
     /// Hop speed `|v|`, m/s.
@@ -81,10 +81,10 @@ pub struct HopOutcome {
     pub vy_m_s: f64,
 }
 
-impl HopOutcome {
-    /// Builds the outcome from the launch velocity.
+impl LaunchVelocity {
+    /// From the launch velocity.
     pub fn from_velocity(vx: f64, vy: f64) -> Self {
-        HopOutcome {
+        LaunchVelocity {
             theta_rad: vx.atan2(vy),
             speed_m_s: vx.hypot(vy),
             vx_m_s: vx,
@@ -148,7 +148,7 @@ impl fmt::Display for FailKind {
 #[serde(rename_all = "snake_case")]
 pub enum RunResult {
     /// The rover was released.
-    Hop(HopOutcome),
+    Hop(LaunchVelocity),
     /// No hop.
     Failed {
         /// The reason's class.

@@ -3,7 +3,7 @@
 
 use host_tools::sweep::params::{ParamOverrides, resolve_params};
 use host_tools::sweep::run::Provenance;
-use host_tools::sweep::{Evaluator, FailKind, HopOutcome, RunResult, RunSpec, SweepParams};
+use host_tools::sweep::{Evaluator, FailKind, LaunchVelocity, RunResult, RunSpec, SweepParams};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -58,7 +58,7 @@ impl Evaluator for Synthetic {
         let theta = spec.mu.atan() * (0.7 - 0.3 * spec.mu_r) * (1.0 + 0.05 * noise(spec, 1))
             + 0.002 * spec.g_m_s2.log10();
         let speed = 1e-4 * spec.omega_rad_s * (1.0 + 0.1 * noise(spec, 2));
-        RunResult::Hop(HopOutcome::from_velocity(
+        RunResult::Hop(LaunchVelocity::from_velocity(
             speed * theta.sin(),
             speed * theta.cos(),
         ))
