@@ -60,6 +60,13 @@ pub struct BedSpec {
     pub contact_slots: usize,
 }
 
+/// The `--bed` help of every command, stated once: the presets and the custom form with
+/// every key [`BedSpec`]'s parser takes.
+pub const BED_HELP: &str = "Sand bed: `patch` (2 400 spheres, 0.16 m), `paper` (the study's 16 081 \
+spheres, 0.40 m), `onboard` (the firmware's patch), `graded` (the firmware's graded patch) or \
+`spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]][,level=1]][,slots=K]` \
+(host_tools/README.md, \"Beds\")";
+
 /// Contact pool entries per sphere of a target world unless a bed says otherwise
 /// (`slots=`).
 pub const DEFAULT_TARGET_SLOTS: usize = 8;

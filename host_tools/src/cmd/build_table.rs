@@ -45,13 +45,9 @@ pub struct Args {
     /// First seed; a cell's seeds are SEED_BASE .. SEED_BASE + SEEDS.
     #[arg(long)]
     pub seed_base: Option<u64>,
-    /// Sand bed: `patch` (2 400 spheres, 0.16 m), `paper` (the study's 16 081 spheres,
-    /// 0.40 m), `onboard` (the firmware's patch), `graded` (the firmware's graded patch) or
-    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]` (see
-    /// host_tools/README.md).
-    #[arg(long)]
+    #[arg(long, help = crate::bed_preset::BED_HELP)]
     pub bed: Option<String>,
-    /// A TOML sweep file with any of: preset, omega, mu, mu_r, g, seeds, seed_base, bed.
+    /// A TOML sweep file with any of: preset, omega, mu, mu_r, g, seeds, seed_base, bed, tangential, rolling_damping, rover, release.
     #[arg(long, value_name = "FILE.toml")]
     pub sweep: Option<PathBuf>,
     /// Worker threads (default: one per core). Does not change the table.

@@ -86,8 +86,7 @@ pub struct LawArgs {
 /// from the bed cache.
 #[derive(Debug, clap::Args)]
 pub struct SettledBed {
-    /// Bed: a preset (`patch`, `paper` = 16 081 spheres, `onboard`, `graded`) or a custom `spheres=N,width=M,…` (host_tools/README.md).
-    #[arg(long, default_value = "paper")]
+    #[arg(long, default_value = "paper", help = crate::bed_preset::BED_HELP)]
     pub bed: crate::sweep::BedPreset,
     /// Sand friction μ of the bed.
     #[arg(long, default_value_t = 0.5)]

@@ -34,11 +34,7 @@ pub struct Args {
     /// Scenario gravity g in m/s² [default: 1e-4].
     #[arg(long, allow_hyphen_values = true)]
     pub g: Option<f64>,
-    /// Bed: `patch` (2 400 spheres, 0.16 m), `paper` (16 081 spheres, 0.40 m), `onboard`
-    /// (the firmware's patch), `graded` (the firmware's graded patch) or
-    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]` (see
-    /// host_tools/README.md) [default: patch].
-    #[arg(long)]
+    #[arg(long, help = format!("{} [default: patch]", crate::bed_preset::BED_HELP))]
     pub bed: Option<BedPreset>,
     /// Ground: `sand` (DEM bed) or `rigid` (the rigid-ground reference) [default: sand].
     #[arg(long, value_enum)]
