@@ -276,18 +276,20 @@ mod tests {
     }
 }
 
-/// A small deterministic generator (SplitMix64) for test configurations.
+/// The deterministic generator of test configurations: `rand_xoshiro`'s SplitMix64 (the
+/// PRNG crate hop-core's beds use), with uniform helpers.
 #[derive(Debug, Clone)]
-pub struct SplitMix(pub u64);
+pub struct SplitMix(rand_xoshiro::SplitMix64);
 
 impl SplitMix {
+    /// The generator of `seed`.
+    pub fn new(seed: u64) -> Self {
+        use rand_core::SeedableRng;
+        SplitMix(rand_xoshiro::SplitMix64::seed_from_u64(seed))
+    }
     /// Next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        rand_core::Rng::next_u64(&mut self.0)
     }
     /// Uniform in [0, 1).
     pub fn unit(&mut self) -> f64 {

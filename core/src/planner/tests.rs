@@ -438,15 +438,18 @@ proptest! {
     }
 }
 
-/// A deterministic normal generator (xorshift64* and Box–Muller) for the tests.
-struct Noise(u64);
+/// A deterministic normal generator for the tests: Box–Muller over the beds' PRNG
+/// (`Xoshiro256PlusPlus`).
+struct Noise(rand_xoshiro::Xoshiro256PlusPlus);
 
 impl Noise {
+    fn new(seed: u64) -> Self {
+        use rand_core::SeedableRng;
+        Noise(rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed))
+    }
     fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        let bits = rand_core::Rng::next_u64(&mut self.0);
+        ((bits >> 11) as f64 + 0.5) / (1u64 << 53) as f64
     }
     fn normal(&mut self) -> f32 {
         let (u, v) = (self.uniform(), self.uniform());
@@ -458,7 +461,7 @@ impl Noise {
 fn ground_learning_converges_to_the_true_mu() {
     let t = synthetic(true);
     let p = Planner::from_table(&t, rigid(), limits());
-    let mut noise = Noise(0x9E37_79B9_7F4A_7C15);
+    let mut noise = Noise::new(0x9E37_79B9_7F4A_7C15);
     for &mu_true in &[0.18f32, 0.42, 0.77] {
         let mut est = GroundEstimator::<16>::new(MuEstimate {
             mu: 0.5,

@@ -236,7 +236,7 @@ fn grid_edge_cases() {
 /// The random configurations are not vacuous: a dense draw keeps many spheres and contacts.
 #[test]
 fn random_configurations_have_contacts() {
-    let mut rng = hop_tests::SplitMix(5);
+    let mut rng = hop_tests::SplitMix::new(5);
     let c: Vec<(f64, f64, f64)> = (0..250)
         .map(|_| (rng.unit(), rng.unit(), rng.unit()))
         .collect();

@@ -17,7 +17,7 @@ type W<Rl> = World<Rl, 600, 4, 4096>;
 fn same_with_and_without_reuse<Rl: Real>(p: &BedParams, speed: f64, steps: u64) {
     let mut kept: Box<W<Rl>> = bytemuck::zeroed_box();
     place_lattice(&mut *kept, p).expect("lattice");
-    let mut rng = SplitMix(11);
+    let mut rng = SplitMix::new(11);
     for v in kept.grains_mut().vel.iter_mut().take(p.count as usize) {
         *v = Vec2::new(
             Rl::from_f64(rng.range(-speed, speed)),

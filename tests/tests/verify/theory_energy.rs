@@ -35,7 +35,7 @@ fn run<Rl: Real>(gravity: f64, steps: u64) -> (f64, f64, u64) {
     };
     let mut w: Box<World<Rl, 128, 8, 2048>> = bytemuck::zeroed_box();
     w.configure(&cfg).unwrap();
-    let mut rng = SplitMix(7);
+    let mut rng = SplitMix::new(7);
     let pitch = width / 10.0;
     for k in 0..100 {
         let (row, col) = (k / 10, k % 10);
