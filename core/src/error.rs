@@ -3,6 +3,7 @@
 
 use core::fmt;
 
+pub use crate::material::MaterialError;
 use crate::range::RangeError;
 
 /// An invalid physical or numerical parameter (one variant per rule).
@@ -10,20 +11,8 @@ use crate::range::RangeError;
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[non_exhaustive]
 pub enum ParamError {
-    /// Young's modulus must be finite and > 0.
-    YoungModulus,
-    /// Poisson's ratio must lie in (−1, 0.5).
-    PoissonRatio,
-    /// Density must be finite and > 0.
-    Density,
-    /// Restitution coefficient must lie in (0, 1].
-    Restitution,
-    /// Friction coefficient must be finite and ≥ 0.
-    Friction,
-    /// Rolling-friction coefficient must be finite and ≥ 0.
-    RollingFriction,
-    /// Rolling damping ratio η_r not in [0, 1].
-    RollingDamping,
+    /// A material's constant ([`crate::material::Material::validate`]).
+    Material(MaterialError),
     /// Sphere radius must be finite and > 0.
     Radius,
     /// Radius spread must lie in [0, 0.5).
@@ -69,6 +58,18 @@ pub enum ParamError {
     OutOfRange(RangeError),
 }
 
+impl From<MaterialError> for ParamError {
+    fn from(e: MaterialError) -> Self {
+        ParamError::Material(e)
+    }
+}
+
+impl From<MaterialError> for SetupError {
+    fn from(e: MaterialError) -> Self {
+        SetupError::Param(ParamError::Material(e))
+    }
+}
+
 impl From<RangeError> for ParamError {
     fn from(e: RangeError) -> Self {
         ParamError::OutOfRange(e)
@@ -85,13 +86,7 @@ impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let s = match self {
             ParamError::OutOfRange(e) => return e.fmt(f),
-            ParamError::YoungModulus => "Young's modulus must be finite and positive",
-            ParamError::PoissonRatio => "Poisson's ratio must lie in (-1, 0.5)",
-            ParamError::Density => "density must be finite and positive",
-            ParamError::Restitution => "restitution coefficient must lie in (0, 1]",
-            ParamError::Friction => "friction coefficient must be finite and >= 0",
-            ParamError::RollingFriction => "rolling friction coefficient must be finite and >= 0",
-            ParamError::RollingDamping => "rolling damping ratio must be in [0, 1]",
+            ParamError::Material(e) => return e.fmt(f),
             ParamError::Radius => "sphere radius must be finite and positive",
             ParamError::RadiusSpread => "radius spread must lie in [0, 0.5)",
             ParamError::TimeStep => "time step must be finite and positive",

@@ -7,7 +7,6 @@
 //! ([`crate::bed::file`]).
 
 use crate::contact::tangential::TangentialModel;
-use crate::error::ParamError;
 use crate::range::{Range, RangeError};
 
 /// Young's modulus E of a grain, wall or skin: from the study's softened sand (5 × 10⁷ Pa,
@@ -31,6 +30,45 @@ pub static FRICTION: Range = Range::closed("sand friction μ", "", 0.01, 2.0);
 pub static ROLLING_FRICTION: Range = Range::closed("rolling friction μ_r", "", 0.0, 1.0);
 /// Viscous rolling damping ratio η_r: none to critical.
 pub static ROLLING_DAMPING: Range = Range::closed("rolling damping ratio η_r", "", 0.0, 1.0);
+
+/// An invalid material constant (one variant per rule of [`Material::validate`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum MaterialError {
+    /// Young's modulus must be finite and > 0.
+    YoungModulus,
+    /// Poisson's ratio must lie in (−1, 0.5).
+    PoissonRatio,
+    /// Density must be finite and > 0.
+    Density,
+    /// Restitution coefficient must lie in (0, 1].
+    Restitution,
+    /// Friction coefficient must be finite and ≥ 0.
+    Friction,
+    /// Rolling-friction coefficient must be finite and ≥ 0.
+    RollingFriction,
+    /// Rolling damping ratio η_r not in [0, 1].
+    RollingDamping,
+}
+
+impl core::fmt::Display for MaterialError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            MaterialError::YoungModulus => "Young's modulus must be finite and positive",
+            MaterialError::PoissonRatio => "Poisson's ratio must lie in (-1, 0.5)",
+            MaterialError::Density => "density must be finite and positive",
+            MaterialError::Restitution => "restitution coefficient must lie in (0, 1]",
+            MaterialError::Friction => "friction coefficient must be finite and >= 0",
+            MaterialError::RollingFriction => {
+                "rolling friction coefficient must be finite and >= 0"
+            }
+            MaterialError::RollingDamping => "rolling damping ratio must be in [0, 1]",
+        })
+    }
+}
+
+impl core::error::Error for MaterialError {}
 
 /// Elastic and frictional properties of a solid (a sand grain, a wall, the rover's skin).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -118,28 +156,28 @@ impl Material {
     /// Check every field; one error variant per rule.
     ///
     /// # Errors
-    /// The first invalid field's [`ParamError`].
-    pub fn validate(&self) -> Result<(), ParamError> {
+    /// The first invalid field's [`MaterialError`].
+    pub fn validate(&self) -> Result<(), MaterialError> {
         if !(self.young.is_finite() && self.young > 0.0) {
-            return Err(ParamError::YoungModulus);
+            return Err(MaterialError::YoungModulus);
         }
         if !(self.poisson.is_finite() && self.poisson > -1.0 && self.poisson < 0.5) {
-            return Err(ParamError::PoissonRatio);
+            return Err(MaterialError::PoissonRatio);
         }
         if !(self.density.is_finite() && self.density > 0.0) {
-            return Err(ParamError::Density);
+            return Err(MaterialError::Density);
         }
         if !(self.restitution.is_finite() && self.restitution > 0.0 && self.restitution <= 1.0) {
-            return Err(ParamError::Restitution);
+            return Err(MaterialError::Restitution);
         }
         if !(self.friction.is_finite() && self.friction >= 0.0) {
-            return Err(ParamError::Friction);
+            return Err(MaterialError::Friction);
         }
         if !(self.rolling_friction.is_finite() && self.rolling_friction >= 0.0) {
-            return Err(ParamError::RollingFriction);
+            return Err(MaterialError::RollingFriction);
         }
         if !(self.rolling_damping >= 0.0 && self.rolling_damping <= 1.0) {
-            return Err(ParamError::RollingDamping);
+            return Err(MaterialError::RollingDamping);
         }
         Ok(())
     }
@@ -231,70 +269,70 @@ mod tests {
     fn each_invalid_field_has_its_error() {
         let ok = Material::sand(0.5, 0.1);
         let cases = [
-            (Material { young: 0.0, ..ok }, ParamError::YoungModulus),
+            (Material { young: 0.0, ..ok }, MaterialError::YoungModulus),
             (
                 Material {
                     young: f64::NAN,
                     ..ok
                 },
-                ParamError::YoungModulus,
+                MaterialError::YoungModulus,
             ),
-            (Material { poisson: 0.5, ..ok }, ParamError::PoissonRatio),
+            (Material { poisson: 0.5, ..ok }, MaterialError::PoissonRatio),
             (
                 Material {
                     poisson: -1.0,
                     ..ok
                 },
-                ParamError::PoissonRatio,
+                MaterialError::PoissonRatio,
             ),
             (
                 Material {
                     density: -1.0,
                     ..ok
                 },
-                ParamError::Density,
+                MaterialError::Density,
             ),
             (
                 Material {
                     restitution: 0.0,
                     ..ok
                 },
-                ParamError::Restitution,
+                MaterialError::Restitution,
             ),
             (
                 Material {
                     restitution: 1.01,
                     ..ok
                 },
-                ParamError::Restitution,
+                MaterialError::Restitution,
             ),
             (
                 Material {
                     friction: -0.1,
                     ..ok
                 },
-                ParamError::Friction,
+                MaterialError::Friction,
             ),
             (
                 Material {
                     rolling_friction: f64::INFINITY,
                     ..ok
                 },
-                ParamError::RollingFriction,
+                MaterialError::RollingFriction,
             ),
             (
                 Material {
                     rolling_damping: 1.5,
                     ..ok
                 },
-                ParamError::RollingDamping,
+                MaterialError::RollingDamping,
             ),
             (
                 Material {
                     rolling_damping: f64::NAN,
                     ..ok
                 },
-                ParamError::RollingDamping,
+                MaterialError::RollingDamping,
             ),
         ];
         for (m, e) in cases {

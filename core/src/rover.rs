@@ -99,7 +99,7 @@ impl RoverParams {
         {
             return Err(ParamError::ClumpSpheres);
         }
-        self.material.validate()
+        Ok(self.material.validate()?)
     }
 
     /// Check side, mass, corner radius and skin material against their ranges

@@ -39,10 +39,10 @@ pub fn seed_beta(e: f64) -> f64 {
 /// Damping ratio β for restitution `e` under `model`.
 ///
 /// # Errors
-/// [`ParamError::Restitution`] unless 0 < e ≤ 1.
+/// [`crate::material::MaterialError::Restitution`] unless 0 < e ≤ 1.
 pub fn damping_beta(e: f64, model: DampingModel) -> Result<f64, ParamError> {
     if !(e.is_finite() && e > 0.0 && e <= 1.0) {
-        return Err(ParamError::Restitution);
+        return Err(crate::material::MaterialError::Restitution.into());
     }
     if e == 1.0 {
         return Ok(0.0);

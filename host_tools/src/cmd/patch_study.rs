@@ -18,7 +18,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Run the table grid on candidate patches and on a reference bed, and compare them.
 ///
-/// Each bed is one sweep in OUT/<bed>/ (its journal makes it resumable: rerun the same
+/// Each bed is one sweep in `OUT/<bed>/` (its journal makes it resumable: rerun the same
 /// command after an interruption), sharing the settled beds in OUT/beds/. The comparison
 /// is written to OUT/study.md, OUT/study.csv (every cell), OUT/study.json and the figure
 /// OUT/patch_study.png/.svg.

@@ -6,6 +6,7 @@
 
 use hop_core::bed::{BedError, BedParams, build_bed};
 use hop_core::contact::damping::DampingModel;
+use hop_core::error::MaterialError;
 use hop_core::material::Material;
 use hop_core::world::{TimeStep, WorldConfig};
 use hop_core::{Body, Capacity, CapacityError, ParamError, SetupError, StepError, Vec2, World};
@@ -50,7 +51,7 @@ fn non_positive_young_modulus_of_the_wall() {
         expect(
             &format!("wall E={e}"),
             wall(|m| m.young = e),
-            ParamError::YoungModulus,
+            ParamError::Material(MaterialError::YoungModulus),
         );
     }
 }
@@ -63,7 +64,7 @@ fn non_positive_young_modulus_of_the_sand() {
         expect(
             &format!("sand E={e}"),
             sand(|m| m.young = e),
-            ParamError::YoungModulus,
+            ParamError::Material(MaterialError::YoungModulus),
         );
     }
 }
@@ -72,7 +73,11 @@ fn non_positive_young_modulus_of_the_sand() {
 fn non_positive_young_modulus_of_the_sand_fixed_dt() {
     let mut c = sand(|m| m.young = 0.0);
     c.time_step = TimeStep::Fixed(1e-7);
-    expect("sand E=0, fixed dt", c, ParamError::YoungModulus);
+    expect(
+        "sand E=0, fixed dt",
+        c,
+        ParamError::Material(MaterialError::YoungModulus),
+    );
 }
 
 #[test]
@@ -81,7 +86,7 @@ fn poisson_ratio_outside_range_wall() {
         expect(
             &format!("wall ν={nu}"),
             wall(|m| m.poisson = nu),
-            ParamError::PoissonRatio,
+            ParamError::Material(MaterialError::PoissonRatio),
         );
     }
 }
@@ -92,7 +97,7 @@ fn poisson_ratio_outside_range_sand() {
         expect(
             &format!("sand ν={nu}"),
             sand(|m| m.poisson = nu),
-            ParamError::PoissonRatio,
+            ParamError::Material(MaterialError::PoissonRatio),
         );
     }
 }
@@ -103,12 +108,12 @@ fn density_non_positive() {
         expect(
             &format!("wall ρ={rho}"),
             wall(|m| m.density = rho),
-            ParamError::Density,
+            ParamError::Material(MaterialError::Density),
         );
         expect(
             &format!("sand ρ={rho}"),
             sand(|m| m.density = rho),
-            ParamError::Density,
+            ParamError::Material(MaterialError::Density),
         );
     }
 }
@@ -119,12 +124,12 @@ fn restitution_outside_range() {
         expect(
             &format!("sand e={e}"),
             sand(|m| m.restitution = e),
-            ParamError::Restitution,
+            ParamError::Material(MaterialError::Restitution),
         );
         expect(
             &format!("wall e={e}"),
             wall(|m| m.restitution = e),
-            ParamError::Restitution,
+            ParamError::Material(MaterialError::Restitution),
         );
     }
     for model in [DampingModel::Seed, DampingModel::Calibrated] {
@@ -136,11 +141,15 @@ fn restitution_outside_range() {
 
 #[test]
 fn friction_negative() {
-    expect("μ=-0.1", sand(|m| m.friction = -0.1), ParamError::Friction);
+    expect(
+        "μ=-0.1",
+        sand(|m| m.friction = -0.1),
+        ParamError::Material(MaterialError::Friction),
+    );
     expect(
         "μ_r=-0.1",
         sand(|m| m.rolling_friction = -0.1),
-        ParamError::RollingFriction,
+        ParamError::Material(MaterialError::RollingFriction),
     );
 }
 

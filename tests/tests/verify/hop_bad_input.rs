@@ -1,10 +1,11 @@
 //! Bad scenarios give clear, typed errors (issue 3), from `hop_core::error`:
 //! rover wider than the bed → `ParamError::RoverWiderThanBed`; ω = 0 or NaN →
 //! `ParamError::Torquer`; negative mass → `ParamError::Rover`; NaN in friction → the
-//! material's `ParamError::Friction`, in g → `ParamError::Gravity`, in the side →
+//! material's `ParamError::Material(MaterialError::Friction)`, in g → `ParamError::Gravity`, in the side →
 //! `ParamError::Rover`. Every error must also have a non-empty message.
 
 use hop_core::bed::{BedError, BedParams, build_bed};
+use hop_core::error::MaterialError;
 use hop_core::hop::{HopParams, RigidGround, run_hop, run_rigid_hop};
 use hop_core::rover::RoverParams;
 use hop_core::{Material, ParamError, SetupError, World};
@@ -103,13 +104,13 @@ fn nan_anywhere_is_refused() {
     let g = RigidGround::study(0.5, 1.0e-4);
     // Rover skin friction.
     let e = param(rigid(&study(f64::NAN, 1000.0), &g));
-    assert_eq!(e, ParamError::Friction);
+    assert_eq!(e, ParamError::Material(MaterialError::Friction));
     // Ground friction.
     let e = param(rigid(
         &study(0.5, 1000.0),
         &RigidGround::study(f64::NAN, 1.0e-4),
     ));
-    assert_eq!(e, ParamError::Friction);
+    assert_eq!(e, ParamError::Material(MaterialError::Friction));
     // Gravity.
     let e = param(rigid(
         &study(0.5, 1000.0),
@@ -121,13 +122,22 @@ fn nan_anywhere_is_refused() {
     // Rest of the rover's material.
     let mut h = study(0.5, 1000.0);
     h.rover.material.young = f64::NAN;
-    assert_eq!(param(rigid(&h, &g)), ParamError::YoungModulus);
+    assert_eq!(
+        param(rigid(&h, &g)),
+        ParamError::Material(MaterialError::YoungModulus)
+    );
     let mut h = study(0.5, 1000.0);
     h.rover.material.restitution = f64::NAN;
-    assert_eq!(param(rigid(&h, &g)), ParamError::Restitution);
+    assert_eq!(
+        param(rigid(&h, &g)),
+        ParamError::Material(MaterialError::Restitution)
+    );
     let mut h = study(0.5, 1000.0);
     h.rover.material.rolling_friction = f64::NAN;
-    assert_eq!(param(rigid(&h, &g)), ParamError::RollingFriction);
+    assert_eq!(
+        param(rigid(&h, &g)),
+        ParamError::Material(MaterialError::RollingFriction)
+    );
     // Timings.
     for f in [
         |h: &mut HopParams| h.max_time = f64::NAN,
@@ -154,7 +164,9 @@ fn nan_anywhere_is_refused() {
     eprintln!("bed with NaN friction: {e:?}");
     assert_eq!(
         e.map(|_| ()),
-        Err(BedError::Setup(SetupError::Param(ParamError::Friction)))
+        Err(BedError::Setup(SetupError::Param(ParamError::Material(
+            MaterialError::Friction
+        ))))
     );
     let mut p = BedParams::new(40, 0.01, 0.5, 0.1, 1);
     p.gravity = f64::NAN;
@@ -171,6 +183,9 @@ fn nan_anywhere_is_refused() {
         p.mean_radius,
         &mut |_, _| {},
     );
-    assert_eq!(param(e.map(|_| ())), ParamError::Friction);
+    assert_eq!(
+        param(e.map(|_| ())),
+        ParamError::Material(MaterialError::Friction)
+    );
     assert_eq!(w.steps(), steps);
 }
