@@ -5,6 +5,7 @@ use core::fmt;
 
 pub use crate::material::MaterialError;
 use crate::range::RangeError;
+pub use crate::rover::RoverError;
 
 /// An invalid physical or numerical parameter (one variant per rule).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -13,6 +14,8 @@ use crate::range::RangeError;
 pub enum ParamError {
     /// A material's constant ([`crate::material::Material::validate`]).
     Material(MaterialError),
+    /// The rover, its torquer or its placement ([`crate::rover`]).
+    Rover(RoverError),
     /// Sphere radius must be finite and > 0.
     Radius,
     /// Radius spread must lie in [0, 0.5).
@@ -33,21 +36,6 @@ pub enum ParamError {
     SphereCount,
     /// A threshold, duration or factor must be finite and > 0.
     Threshold,
-    /// The rover's dimensions or mass are invalid (non-positive, NaN, corner too large).
-    Rover,
-    /// The rover does not fit in the bed's box.
-    RoverWiderThanBed,
-    /// The call needs a placed rover and none is (e.g. starting the torquer).
-    NoRover,
-    /// The call needs a world without a rover and one is placed (e.g. mirroring a bed).
-    RoverPlaced,
-    /// A clumped rover's sphere count is refused: it must be a positive multiple of 4, at
-    /// most [`crate::contact::store::MAX_ROVER_SPHERES`], and space the spheres' centres
-    /// between one radius and three radii (1.5 diameters) apart along the outline
-    /// (DESIGN §2.1); the spheres must also be smaller than half the side.
-    ClumpSpheres,
-    /// The torquer's parameters are invalid (zero or NaN ω, non-positive inertia or spin-up time).
-    Torquer,
     /// A NaN or infinite value where a finite one is required.
     NotFinite,
     /// The coarse-grain factor of a graded bed must be 1, or finite with F · r_min > r_max
@@ -61,6 +49,12 @@ pub enum ParamError {
 impl From<MaterialError> for ParamError {
     fn from(e: MaterialError) -> Self {
         ParamError::Material(e)
+    }
+}
+
+impl From<RoverError> for ParamError {
+    fn from(e: RoverError) -> Self {
+        ParamError::Rover(e)
     }
 }
 
@@ -87,6 +81,7 @@ impl fmt::Display for ParamError {
         let s = match self {
             ParamError::OutOfRange(e) => return e.fmt(f),
             ParamError::Material(e) => return e.fmt(f),
+            ParamError::Rover(e) => return e.fmt(f),
             ParamError::Radius => "sphere radius must be finite and positive",
             ParamError::RadiusSpread => "radius spread must lie in [0, 0.5)",
             ParamError::TimeStep => "time step must be finite and positive",
@@ -100,16 +95,6 @@ impl fmt::Display for ParamError {
             ParamError::SphereCount => "sphere count must be >= 1 and fit the capacity",
             ParamError::Threshold => {
                 "thresholds, durations and factors must be finite and positive"
-            }
-            ParamError::Rover => "rover side, mass and corner radius must be finite and positive",
-            ParamError::RoverWiderThanBed => "the rover is wider than the bed",
-            ParamError::NoRover => "no rover is placed",
-            ParamError::RoverPlaced => "a rover is placed (mirror the bed before placing it)",
-            ParamError::ClumpSpheres => {
-                "clumped rover: the sphere count must be a multiple of 4 (at most 1024) spacing the spheres between 0.5 and 1.5 diameters apart along the outline"
-            }
-            ParamError::Torquer => {
-                "torquer speed must be finite and non-zero, inertia and spin-up time positive"
             }
             ParamError::NotFinite => "a parameter is NaN or infinite",
             ParamError::CoarseGrain => {

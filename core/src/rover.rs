@@ -38,6 +38,50 @@ pub static SPIN_UP_TIME: Range = Range::closed("spin-up time t_s", "s", 1.0e-4, 
 /// (index corner × 3 + wall, walls 1 and 2).
 pub const SIDE_WALL_CONTACTS: u32 = 0b110_110_110_110;
 
+/// An invalid rover, torquer or rover placement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum RoverError {
+    /// The rover's dimensions or mass are invalid (non-positive, NaN, corner too large).
+    Dimensions,
+    /// A clumped rover's sphere count is refused: it must be a positive multiple of 4, at
+    /// most [`crate::contact::store::MAX_ROVER_SPHERES`], and space the spheres' centres
+    /// between one radius and three radii (1.5 diameters) apart along the outline
+    /// (DESIGN §2.1); the spheres must also be smaller than half the side.
+    ClumpSpheres,
+    /// The torquer's parameters are invalid (zero or NaN ω, non-positive inertia or
+    /// spin-up time).
+    Torquer,
+    /// The rover does not fit in the bed's box.
+    WiderThanBed,
+    /// The call needs a placed rover and none is (e.g. starting the torquer).
+    NotPlaced,
+    /// The call needs a world without a rover and one is placed (e.g. mirroring a bed).
+    Placed,
+}
+
+impl core::fmt::Display for RoverError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            RoverError::Dimensions => {
+                "rover side, mass and corner radius must be finite and positive"
+            }
+            RoverError::ClumpSpheres => {
+                "clumped rover: the sphere count must be a multiple of 4 (at most 1024) spacing the spheres between 0.5 and 1.5 diameters apart along the outline"
+            }
+            RoverError::Torquer => {
+                "torquer speed must be finite and non-zero, inertia and spin-up time positive"
+            }
+            RoverError::WiderThanBed => "the rover is wider than the bed",
+            RoverError::NotPlaced => "no rover is placed",
+            RoverError::Placed => "a rover is placed (mirror the bed before placing it)",
+        })
+    }
+}
+
+impl core::error::Error for RoverError {}
+
 /// The rover's body, full-size values (DESIGN §2.7).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -84,7 +128,7 @@ impl RoverParams {
     /// Check the body.
     ///
     /// # Errors
-    /// [`ParamError::Rover`] for non-positive or non-finite values or r_c ≥ a/2.
+    /// [`crate::rover::RoverError::Dimensions`] for non-positive or non-finite values or r_c ≥ a/2.
     pub fn validate(&self) -> Result<(), ParamError> {
         let ok = |x: f64| x.is_finite() && x > 0.0;
         if !(ok(self.side)
@@ -92,12 +136,12 @@ impl RoverParams {
             && ok(self.corner_radius)
             && self.corner_radius < 0.5 * self.side)
         {
-            return Err(ParamError::Rover);
+            return Err(ParamError::Rover(RoverError::Dimensions));
         }
         if let RoverShape::Clump { spheres: Some(n) } = self.shape
             && !(n >= 4 && n % 4 == 0 && n as usize <= crate::contact::store::MAX_ROVER_SPHERES)
         {
-            return Err(ParamError::ClumpSpheres);
+            return Err(ParamError::Rover(RoverError::ClumpSpheres));
         }
         Ok(self.material.validate()?)
     }
@@ -140,16 +184,16 @@ impl TorquerParams {
     /// Check the torquer.
     ///
     /// # Errors
-    /// [`ParamError::Torquer`] for ω = 0 or non-finite, or non-positive I_w or t_s.
+    /// [`crate::rover::RoverError::Torquer`] for ω = 0 or non-finite, or non-positive I_w or t_s.
     pub fn validate(&self) -> Result<(), ParamError> {
         if !(self.omega.is_finite() && self.omega != 0.0) {
-            return Err(ParamError::Torquer);
+            return Err(ParamError::Rover(RoverError::Torquer));
         }
         if !(self.wheel_inertia.is_finite() && self.wheel_inertia > 0.0) {
-            return Err(ParamError::Torquer);
+            return Err(ParamError::Rover(RoverError::Torquer));
         }
         if !(self.spin_up_time.is_finite() && self.spin_up_time > 0.0) {
-            return Err(ParamError::Torquer);
+            return Err(ParamError::Rover(RoverError::Torquer));
         }
         Ok(())
     }
@@ -365,7 +409,7 @@ impl<R: Real> Default for RoverBody<R> {
 /// A clumped rover's spheres have radius `mean_radius`.
 ///
 /// # Errors
-/// Invalid rover or torquer parameters; [`ParamError::ClumpSpheres`] for a clump layout
+/// Invalid rover or torquer parameters; [`crate::rover::RoverError::ClumpSpheres`] for a clump layout
 /// [`ClumpLayout::new`] refuses.
 pub fn rover_slab<R: Real>(
     rover: &RoverParams,

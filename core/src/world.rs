@@ -414,7 +414,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// rotated by `angle`.
     ///
     /// # Errors
-    /// [`ParamError::RoverWiderThanBed`] if it does not fit between the walls,
+    /// [`crate::rover::RoverError::WiderThanBed`] if it does not fit between the walls,
     /// [`ParamError::NotFinite`] for a NaN position.
     pub fn place_rover(
         &mut self,
@@ -426,7 +426,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             return Err(ParamError::NotFinite);
         }
         if pos.x - body.bound_radius < R::ZERO || pos.x + body.bound_radius > self.p.width {
-            return Err(ParamError::RoverWiderThanBed);
+            return Err(ParamError::Rover(crate::rover::RoverError::WiderThanBed));
         }
         self.rover = RoverBody {
             enabled: true,
@@ -447,11 +447,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// I_w,slab ω).
     ///
     /// # Errors
-    /// Invalid torquer, or [`ParamError::NoRover`].
+    /// Invalid torquer, or [`crate::rover::RoverError::NotPlaced`].
     pub fn start_torquer(&mut self, torquer: &TorquerParams) -> Result<(), ParamError> {
         torquer.validate()?;
         if !self.rover.enabled {
-            return Err(ParamError::NoRover);
+            return Err(ParamError::Rover(crate::rover::RoverError::NotPlaced));
         }
         let dt = self.p.dt.to_f64();
         let steps = libm::round(torquer.spin_up_time / dt).max(1.0);
@@ -1247,10 +1247,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// Used to test mirror symmetry.
     ///
     /// # Errors
-    /// [`ParamError::RoverPlaced`] if a rover is placed (mirror the bed before placing it).
+    /// [`crate::rover::RoverError::Placed`] if a rover is placed (mirror the bed before placing it).
     pub fn mirror_x(&mut self) -> Result<(), ParamError> {
         if self.rover.enabled {
-            return Err(ParamError::RoverPlaced);
+            return Err(ParamError::Rover(crate::rover::RoverError::Placed));
         }
         let w = self.p.width;
         self.neighbours.invalidate();

@@ -85,7 +85,7 @@ impl ClumpLayout {
     /// The layout of `rover` on sand of mean radius `radius`, or `None` for a smooth rover.
     ///
     /// # Errors
-    /// [`ParamError::Radius`] for a bad radius; [`ParamError::ClumpSpheres`] for a count
+    /// [`ParamError::Radius`] for a bad radius; [`crate::rover::RoverError::ClumpSpheres`] for a count
     /// that is not a positive multiple of 4, above [`MAX_ROVER_SPHERES`], or spacing the
     /// spheres outside [`CLUMP_SPACING`] radii, or spheres too large for the rover
     /// (r ≥ a/2); the rover's own errors first.
@@ -99,7 +99,7 @@ impl ClumpLayout {
         }
         let (h, rho, p) = Self::path(rover, radius);
         if !(h > 0.0 && p.is_finite()) {
-            return Err(ParamError::ClumpSpheres);
+            return Err(ParamError::Rover(super::RoverError::ClumpSpheres));
         }
         let n = match spheres {
             Some(n) => n as f64,
@@ -113,7 +113,7 @@ impl ClumpLayout {
             && spacing >= lo * radius
             && spacing <= hi * radius;
         if !fits {
-            return Err(ParamError::ClumpSpheres);
+            return Err(ParamError::Rover(super::RoverError::ClumpSpheres));
         }
         Ok(Some(ClumpLayout {
             count: n as u32,
@@ -381,7 +381,7 @@ mod tests {
         for n in [0, 3, 101, 102, 100, 312, 2048] {
             assert_eq!(
                 ClumpLayout::new(&study_clump(Some(n)), 6.3e-4),
-                Err(ParamError::ClumpSpheres),
+                Err(ParamError::Rover(crate::rover::RoverError::ClumpSpheres)),
                 "{n}"
             );
         }
@@ -397,7 +397,7 @@ mod tests {
         );
         assert_eq!(
             ClumpLayout::new(&study_clump(None), 0.03),
-            Err(ParamError::ClumpSpheres)
+            Err(ParamError::Rover(crate::rover::RoverError::ClumpSpheres))
         );
     }
 

@@ -7,6 +7,7 @@
 use hop_core::bed::{BedError, BedParams, build_bed};
 use hop_core::contact::damping::DampingModel;
 use hop_core::error::MaterialError;
+use hop_core::error::RoverError;
 use hop_core::material::Material;
 use hop_core::world::{TimeStep, WorldConfig};
 use hop_core::{Body, Capacity, CapacityError, ParamError, SetupError, StepError, Vec2, World};
@@ -340,7 +341,10 @@ fn misused_calls_have_their_own_errors() {
     }
     // The torquer needs a placed rover; a mirror needs none.
     let torquer = hop_core::rover::TorquerParams::study(1000.0);
-    assert_eq!(w.start_torquer(&torquer), Err(ParamError::NoRover));
+    assert_eq!(
+        w.start_torquer(&torquer),
+        Err(ParamError::Rover(RoverError::NotPlaced))
+    );
     assert_eq!(w.mirror_x(), Ok(()));
     let rover = hop_core::rover::RoverParams::study(Material::sand(0.5, 0.1));
     let mut small = rover;
@@ -357,11 +361,11 @@ fn misused_calls_have_their_own_errors() {
     .expect("slab");
     w.place_rover(body, Vec2::new(5.0e-3, 5.0e-3), 0.0)
         .expect("place");
-    assert_eq!(w.mirror_x(), Err(ParamError::RoverPlaced));
+    assert_eq!(w.mirror_x(), Err(ParamError::Rover(RoverError::Placed)));
     for e in [
         ParamError::OutsideBox,
-        ParamError::NoRover,
-        ParamError::RoverPlaced,
+        ParamError::Rover(RoverError::NotPlaced),
+        ParamError::Rover(RoverError::Placed),
     ] {
         assert!(!e.to_string().is_empty());
     }

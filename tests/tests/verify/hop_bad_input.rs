@@ -1,11 +1,12 @@
 //! Bad scenarios give clear, typed errors (issue 3), from `hop_core::error`:
-//! rover wider than the bed → `ParamError::RoverWiderThanBed`; ω = 0 or NaN →
-//! `ParamError::Torquer`; negative mass → `ParamError::Rover`; NaN in friction → the
+//! rover wider than the bed → `ParamError::Rover(RoverError::WiderThanBed)`; ω = 0 or NaN →
+//! `ParamError::Rover(RoverError::Torquer)`; negative mass → `ParamError::Rover(RoverError::Dimensions)`; NaN in friction → the
 //! material's `ParamError::Material(MaterialError::Friction)`, in g → `ParamError::Gravity`, in the side →
-//! `ParamError::Rover`. Every error must also have a non-empty message.
+//! `ParamError::Rover(RoverError::Dimensions)`. Every error must also have a non-empty message.
 
 use hop_core::bed::{BedError, BedParams, build_bed};
 use hop_core::error::MaterialError;
+use hop_core::error::RoverError;
 use hop_core::hop::{HopParams, RigidGround, run_hop, run_rigid_hop};
 use hop_core::rover::RoverParams;
 use hop_core::{Material, ParamError, SetupError, World};
@@ -47,7 +48,7 @@ fn a_rover_wider_than_the_bed_is_refused() {
     let e = run_hop(&mut *w, &study(0.5, 1000.0), p.mean_radius, &mut |_, _| {});
     let e = param(e.map(|_| ()));
     eprintln!("rover wider than bed: {e:?} — {e}");
-    assert_eq!(e, ParamError::RoverWiderThanBed);
+    assert_eq!(e, ParamError::Rover(RoverError::WiderThanBed));
     // The world is untouched: no rover placed, no steps taken.
     assert!(!w.rover.enabled);
 }
@@ -58,7 +59,7 @@ fn zero_and_nan_omega_are_refused() {
     for omega in [0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         let e = param(rigid(&study(0.5, omega), &g));
         eprintln!("omega={omega}: {e:?} — {e}");
-        assert_eq!(e, ParamError::Torquer, "omega={omega}");
+        assert_eq!(e, ParamError::Rover(RoverError::Torquer), "omega={omega}");
     }
     // Also on sand, before anything is placed.
     let (mut w, p) = tiny_bed();
@@ -68,14 +69,14 @@ fn zero_and_nan_omega_are_refused() {
         p.mean_radius,
         &mut |_, _| {},
     );
-    assert_eq!(param(e.map(|_| ())), ParamError::Torquer);
+    assert_eq!(param(e.map(|_| ())), ParamError::Rover(RoverError::Torquer));
     // And the other torquer fields.
     let mut h = study(0.5, 1000.0);
     h.torquer.wheel_inertia = -1.0;
-    assert_eq!(param(rigid(&h, &g)), ParamError::Torquer);
+    assert_eq!(param(rigid(&h, &g)), ParamError::Rover(RoverError::Torquer));
     let mut h = study(0.5, 1000.0);
     h.torquer.spin_up_time = 0.0;
-    assert_eq!(param(rigid(&h, &g)), ParamError::Torquer);
+    assert_eq!(param(rigid(&h, &g)), ParamError::Rover(RoverError::Torquer));
 }
 
 #[test]
@@ -95,7 +96,7 @@ fn bad_rover_bodies_are_refused() {
         f(&mut h.rover);
         let e = param(rigid(&h, &g));
         eprintln!("{name}: {e:?} — {e}");
-        assert_eq!(e, ParamError::Rover, "{name}");
+        assert_eq!(e, ParamError::Rover(RoverError::Dimensions), "{name}");
     }
 }
 

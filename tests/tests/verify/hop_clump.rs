@@ -12,6 +12,7 @@
 
 use hop_core::bed::{BedParams, place_lattice};
 use hop_core::contact::{MAX_SPHERES, Partner};
+use hop_core::error::RoverError;
 use hop_core::hop::{HopParams, HopResult, RigidGround, place_rover_on_bed, run_rigid_hop};
 use hop_core::rover::{ClumpLayout, RoverParams, RoverShape, TorquerParams, rover_slab};
 use hop_core::world::WorldConfig;
@@ -249,7 +250,11 @@ fn a_bad_sphere_count_is_a_typed_error() {
         let mut w: Box<World<f64, 4, 4, 512>> = bytemuck::zeroed_box();
         let e =
             run_rigid_hop(&mut *w, &RigidGround::study(0.5, G), &hop, &mut |_, _| {}).unwrap_err();
-        assert_eq!(e, SetupError::Param(ParamError::ClumpSpheres), "N = {n}");
+        assert_eq!(
+            e,
+            SetupError::Param(ParamError::Rover(RoverError::ClumpSpheres)),
+            "N = {n}"
+        );
         assert!(!e.to_string().is_empty());
     }
     // A sphere radius the rover cannot hold.
@@ -264,7 +269,7 @@ fn a_bad_sphere_count_is_a_typed_error() {
             0.03
         )
         .unwrap_err(),
-        ParamError::ClumpSpheres
+        ParamError::Rover(RoverError::ClumpSpheres)
     );
     // The bounds are 4 | N and one to three radii of spacing: 104 and 308 are the extremes
     // for the study's rover on the study's sand.
