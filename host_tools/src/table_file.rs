@@ -130,10 +130,10 @@ fn encode_parts(
     provenance: &Provenance,
     cells: &[Cell],
 ) -> Result<Vec<u8>, TableError> {
-    let view = TableView::new(axes, provenance, cells)?;
-    let mut buf =
-        vec![0u8; hop_core::table::encoded_len(view.axes(), view.provenance(), view.cells())?];
-    let n = hop_core::table::encode(view.axes(), view.provenance(), view.cells(), &mut buf)?;
+    // Checked first: the codec encodes its parts as they are.
+    TableView::new(axes, provenance, cells)?;
+    let mut buf = vec![0u8; hop_core::table::encoded_len(axes, provenance, cells)?];
+    let n = hop_core::table::encode(axes, provenance, cells, &mut buf)?;
     buf.truncate(n);
     Ok(buf)
 }
@@ -144,8 +144,7 @@ fn encode_parts(
 /// As [`hop_core::table::decode`].
 pub fn decode_parts(bytes: &[u8]) -> Result<(hop_core::table::Decoded, Vec<Cell>), TableError> {
     let header = TableHeader::decode(bytes)?;
-    let unset = Cell::no_hop(Validity::NotComputed, 0);
-    let mut cells = vec![unset; (header.cell_count as usize).min(HOST_TABLE_CELLS)];
+    let mut cells = vec![Cell::NOT_COMPUTED; (header.cell_count as usize).min(HOST_TABLE_CELLS)];
     let d = hop_core::table::decode(bytes, &mut cells)?;
     cells.truncate(d.cells);
     Ok((d, cells))

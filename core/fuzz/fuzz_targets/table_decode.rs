@@ -4,13 +4,13 @@
 //! and the decoder into lent cells must agree with the inline table's.
 #![no_main]
 
-use hop_core::table::{CRC, Cell, FORMAT_VERSION, MAGIC, Table, Validity, decode, encode};
+use hop_core::table::{CRC, Cell, FORMAT_VERSION, MAGIC, Table, decode, encode};
 use libfuzzer_sys::fuzz_target;
 
 fn check(bytes: &[u8]) {
     let _ = Table::<64>::decode_header(bytes);
     let _ = Table::<4>::decode(bytes);
-    let mut lent = [Cell::no_hop(Validity::NotComputed, 0); 64];
+    let mut lent = [Cell::NOT_COMPUTED; 64];
     let from_lent = decode(bytes, &mut lent);
     match Table::<64>::decode(bytes) {
         Ok(t) => {

@@ -91,6 +91,9 @@ impl Cell {
         }
     }
 
+    /// A cell not computed, with no seed: what lent storage holds before a decode.
+    pub const NOT_COMPUTED: Cell = Cell::no_hop(Validity::NotComputed, 0);
+
     /// A cell without a hop (`Stuck`, `Timeout`, ...): all values zero.
     pub const fn no_hop(validity: Validity, seeds_used: u8) -> Cell {
         Cell {

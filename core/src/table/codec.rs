@@ -35,8 +35,9 @@ impl<'a> TableView<'a> {
     /// A view of cells kept elsewhere (e.g. a host `Vec` filled by [`decode`]).
     ///
     /// # Errors
-    /// [`TableError::CellCount`] unless there is one cell per grid point (so the axes
-    /// must be non-empty), [`TableError::BadCell`] for a malformed cell.
+    /// [`TableError::BadAxes`] for no cells (a view is never empty),
+    /// [`TableError::CellCount`] unless there is one cell per grid point,
+    /// [`TableError::BadCell`] for a malformed cell.
     pub fn new(
         axes: &'a Axes,
         provenance: &'a Provenance,
@@ -270,10 +271,9 @@ impl<const CELLS: usize> Table<CELLS> {
     /// As [`Table::decode`].
     pub fn decode_into(&mut self, bytes: &[u8]) -> Result<(), TableError> {
         let (header, cell_bytes) = check_bytes(bytes, CELLS)?;
-        let unset = Cell::no_hop(super::cell::Validity::NotComputed, 0);
         self.cells.clear();
         self.cells
-            .resize(header.cell_count as usize, unset)
+            .resize(header.cell_count as usize, Cell::NOT_COMPUTED)
             .map_err(|_| TableError::TooLarge {
                 needed: header.cell_count,
                 capacity: len_u32(CELLS),

@@ -519,7 +519,7 @@ fn lent_cells_decode_and_encode_as_the_inline_table_does() {
     let n = super::encode(t.axes(), t.provenance(), t.cells(), &mut again).unwrap();
     assert_eq!(&again[..n], &bytes[..]);
     // Decoding into a longer lent slice fills its front and leaves the rest.
-    let filler = Cell::no_hop(Validity::NotComputed, 0);
+    let filler = Cell::NOT_COMPUTED;
     let mut cells = std::vec![filler; 20];
     let d = super::decode(&bytes, &mut cells).unwrap();
     assert_eq!(d.cells, 18);
