@@ -108,18 +108,8 @@ impl<R: Real, const N: usize> Grains<R, N> {
     #[inline]
     pub fn mass(&self, i: usize) -> R {
         match (self.radius.get(i), self.species.get(i)) {
-            (Some(r), Some(s)) => sphere_mass(*r, self.species_density(*s)),
+            (Some(r), Some(s)) => species_mass(*r, *s, self.density),
             _ => R::ZERO,
-        }
-    }
-
-    /// Density of `species` (the fine one's for an unknown species).
-    #[inline]
-    fn species_density(&self, species: Species) -> R {
-        let [fine, coarse] = self.density;
-        match species {
-            Species::Fine => fine,
-            Species::Coarse => coarse,
         }
     }
 
@@ -148,11 +138,8 @@ impl<R: Real, const N: usize> Grains<R, N> {
     /// mass; zeros for an index beyond the store.
     #[inline]
     pub fn mass_properties(&self, i: usize) -> (R, R, R) {
-        match self.radius.get(i) {
-            Some(r) if i < self.len() => {
-                let m = self.mass(i);
-                (m, R::ONE / m, R::ONE / moment_of_inertia(m, *r))
-            }
+        match (self.radius.get(i), self.species.get(i)) {
+            (Some(r), Some(s)) if i < self.len() => sphere_mass_properties(*r, *s, self.density),
             _ => (R::ZERO, R::ZERO, R::ZERO),
         }
     }
@@ -162,10 +149,7 @@ impl<R: Real, const N: usize> Grains<R, N> {
     #[inline]
     pub fn rolling_inertia(&self, i: usize) -> R {
         match self.radius.get(i) {
-            Some(r) => {
-                let m = self.mass(i);
-                crate::contact::rolling::body_rolling_inertia(moment_of_inertia(m, *r), m, *r)
-            }
+            Some(r) => sphere_rolling_inertia(self.mass(i), *r),
             None => R::ZERO,
         }
     }
@@ -207,6 +191,36 @@ impl<R: Real, const N: usize> Default for Grains<R, N> {
 
 /// Mass of a sphere of `radius` and `density`, 4/3 π r³ ρ (the one expression, so every
 /// use gives the same bits).
+/// Mass of a sphere of `radius` and `species`, the species' densities `density` (fine,
+/// coarse).
+#[inline]
+pub(crate) fn species_mass<R: Real>(radius: R, species: Species, density: [R; 2]) -> R {
+    let [fine, coarse] = density;
+    let rho = match species {
+        Species::Fine => fine,
+        Species::Coarse => coarse,
+    };
+    sphere_mass(radius, rho)
+}
+
+/// m, 1/m and 1/I of a sphere of `radius` and `species`.
+#[inline]
+pub(crate) fn sphere_mass_properties<R: Real>(
+    radius: R,
+    species: Species,
+    density: [R; 2],
+) -> (R, R, R) {
+    let m = species_mass(radius, species, density);
+    (m, R::ONE / m, R::ONE / moment_of_inertia(m, radius))
+}
+
+/// Rolling inertia of a sphere of `mass` and `radius` about a contact on its surface,
+/// I + m r² ([`crate::contact::rolling::body_rolling_inertia`]).
+#[inline]
+pub(crate) fn sphere_rolling_inertia<R: Real>(mass: R, radius: R) -> R {
+    crate::contact::rolling::body_rolling_inertia(moment_of_inertia(mass, radius), mass, radius)
+}
+
 #[inline]
 fn sphere_mass<R: Real>(radius: R, density: R) -> R {
     R::FOUR_THIRDS * R::PI * radius * radius * radius * density
@@ -214,7 +228,7 @@ fn sphere_mass<R: Real>(radius: R, density: R) -> R {
 
 /// Moment of inertia of a solid sphere of `mass` and `radius` about its centre, 2/5 m r².
 #[inline]
-fn moment_of_inertia<R: Real>(mass: R, radius: R) -> R {
+pub(crate) fn moment_of_inertia<R: Real>(mass: R, radius: R) -> R {
     R::TWO_FIFTHS * mass * radius * radius
 }
 

@@ -19,6 +19,8 @@ mod sealed {
 /// Floating-point scalar of the engine: implemented for `f32` and `f64` only.
 pub trait Real:
     sealed::Sealed
+    + Send
+    + Sync
     + nalgebra::Scalar
     + nalgebra::ClosedAddAssign
     + nalgebra::ClosedSubAssign

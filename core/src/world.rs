@@ -6,15 +6,24 @@
 //! one force evaluation (gravity, sphere–sphere, sphere–wall, sphere–rover, rover–wall)
 //! visiting pairs in canonical order → half kick → blow-up checks.
 
-use crate::contact::damping::DampingModel;
-use crate::contact::geometry::{
-    ContactGeometry, Wall, corner_wall, sphere_rounded_square, sphere_sphere, sphere_wall,
+mod forces;
+mod kick;
+pub mod staged;
+
+pub use forces::Found;
+pub use staged::{
+    Chunk, ChunkBuffer, FixedChunk, InOrder, MAX_CHUNKS, Parallel, Serial, Staged, StagedContact,
+    Stepper,
 };
-use crate::contact::rolling::pair_rolling_inertia;
+
+use forces::{ForceSums, OwnerContacts, Scene};
+use kick::{Drift, SphereRun};
+
+use crate::contact::damping::DampingModel;
+use crate::contact::geometry::{Wall, corner_wall};
 use crate::contact::store::ContactStore;
-use crate::contact::store::MAX_PER_OWNER;
-use crate::contact::{ContactHistory, Kinematics, PairLaw, Partner, resolve};
-use crate::error::{Body, Capacity, CapacityError, ParamError, SetupError, StepError};
+use crate::contact::{ContactHistory, PairLaw, Partner};
+use crate::error::{Body, ParamError, SetupError, StepError};
 use crate::grains::{Grains, check_radius};
 use crate::grid::Grid;
 use crate::material::Material;
@@ -701,15 +710,26 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// Non-finite state, runaway speed, excessive overlap or a full contact store. The
     /// world is left in the failed state (for inspection); reconfigure to reuse it.
     pub fn step(&mut self) -> Result<StepReport, StepError> {
+        self.step_by(&InOrder, 1, Self::evaluate_forces)
+    }
+
+    /// One step with the force evaluation `forces` (the serial pass or the staged one),
+    /// the kicks done in `chunks` runs of spheres by `exec`.
+    fn step_by<P: Parallel>(
+        &mut self,
+        exec: &P,
+        chunks: usize,
+        forces: impl FnOnce(&mut Self) -> Result<(), StepError>,
+    ) -> Result<StepReport, StepError> {
         if !self.configured {
             return Err(StepError::NotConfigured);
         }
-        let (ejected, moved) = self.kick_drift();
+        let (ejected, moved) = self.kick_drift(exec, chunks);
         if ejected > 0 || !self.neighbours.advance(moved, self.p.skin) {
             self.rebuild_neighbours()?;
         }
-        self.evaluate_forces()?;
-        self.kick_and_check()?;
+        forces(self)?;
+        self.kick_and_check(exec, chunks)?;
         self.step += 1;
         Ok(StepReport {
             contacts: self.contacts.live() as u32,
@@ -737,35 +757,52 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
 
     /// First half of velocity Verlet, v += a Δt/2 and x += v Δt, retiring spheres above
     /// the top; in the same pass each sphere's force starts again from its weight and its
-    /// torque from zero (the first term of the coming force evaluation). Returns the
-    /// spheres retired and a bound on how far any sphere moved (m).
-    #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
-    fn kick_drift(&mut self) -> (u32, R) {
+    /// torque from zero (the first term of the coming force evaluation). The spheres are
+    /// done in `chunks` runs by `exec`. Returns the spheres retired and a bound on how far
+    /// any sphere moved (m).
+    fn kick_drift<P: Parallel>(&mut self, exec: &P, chunks: usize) -> (u32, R) {
         let dt = self.p.dt;
         let h = R::HALF * dt;
-        let weight = Vec2::new(R::ZERO, -self.p.gravity);
-        let g = &mut self.grains;
-        let mut ejected = 0;
-        let mut v_max_sq = R::ZERO;
-        for i in 0..g.len() {
-            let (mass, inv_mass, inv_inertia) = g.mass_properties(i);
-            if g.active[i] {
-                g.vel[i] += g.force[i] * (inv_mass * h);
-                g.omega[i] += g.torque[i] * inv_inertia * h;
-                let v = g.vel[i];
-                v_max_sq = v_max_sq.max(v.dot(&v));
-                g.pos[i] += v * dt;
-                if g.pos[i].y - g.radius[i] > self.p.height {
-                    g.active[i] = false;
-                    ejected += 1;
+        let (gravity, height) = (self.p.gravity, self.p.height);
+        let n = self.grains.len();
+        let Drift {
+            ejected,
+            max_speed_sq: v_max_sq,
+        } = if chunks <= 1 {
+            SphereRun::of(&mut self.grains, n).kick_drift(dt, gravity, height)
+        } else {
+            let mut drifts = [Drift {
+                ejected: 0,
+                max_speed_sq: R::ZERO,
+            }; MAX_CHUNKS];
+            let used = {
+                let mut runs = sphere_runs(&mut self.grains, n, chunks);
+                let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
+                for (run, d) in runs.iter_mut().zip(drifts.iter_mut()) {
+                    let _ = items.push((run, d));
                 }
-            }
-            g.force[i] = weight * mass;
-            g.torque[i] = R::ZERO;
-        }
+                exec.run(&mut items, |_, (run, d)| {
+                    **d = run.kick_drift(dt, gravity, height)
+                });
+                items.len()
+            };
+            // A sum of counts and a maximum: the same for any split.
+            drifts.iter().take(used).fold(
+                Drift {
+                    ejected: 0,
+                    max_speed_sq: R::ZERO,
+                },
+                |a, d| Drift {
+                    ejected: a.ejected + d.ejected,
+                    max_speed_sq: a.max_speed_sq.max(d.max_speed_sq),
+                },
+            )
+        };
         if ejected > 0 {
-            for i in 0..g.len() {
-                if !g.active[i] && self.contacts.has_contacts(i) {
+            for i in 0..n {
+                if !self.grains.active.get(i).copied().unwrap_or(true)
+                    && self.contacts.has_contacts(i)
+                {
                     self.contacts.forget(i);
                 }
             }
@@ -786,10 +823,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
 
     /// Second half of velocity Verlet, v += a Δt/2 with the new forces, and the blow-up
     /// checks of each body right after its kick (the rover first, then the spheres in
-    /// index order): a non-finite state, a speed above the runaway bound, a sphere
+    /// index order, in `chunks` runs by `exec`: the failure reported is the one of the
+    /// lowest index): a non-finite state, a speed above the runaway bound, a sphere
     /// through the floor or a side wall.
-    #[allow(clippy::indexing_slicing, reason = "i < len() <= N")]
-    fn kick_and_check(&mut self) -> Result<(), StepError> {
+    fn kick_and_check<P: Parallel>(&mut self, exec: &P, chunks: usize) -> Result<(), StepError> {
         let h = R::HALF * self.p.dt;
         let max_speed_sq = self.p.max_speed_sq;
         let r = &mut self.rover;
@@ -810,194 +847,100 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 return Err(StepError::Runaway { body: rover });
             }
         }
-        let width = self.p.width;
-        let g = &mut self.grains;
-        for i in 0..g.len() {
-            if !g.active[i] {
-                continue;
-            }
-            let (inv_mass, inv_inertia) = g.inverse_mass_and_inertia(i);
-            g.vel[i] += g.force[i] * (inv_mass * h);
-            g.omega[i] += g.torque[i] * inv_inertia * h;
-            let (p, v, w) = (g.pos[i], g.vel[i], g.omega[i]);
-            if !(p.x.is_finite()
-                && p.y.is_finite()
-                && v.x.is_finite()
-                && v.y.is_finite()
-                && w.is_finite())
-            {
-                return Err(StepError::NonFinite {
-                    body: Body::Sphere(i as u32),
-                });
-            }
-            if v.dot(&v) > max_speed_sq {
-                return Err(StepError::Runaway {
-                    body: Body::Sphere(i as u32),
-                });
-            }
-            let r = g.radius[i];
-            if p.y < -r || p.x < -r || p.x > width + r {
-                return Err(StepError::Penetration {
-                    body: Body::Sphere(i as u32),
-                });
-            }
+        let (dt, width) = (self.p.dt, self.p.width);
+        let n = self.grains.len();
+        if chunks <= 1 {
+            return SphereRun::of(&mut self.grains, n).kick_and_check(dt, max_speed_sq, width);
         }
-        Ok(())
+        let mut results = [Ok(()); MAX_CHUNKS];
+        let used = {
+            let mut runs = sphere_runs(&mut self.grains, n, chunks);
+            let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
+            for (run, res) in runs.iter_mut().zip(results.iter_mut()) {
+                let _ = items.push((run, res));
+            }
+            exec.run(&mut items, |_, (run, res)| {
+                **res = run.kick_and_check(dt, max_speed_sq, width);
+            });
+            items.len()
+        };
+        // The first failure in index order.
+        results.iter().take(used).copied().collect()
     }
 
     /// Every contact on top of the weights set by [`Self::kick_drift`], in canonical
-    /// order: for each sphere i, its touching
-    /// partners j > i in the order of a scan of the 3 × 3 cells around it (cells in row
-    /// order, indices increasing), then floor, left wall, right wall, then the rover; last
-    /// the rover's corners on the walls.
-    #[allow(
-        clippy::indexing_slicing,
-        reason = "sphere indices come from the neighbour list, < len() <= N"
-    )]
+    /// order ([`forces::Scene::find_contacts`]): for each sphere i in index order its
+    /// contacts, each entered in the contact pool, resolved and added to i (and to its
+    /// partner sphere) in turn; last the rover's corners on the walls.
     fn evaluate_forces(&mut self) -> Result<(), StepError> {
         let n = self.grains.len();
-        let dt = self.p.dt;
-        let gvec = Vec2::new(R::ZERO, -self.p.gravity);
-        let mut elastic = R::ZERO;
-        let rover_on = self.rover.enabled;
-        let rover_shape = self.rover.shape();
-        let mut rover_force = Vec2::zeros();
-        let mut rover_torque = R::ZERO;
-        let mut rover_contacts = 0u32;
-        self.contacts.begin_sweep();
+        let (scene, force, torque, contacts) = self.split_for_forces();
+        let mut sums = ForceSums::new();
+        let mut list = OwnerContacts::new();
+        contacts.begin_sweep();
         for i in 0..n {
-            if !self.grains.active[i] {
+            if !scene.active.get(i).copied().unwrap_or(false) {
                 continue;
             }
             // This sphere's contacts of the last step become findable; those it does not
-            // touch now end (the contact store's sweep, begun below).
-            self.contacts.visit(i)?;
-            let pi = self.grains.pos[i];
-            let ri = self.grains.radius[i];
-            let species_i = self.grains.species[i];
-            // The touching partners j > i from the neighbour list, resolved in the order a
-            // scan of the current cells would visit them (cells in row order around i,
-            // indices increasing): the same sums, bit for bit, as a grid scan every step.
-            let (cx, cy) = self.grid.coords(&pi);
-            let mut touching = heapless::Vec::<(u32, ContactGeometry<R>), MAX_PER_OWNER>::new();
-            for &j in self.neighbours.partners(i) {
-                let ju = listed::<N>(usize::from(j))?;
-                let pj = self.grains.pos[ju];
-                let Some(geom) = sphere_sphere(&pi, ri, &pj, self.grains.radius[ju]) else {
-                    continue;
-                };
-                let (jx, jy) = self.grid.coords(&pj);
-                let cell_rank = scan_rank(jy, cy) * 3 + scan_rank(jx, cx);
-                touching
-                    .push(((cell_rank << 16) | u32::from(j), geom))
-                    .map_err(|_| CapacityError {
-                        what: Capacity::ContactsPerParticle,
-                        limit: MAX_PER_OWNER as u32,
-                    })?;
+            // touch now end.
+            contacts.visit(i)?;
+            let failure = scene.find_contacts(i, &mut list);
+            for f in &list {
+                let (_, hist) = contacts.find_or_insert(i, f.partner)?;
+                let out = scene.resolve(i, f, hist)?;
+                forces::apply(force, torque, 0, i, f.partner, &out);
+                sums.add(f.partner, &out);
             }
-            sort_by_rank(&mut touching);
-            for (rank, geom) in &touching {
-                let j = listed::<N>((rank & 0xffff) as usize)?;
-                check_penetration(geom, geom.r_star, i)?;
-                let (mi, mj) = (self.grains.mass(i), self.grains.mass(j));
-                let kin = Kinematics {
-                    v_i: self.grains.vel[i],
-                    omega_i: self.grains.omega[i],
-                    v_j: self.grains.vel[j],
-                    omega_j: self.grains.omega[j],
-                };
-                let law = &self.p.sand_laws[species_i.index() + self.grains.species[j].index()];
-                let hist = self
-                    .contacts
-                    .find_or_insert(i, Partner::Sphere(j as u32))?
-                    .1;
-                let i_r = if law.rolling.is_damped() {
-                    pair_rolling_inertia(
-                        self.grains.rolling_inertia(i),
-                        Some(self.grains.rolling_inertia(j)),
-                    )
-                } else {
-                    R::ZERO
-                };
-                let out = resolve(geom, mi * mj / (mi + mj), i_r, &kin, law, hist, dt);
-                elastic += out.elastic_energy;
-                self.grains.force[i] += out.force_on_i;
-                self.grains.force[j] -= out.force_on_i;
-                self.grains.torque[i] += out.torque_on_i;
-                self.grains.torque[j] += out.torque_on_j;
-            }
-            let kin = Kinematics {
-                v_i: self.grains.vel[i],
-                omega_i: self.grains.omega[i],
-                v_j: Vec2::zeros(),
-                omega_j: R::ZERO,
-            };
-            for wall in Wall::ALL {
-                let Some(geom) = sphere_wall(&pi, ri, wall, self.p.width) else {
-                    continue;
-                };
-                check_penetration(&geom, ri, i)?;
-                let law = &self.p.wall_laws[species_i.index()];
-                let hist = self
-                    .contacts
-                    .find_or_insert(i, Partner::Wall(wall.index()))?
-                    .1;
-                let i_r = if law.rolling.is_damped() {
-                    pair_rolling_inertia(self.grains.rolling_inertia(i), None)
-                } else {
-                    R::ZERO
-                };
-                let out = resolve(&geom, self.grains.mass(i), i_r, &kin, law, hist, dt);
-                elastic += out.elastic_energy;
-                self.grains.force[i] += out.force_on_i;
-                self.grains.torque[i] += out.torque_on_i;
-            }
-            if rover_on && self.rover.clump.is_clump() {
-                let (f, t, c, e) = self.clump_sand_contacts(i, &kin)?;
-                rover_force += f;
-                rover_torque += t;
-                rover_contacts += c;
-                elastic += e;
-            } else if rover_on {
-                let reach = self.rover.bound_radius + ri;
-                let d = pi - self.rover.pos;
-                if d.dot(&d) < reach * reach
-                    && let Some(geom) = sphere_rounded_square(&pi, ri, &rover_shape)
-                {
-                    check_penetration(&geom, ri, i)?;
-                    let kin = Kinematics {
-                        v_j: self.rover.vel,
-                        omega_j: self.rover.omega,
-                        ..kin
-                    };
-                    let law = if species_i == Species::Coarse {
-                        &self.rover.coarse_sand_law
-                    } else {
-                        &self.rover.sand_law
-                    };
-                    let m = self.grains.mass(i);
-                    let m_star = m * self.rover.mass / (m + self.rover.mass);
-                    let hist = self.contacts.find_or_insert(i, Partner::Rover)?.1;
-                    let i_r = if law.rolling.is_damped() {
-                        pair_rolling_inertia(
-                            self.grains.rolling_inertia(i),
-                            Some(self.rover.rolling_inertia(&geom.lever_j)),
-                        )
-                    } else {
-                        R::ZERO
-                    };
-                    let out = resolve(&geom, m_star, i_r, &kin, law, hist, dt);
-                    elastic += out.elastic_energy;
-                    self.grains.force[i] += out.force_on_i;
-                    self.grains.torque[i] += out.torque_on_i;
-                    rover_force -= out.force_on_i;
-                    rover_torque += out.torque_on_j;
-                    rover_contacts += 1;
-                }
+            sums.end_owner();
+            if let Some(e) = failure {
+                return Err(e);
             }
         }
-        self.contacts.end_sweep(n);
-        if rover_on {
+        contacts.end_sweep(n);
+        self.finish_forces(sums)
+    }
+
+    /// The parts a force evaluation reads ([`forces::Scene`]) beside those it writes: the
+    /// spheres' forces and torques and the contact pool.
+    #[allow(clippy::type_complexity)]
+    fn split_for_forces(
+        &mut self,
+    ) -> (
+        Scene<'_, R, N, C>,
+        &mut [Vec2<R>; N],
+        &mut [R; N],
+        &mut ContactStore<R, N, K>,
+    ) {
+        let g = &mut self.grains;
+        let scene = Scene {
+            pos: &g.pos,
+            vel: &g.vel,
+            omega: &g.omega,
+            radius: &g.radius,
+            active: &g.active,
+            species: &g.species,
+            density: g.density,
+            grid: &self.grid,
+            neighbours: &self.neighbours,
+            rover: &self.rover,
+            p: &self.p,
+        };
+        (scene, &mut g.force, &mut g.torque, &mut self.contacts)
+    }
+
+    /// Close a force evaluation: the rover's wall contacts, its force and torque (with its
+    /// weight and the torquer's drive), and the elastic energy.
+    fn finish_forces(&mut self, sums: ForceSums<R>) -> Result<(), StepError> {
+        let ForceSums {
+            mut elastic,
+            mut rover_force,
+            mut rover_torque,
+            mut rover_contacts,
+            ..
+        } = sums;
+        if self.rover.enabled {
+            let gvec = Vec2::new(R::ZERO, -self.p.gravity);
             let (f, t, c, e) = self.rover_wall_contacts()?;
             rover_force += f;
             rover_torque += t;
@@ -1017,96 +960,6 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         }
         self.elastic_energy = elastic;
         Ok(())
-    }
-
-    /// Contacts of sphere `i` (the owner being visited; `kin` its velocities) with the
-    /// spheres of a clumped rover: (force on the rover, torque on it, count, elastic
-    /// energy). A sphere within reach of the centre path tests the clump spheres around its
-    /// nearest path parameter ([`crate::rover::Clump::window`]), each pair a sphere–sphere
-    /// contact with its own history (partner [`Partner::RoverSphere`]), the rover's lever
-    /// taken from its centre of mass, the law and m* of the smooth rover's contacts.
-    #[allow(
-        clippy::indexing_slicing,
-        reason = "i is the visited sphere, < len() <= N"
-    )]
-    fn clump_sand_contacts(
-        &mut self,
-        i: usize,
-        kin: &Kinematics<R>,
-    ) -> Result<(Vec2<R>, R, u32, R), StepError> {
-        let mut force = Vec2::zeros();
-        let mut torque = R::ZERO;
-        let mut count = 0;
-        let mut elastic = R::ZERO;
-        let i = listed::<N>(i)?;
-        let pi = self.grains.pos[i];
-        let ri = self.grains.radius[i];
-        let rover = &self.rover;
-        let cl = rover.clump;
-        let d = pi - rover.pos;
-        let bound = rover.bound_radius + ri;
-        if d.dot(&d) >= bound * bound {
-            return Ok((force, torque, count, elastic));
-        }
-        let (c, s) = rover.rot;
-        let q = Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
-        let (dist_sq, inside) = cl.path_distance_sq(&q);
-        if inside {
-            return Err(StepError::Penetration {
-                body: Body::Sphere(i as u32),
-            });
-        }
-        let reach = cl.radius + ri;
-        let out_to = cl.arc_radius + reach;
-        if dist_sq >= out_to * out_to {
-            return Ok((force, torque, count, elastic));
-        }
-        let kin = Kinematics {
-            v_j: rover.vel,
-            omega_j: rover.omega,
-            ..*kin
-        };
-        let law = if self.grains.species[i] == Species::Coarse {
-            &rover.coarse_sand_law
-        } else {
-            &rover.sand_law
-        };
-        let m = self.grains.mass(i);
-        let m_star = m * rover.mass / (m + rover.mass);
-        let n = cl.count.max(1);
-        let w = cl.window(reach);
-        let first = cl.nearest(&q) + n - w;
-        for k in (first..=first + 2 * w).map(|k| k % n) {
-            let centre = rover.clump_centre(k);
-            let Some(geom) = sphere_sphere(&pi, ri, &centre, cl.radius) else {
-                continue;
-            };
-            check_penetration(&geom, ri, i)?;
-            let geom = ContactGeometry {
-                lever_j: geom.lever_j + (centre - rover.pos),
-                ..geom
-            };
-            let hist = self
-                .contacts
-                .find_or_insert(i, Partner::RoverSphere(k as u16))?
-                .1;
-            let i_r = if law.rolling.is_damped() {
-                pair_rolling_inertia(
-                    self.grains.rolling_inertia(i),
-                    Some(rover.rolling_inertia(&geom.lever_j)),
-                )
-            } else {
-                R::ZERO
-            };
-            let out = resolve(&geom, m_star, i_r, &kin, law, hist, self.p.dt);
-            elastic += out.elastic_energy;
-            self.grains.force[i] += out.force_on_i;
-            self.grains.torque[i] += out.torque_on_i;
-            force -= out.force_on_i;
-            torque += out.torque_on_j;
-            count += 1;
-        }
-        Ok((force, torque, count, elastic))
     }
 
     /// Wall contacts of a clumped rover's spheres, each a sphere–wall contact with the
@@ -1295,63 +1148,24 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     }
 }
 
-/// A sphere index (from the neighbour list, or the sphere being visited) checked below N.
-/// Every such index is below `len()` ≤ N; the check states it where the compiler can see
-/// it, so the accesses it guards have no bounds checks (and no panic paths,
-/// `tests/firmware-flight`).
-#[inline]
-fn listed<const N: usize>(j: usize) -> Result<usize, StepError> {
-    if j < N {
-        Ok(j)
-    } else {
-        Err(StepError::Capacity(CapacityError {
-            what: Capacity::Particles,
-            limit: N as u32,
-        }))
+/// The first `n` spheres of `g` in `chunks` runs of (nearly) equal length (at least one,
+/// at most [`MAX_CHUNKS`]).
+fn sphere_runs<R: Real, const N: usize>(
+    g: &mut Grains<R, N>,
+    n: usize,
+    chunks: usize,
+) -> heapless::Vec<SphereRun<'_, R>, MAX_CHUNKS> {
+    let t = chunks.clamp(1, MAX_CHUNKS);
+    let mut runs = heapless::Vec::new();
+    let mut rest = SphereRun::of(g, n);
+    for c in 1..t {
+        let len = c * n / t - rest.lo;
+        let (run, later) = rest.split(len);
+        let _ = runs.push(run);
+        rest = later;
     }
-}
-
-/// Rank 0, 1 or 2 of a cell coordinate `c` relative to `of` (c = of − 1, of, of + 1):
-/// touching spheres lie in adjacent cells; anything else is clamped.
-#[inline]
-fn scan_rank(c: u32, of: u32) -> u32 {
-    (c + 1).saturating_sub(of).min(2)
-}
-
-/// Sort touching contacts by rank (insertion sort: a handful, nearly always in order).
-#[inline]
-fn sort_by_rank<T: Copy, const M: usize>(v: &mut heapless::Vec<(u32, T), M>) {
-    for k in 1..v.len() {
-        let mut m = k;
-        while m > 0 {
-            let (Some(a), Some(b)) = (v.get(m - 1), v.get(m)) else {
-                break;
-            };
-            if a.0 <= b.0 {
-                break;
-            }
-            v.swap(m - 1, m);
-            m -= 1;
-        }
-    }
-}
-
-/// Overlap beyond half of `radius` (the pair's effective radius; the sphere's own on the
-/// rover, corners included) is a numerical failure of sphere `i` (a time step too large
-/// for the impact speed), not a contact.
-#[inline]
-fn check_penetration<R: Real>(
-    geom: &ContactGeometry<R>,
-    radius: R,
-    i: usize,
-) -> Result<(), StepError> {
-    if geom.overlap > R::HALF * radius {
-        Err(StepError::Penetration {
-            body: Body::Sphere(i as u32),
-        })
-    } else {
-        Ok(())
-    }
+    let _ = runs.push(rest);
+    runs
 }
 
 impl<R: Real, const N: usize, const K: usize, const C: usize> Default for World<R, N, K, C> {

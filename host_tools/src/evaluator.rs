@@ -83,6 +83,7 @@ impl Evaluator for DemEvaluator {
             &bed,
             &hop,
             spec.g_m_s2,
+            1,
             &mut |_| {},
             &mut |_, _| {},
         ) {

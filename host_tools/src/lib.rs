@@ -17,6 +17,7 @@ pub mod snapshot;
 pub mod study;
 pub mod sweep;
 pub mod table_file;
+pub mod threads;
 pub mod util;
 
 /// `git describe --always --dirty` of the source tree at build time.

@@ -8,7 +8,7 @@ use hop_core::World;
 use hop_core::bed::{self, BedParams, BedReport};
 use hop_core::contact::tangential::TangentialModel;
 use hop_core::hop::{
-    HopParams, HopReport, HopSample, ReleaseRule, RigidGround, run_hop, run_rigid_hop,
+    HopParams, HopReport, HopSample, ReleaseRule, RigidGround, run_hop_with, run_rigid_hop,
 };
 use hop_core::material::LawChoice;
 use hop_core::range::Range;
@@ -401,13 +401,17 @@ pub enum Ground {
     Rigid,
 }
 
-/// Run one hop at (μ, μ_r, ω, g) on a cached bed or on rigid ground.
+/// Run one hop at (μ, μ_r, ω, g) on a cached bed or on rigid ground, its force
+/// evaluation on `threads` threads ([`crate::threads`]; the same hop, bit for bit, for
+/// any number).
+#[allow(clippy::too_many_arguments)]
 pub fn simulate_hop(
     cache: &BedCache,
     ground: Ground,
     bed: &BedParams,
     hop: &HopParams,
     g: f64,
+    threads: usize,
     bed_progress: &mut dyn FnMut(f64),
     observe: &mut dyn FnMut(&HopSample, &HostWorld),
 ) -> anyhow::Result<(HopReport, Option<BedReport>, Box<HostWorld>)> {
@@ -418,8 +422,9 @@ pub fn simulate_hop(
             // Count the contact slots the hop needs from the bed as it is now, not those
             // its settling needed (a firmware loads the settled bed).
             world.reset_contact_peaks();
-            let r =
-                run_hop(&mut *world, hop, bed.mean_radius, observe).map_err(|e| anyhow!("{e}"))?;
+            let mut stepper = crate::threads::Threaded::new(threads)?;
+            let r = run_hop_with(&mut *world, hop, bed.mean_radius, observe, &mut stepper)
+                .map_err(|e| anyhow!("{e}"))?;
             Ok((r, report, world))
         }
         Ground::Rigid => {

@@ -421,6 +421,24 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         owner: usize,
         partner: Partner,
     ) -> Result<(usize, &mut ContactHistory<R>), CapacityError> {
+        let (place, entry) = self.find_or_insert_entry(owner, partner)?;
+        match self.history.as_flattened_mut().get_mut(entry) {
+            Some(h) => Ok((place, h)),
+            None => Err(Self::pool_full()),
+        }
+    }
+
+    /// As [`Self::find_or_insert`], but returns the pool entry that holds the history
+    /// (it stays there until the next sweep begins: [`Self::histories_in_use_mut`]).
+    ///
+    /// # Errors
+    /// As [`Self::find_or_insert`].
+    #[inline]
+    pub fn find_or_insert_entry(
+        &mut self,
+        owner: usize,
+        partner: Partner,
+    ) -> Result<(usize, usize), CapacityError> {
         let code = pack(partner.code()).ok_or(Self::beyond())?;
         let sw = self.sweep;
         if !(sw.active && sw.visiting && sw.owner as usize == owner) {
@@ -442,20 +460,37 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             .and_then(|k| self.old_history.get(k).copied())
             .unwrap_or(Self::EMPTY_HISTORY);
         let w = sw.write as usize;
+        let (Some(c), Some(h)) = (
+            self.partners.as_flattened_mut().get_mut(w),
+            self.history.as_flattened_mut().get_mut(w),
+        ) else {
+            return Err(Self::pool_full());
+        };
+        *c = code;
+        *h = old;
         let in_use = sw.write + 1 + (Self::CAPACITY as u32).saturating_sub(sw.limit);
         self.pool_peak = self.pool_peak.max(in_use);
         self.peak = self.peak.max(place as u32 + 1);
         self.sweep.write += 1;
-        if let Some(c) = self.partners.as_flattened_mut().get_mut(w) {
-            *c = code;
+        Ok((place, w))
+    }
+
+    /// Entries written so far in the current sweep (after it, the entries in use).
+    pub fn entries_written(&self) -> usize {
+        if self.sweep.active {
+            self.sweep.write as usize
+        } else {
+            self.end as usize
         }
-        match self.history.as_flattened_mut().get_mut(w) {
-            Some(h) => {
-                *h = old;
-                Ok((place, h))
-            }
-            None => Err(Self::pool_full()),
-        }
+    }
+
+    /// The histories of the entries written so far in the current sweep (all entries in
+    /// use after it), indexed by pool entry ([`Self::find_or_insert_entry`]).
+    pub fn histories_in_use_mut(&mut self) -> &mut [ContactHistory<R>] {
+        let end = self.entries_written();
+        let h = self.history.as_flattened_mut();
+        let n = end.min(h.len());
+        h.split_at_mut(n).0
     }
 
     /// Remove every contact of `owner` (they leave holes until the next sweep).

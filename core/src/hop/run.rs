@@ -6,7 +6,7 @@ use crate::error::{ParamError, SetupError};
 use crate::math::{Real, Vec2, lit, norm};
 use crate::range::{Range, RangeError};
 use crate::rover::{RoverBody, RoverParams, TorquerParams};
-use crate::world::World;
+use crate::world::{Serial, Stepper, World};
 
 /// Rest on the bed before the torquer starts ([`HopParams::rest_time`]): none to 1 s
 /// (the study's 5 ms settles the rover's weight; DESIGN §2.8).
@@ -160,6 +160,21 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
     surface: R,
     observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C>),
 ) -> Result<HopReport, SetupError> {
+    run_placed_hop_with(world, hop, surface, observe, &mut Serial)
+}
+
+/// [`run_placed_hop`], each step taken by `stepper` ([`crate::world::Staged`] spreads
+/// the force evaluation over threads; the hop is the same, bit for bit).
+///
+/// # Errors
+/// As [`run_placed_hop`].
+pub fn run_placed_hop_with<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    hop: &HopParams,
+    surface: R,
+    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C>),
+    stepper: &mut impl Stepper<R>,
+) -> Result<HopReport, SetupError> {
     hop.validate()?;
     let dt = world.dt().to_f64();
     let start_step = world.steps();
@@ -175,7 +190,7 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
     };
     let (rest_steps, max_steps) = hop.steps(dt)?;
     for _ in 0..rest_steps {
-        if let Err(e) = world.step() {
+        if let Err(e) = stepper.step(world) {
             return Ok(report(world, HopOutcome::NoHop(NoHop::Numerical(e))));
         }
     }
@@ -201,7 +216,7 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
             0.0
         };
         let omega_before = world.rover.omega.to_f64();
-        if let Err(e) = world.step() {
+        if let Err(e) = stepper.step(world) {
             return Ok(report(world, HopOutcome::NoHop(NoHop::Numerical(e))));
         }
         let r = world.rover;
@@ -297,10 +312,24 @@ pub fn run_hop<R: Real, const N: usize, const K: usize, const C: usize>(
     mean_radius: f64,
     observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C>),
 ) -> Result<HopReport, SetupError> {
+    run_hop_with(world, hop, mean_radius, observe, &mut Serial)
+}
+
+/// [`run_hop`], each step taken by `stepper` (as [`run_placed_hop_with`]).
+///
+/// # Errors
+/// As [`run_hop`].
+pub fn run_hop_with<R: Real, const N: usize, const K: usize, const C: usize>(
+    world: &mut World<R, N, K, C>,
+    hop: &HopParams,
+    mean_radius: f64,
+    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C>),
+    stepper: &mut impl Stepper<R>,
+) -> Result<HopReport, SetupError> {
     hop.validate()?;
     let (sand, wall, damping) = world.materials();
     let coarse = world.coarse_sand();
     let body = crate::rover::rover_slab(&hop.rover, &sand, &coarse, &wall, damping, mean_radius)?;
     let surface = place_rover_on_bed(world, body)?;
-    run_placed_hop(world, hop, surface, observe)
+    run_placed_hop_with(world, hop, surface, observe, stepper)
 }

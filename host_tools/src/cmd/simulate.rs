@@ -67,6 +67,10 @@ pub struct Args {
     /// [default: horizon].
     #[arg(long, value_name = "RULE")]
     pub release: Option<String>,
+    /// Threads for the hop's force evaluation (the same hop, bit for bit, for any number;
+    /// the bed is prepared on one).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=64))]
+    pub threads: u16,
 }
 
 /// A resolved scenario (what the files record).
@@ -322,6 +326,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         &bed,
         &hop,
         s.g,
+        usize::from(a.threads),
         &mut bed_progress,
         &mut observe,
     )?;

@@ -17,6 +17,7 @@ mod hop_release;
 mod hop_rigid;
 mod hop_sand;
 mod neighbour_list;
+mod staged_forces;
 mod theory_energy;
 mod theory_hertz;
 mod theory_oblique;

@@ -1,0 +1,213 @@
+//! The staged force evaluation (`World::step_staged`, core/src/world/staged.rs) gives the
+//! serial pass's state bit for bit, for any number of chunks and on real threads.
+//!
+//! * The graded firmware patch (2 630 spheres of two species, f32) with the smooth rover
+//!   and with a clumped one: the world's digest after every step of the rest and the
+//!   spin-up (4 ms of hop) is the serial one: 1 and 8 chunks run in order, 2 on threads
+//!   (smooth rover); 3 on threads (clump).
+//! * A 300-sphere graded bed in f64 falling onto the floor with a clumped rover on it
+//!   (many new contacts each step): the same for 1, 2, 5 and 64 chunks on threads, in
+//!   fixed-capacity chunk buffers.
+//!
+//! The hop reads nothing but the world, so a hop whose steps are the serial ones is the
+//! serial hop.
+//! * A failure is the serial failure: an overlap too deep, planted in one chunk.
+
+use std::sync::Mutex;
+
+use hop_core::bed::{BedParams, place_lattice};
+use hop_core::hop::{HopParams, place_rover_on_bed, run_hop_with};
+use hop_core::onboard::GradedPatchWorld;
+use hop_core::rover::{RoverParams, RoverShape, TorquerParams, rover_slab};
+use hop_core::world::{
+    Chunk, ChunkBuffer, FixedChunk, InOrder, Parallel, Staged, StagedContact, Stepper,
+};
+use hop_core::{Material, Real, Vec2, World};
+
+static GRADED_BED: &[u8] = include_bytes!("../../firmware/fixtures/graded_bed.bin");
+
+/// Runs each job on a thread of its own (scoped threads, spawned per call).
+struct Threads;
+
+impl Parallel for Threads {
+    fn run<T: Send, F: Fn(usize, &mut T) + Sync>(&self, items: &mut [T], job: F) {
+        let job = &job;
+        std::thread::scope(|s| {
+            for (k, item) in items.iter_mut().enumerate() {
+                s.spawn(move || job(k, item));
+            }
+        });
+    }
+}
+
+/// A chunk buffer that grows.
+#[derive(Default)]
+struct Growing<R: Real> {
+    contacts: Vec<StagedContact<R>>,
+    crossing: Vec<u32>,
+}
+
+impl<R: Real> ChunkBuffer<R> for Growing<R> {
+    fn clear(&mut self) {
+        self.contacts.clear();
+        self.crossing.clear();
+    }
+    fn push(&mut self, contact: StagedContact<R>) -> bool {
+        self.contacts.push(contact);
+        true
+    }
+    fn push_crossing(&mut self, index: u32) -> bool {
+        self.crossing.push(index);
+        true
+    }
+    fn contacts(&self) -> &[StagedContact<R>] {
+        &self.contacts
+    }
+    fn contacts_mut(&mut self) -> &mut [StagedContact<R>] {
+        &mut self.contacts
+    }
+    fn crossing(&self) -> &[u32] {
+        &self.crossing
+    }
+}
+
+fn chunks<R: Real>(n: usize) -> Vec<Chunk<Growing<R>>> {
+    (0..n).map(|_| Chunk::new(Growing::default())).collect()
+}
+
+/// Digests after every step of the first 0.02 s of a hop on the graded patch (rest,
+/// torquer on), each step taken by `stepper`.
+fn graded_hop_digests(rover: RoverParams, stepper: &mut impl Stepper<f32>) -> Vec<u64> {
+    let mut w: Box<GradedPatchWorld> = bytemuck::zeroed_box();
+    *w = GradedPatchWorld::new();
+    let cfg = hop_core::bed::load(&mut *w, GRADED_BED).expect("fixture bed");
+    w.set_gravity(1.0e-4).expect("g");
+    let hop = HopParams {
+        max_time: 0.004,
+        ..HopParams::study(rover, 1000.0)
+    };
+    let mean = 0.5 * (cfg.min_radius + cfg.max_radius);
+    let digests = Mutex::new(Vec::new());
+    run_hop_with(
+        &mut *w,
+        &hop,
+        mean,
+        &mut |_, world| digests.lock().expect("lock").push(world.digest()),
+        stepper,
+    )
+    .expect("hop runs");
+    digests.into_inner().expect("lock")
+}
+
+#[test]
+fn staged_steps_on_the_graded_patch_are_the_serial_steps() {
+    let (sand, _, _) = {
+        let mut w: Box<GradedPatchWorld> = bytemuck::zeroed_box();
+        *w = GradedPatchWorld::new();
+        hop_core::bed::load(&mut *w, GRADED_BED).expect("fixture bed");
+        w.materials()
+    };
+    let smooth = RoverParams::study(sand);
+    let clump = smooth.with_shape(RoverShape::Clump { spheres: None });
+    for (name, rover) in [("smooth", smooth), ("clump", clump)] {
+        let serial = graded_hop_digests(rover, &mut hop_core::world::Serial);
+        assert!(serial.len() > 500, "{name}: {} steps", serial.len());
+        eprintln!("{name}: {} steps compared", serial.len());
+        let runs: &[(usize, bool)] = if name == "smooth" {
+            &[(1, false), (8, false), (2, true)]
+        } else {
+            &[(3, true)]
+        };
+        for &(n, threads) in runs {
+            let mut c = chunks::<f32>(n);
+            let staged = if threads {
+                graded_hop_digests(
+                    rover,
+                    &mut Staged {
+                        exec: &Threads,
+                        chunks: &mut c,
+                    },
+                )
+            } else {
+                graded_hop_digests(
+                    rover,
+                    &mut Staged {
+                        exec: &InOrder,
+                        chunks: &mut c,
+                    },
+                )
+            };
+            assert_eq!(staged, serial, "{name}: {n} chunks, threads {threads}");
+        }
+    }
+}
+
+type Tiny<Rl> = World<Rl, 400, 4, 4096>;
+
+/// A 300-sphere graded bed falling from its lattice with a clumped rover on it: the digest
+/// after each of 1 200 steps, each taken by `stepper`.
+fn falling_clump_digests<Rl: Real>(stepper: &mut impl Stepper<Rl>) -> Vec<u64> {
+    let mut p = BedParams::new(300, 0.07, 0.5, 0.2, 7).with_coarse_substrate(2.0, 180);
+    p.headroom = 0.01;
+    let mut w: Box<Tiny<Rl>> = bytemuck::zeroed_box();
+    place_lattice(&mut *w, &p).expect("lattice");
+    let sand = Material::sand(0.5, 0.2);
+    let rover = RoverParams::study(sand).with_shape(RoverShape::Clump { spheres: None });
+    let body = rover_slab::<Rl>(
+        &rover,
+        &sand,
+        &w.coarse_sand(),
+        &sand,
+        Default::default(),
+        p.mean_radius,
+    )
+    .expect("rover");
+    place_rover_on_bed(&mut *w, body).expect("rover fits");
+    w.start_torquer(&TorquerParams::study(1000.0))
+        .expect("torquer");
+    (0..1200)
+        .map(|_| {
+            stepper.step(&mut *w).expect("step");
+            w.digest()
+        })
+        .collect()
+}
+
+#[test]
+fn staged_steps_of_a_falling_bed_with_a_clump_are_the_serial_steps() {
+    let serial = falling_clump_digests::<f64>(&mut hop_core::world::Serial);
+    for n in [1, 2, 5, 64] {
+        let mut c: Vec<Chunk<FixedChunk<f64, 1024>>> =
+            (0..n).map(|_| Chunk::new(FixedChunk::new())).collect();
+        let staged = falling_clump_digests::<f64>(&mut Staged {
+            exec: &Threads,
+            chunks: &mut c,
+        });
+        assert_eq!(staged, serial, "{n} chunks");
+    }
+}
+
+#[test]
+fn a_staged_failure_is_the_serial_failure() {
+    // Two spheres planted deep into each other near the end of the index range (in the
+    // last chunk): both passes report the same penetration.
+    let mut p = BedParams::new(300, 0.07, 0.5, 0.2, 7).with_coarse_substrate(2.0, 180);
+    p.headroom = 0.01;
+    let run = |stepper: &mut dyn FnMut(&mut Tiny<f64>) -> Result<(), hop_core::StepError>| {
+        let mut w: Box<Tiny<f64>> = bytemuck::zeroed_box();
+        place_lattice(&mut *w, &p).expect("lattice");
+        let n = w.grains().len();
+        let (a, b) = (n - 3, n - 2);
+        let g = w.grains_mut();
+        let r = g.radius[a];
+        g.pos[b] = g.pos[a] + Vec2::new(0.2 * r, 0.0);
+        stepper(&mut w)
+    };
+    let serial = run(&mut |w| w.step().map(|_| ()));
+    assert!(serial.is_err(), "the planted overlap must fail");
+    for n in [1, 2, 3, 7] {
+        let mut c = chunks::<f64>(n);
+        let staged = run(&mut |w| w.step_staged(&Threads, &mut c).map(|_| ()));
+        assert_eq!(staged, serial, "{n} chunks");
+    }
+}
