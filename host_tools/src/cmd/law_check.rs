@@ -1,17 +1,17 @@
-//! `host-tools law-check`: the contact law's forms against Chung & Ooi's test 5
-//! ([`crate::law_check`]): a table of summed errors, a CSV and a figure.
+//! `host-tools law-check`: the contact law's forms against Chung & Ooi's tests 5 and 6
+//! ([`crate::law_check`]): for each test a table of summed errors, a CSV and a figure.
 
-use crate::law_check::{TEST5_FEM, TEST5_STICKING, test5_curve};
+use crate::law_check::{LawCheck, TEST5, TEST6};
 use crate::plot::{Figure, Panel, Series, XScale, render};
 use hop_core::contact::tangential::TangentialModel;
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Arguments of `law-check`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Output folder (`chung_ooi_test5.csv`, `chung_ooi_test5.png` and `.svg`).
+    /// Output folder (`chung_ooi_test5.csv`, `.png`, `.svg` and the same for test 6).
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -19,79 +19,112 @@ pub struct Args {
 /// Runs `law-check`.
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out)?;
+    // Test 6 spans two decades of x, most points below 3: a log axis shows them.
+    check(&TEST5, XScale::Linear, &a.out)?;
+    check(&TEST6, XScale::Log10, &a.out)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The range of x a test calls its sticking part, in words.
+fn sticking_range(t: &LawCheck) -> String {
+    let x = t.x_short;
+    match t.sticking {
+        (lo, hi) if hi.is_infinite() => format!("{x} ≥ {lo}"),
+        (lo, hi) if lo <= 0.0 => format!("{x} ≤ {hi}"),
+        (lo, hi) => format!("{lo} ≤ {x} ≤ {hi}"),
+    }
+}
+
+/// Runs test `t` for every tangential form: prints the summed errors, writes the CSV and
+/// the figure (x drawn on `scale`) into `out`.
+fn check(t: &LawCheck, scale: XScale, out: &Path) -> anyhow::Result<()> {
+    let sx = |x: f64| if scale == XScale::Log10 { x.log10() } else { x };
+    let sticking = sticking_range(t);
+    println!(
+        "Chung & Ooi test {}: {} against {}",
+        t.number, t.ascii.1, t.ascii.0
+    );
     let mut csv = format!(
-        "# hopdem law-check: Chung & Ooi (2011) test 5, R omega'/(mu V_n) against V_t/(mu V_n); \
-         steel-like sphere R 2.5 mm, E 200 GPa, nu 0.3, mu 0.4, e 1, V_n 5 m/s, dt t_c/400, wall of \
-         the same material ({}, git {})\nincidence,fem",
+        "# hopdem law-check: Chung & Ooi (2011) test {}, {} against {}; {} ({}, git {})\nx,reference",
+        t.number,
+        t.ascii.1,
+        t.ascii.0,
+        t.setting,
         crate::scenario::engine_version(),
         crate::GIT_DESCRIBE
     );
     let mut series = vec![Series {
-        label: "FEM (Maw, Barber & Fawcett)".into(),
+        label: t.reference_label.into(),
         color: 0,
         dashed: false,
-        points: TEST5_FEM.iter().map(|&(x, y)| (x, y, f64::NAN)).collect(),
+        points: t
+            .reference
+            .iter()
+            .map(|&(x, y)| (sx(x), y, f64::NAN))
+            .collect(),
         hollow: Vec::new(),
         joined: false,
         notes: Vec::new(),
     }];
     let mut curves = Vec::new();
     for (k, model) in TangentialModel::ALL.into_iter().enumerate() {
-        let (ys, whole) = test5_curve(model, f64::INFINITY)?;
-        let (_, sticking) = test5_curve(model, TEST5_STICKING)?;
+        let c = t.curve(model)?;
         println!(
-            "{:13} summed error {:5.1} % over the whole curve, {:5.1} % for V_t/(mu V_n) <= {TEST5_STICKING}",
+            "{:13} summed error {:5.1} % over the whole curve, {:5.1} % for {sticking} (sticking), \
+             {:5.1} % elsewhere",
             model.name(),
-            100.0 * whole,
-            100.0 * sticking
+            100.0 * c.whole,
+            100.0 * c.sticking,
+            100.0 * c.sliding
         );
         let _ = write!(csv, ",{}", model.name());
         series.push(Series {
             label: format!(
                 "{} ({:.0} % / {:.0} %)",
                 model.name(),
-                100.0 * whole,
-                100.0 * sticking
+                100.0 * c.whole,
+                100.0 * c.sticking
             ),
             color: k + 1,
             dashed: false,
-            points: TEST5_FEM
+            points: t
+                .reference
                 .iter()
-                .zip(&ys)
-                .map(|(&(x, _), &y)| (x, y, f64::NAN))
+                .zip(&c.ys)
+                .map(|(&(x, _), &y)| (sx(x), y, f64::NAN))
                 .collect(),
             hollow: Vec::new(),
             joined: true,
             notes: Vec::new(),
         });
-        curves.push(ys);
+        curves.push(c.ys);
     }
     csv.push('\n');
-    for (i, &(x, y)) in TEST5_FEM.iter().enumerate() {
+    for (i, &(x, y)) in t.reference.iter().enumerate() {
         let _ = write!(csv, "{x},{y}");
         for c in &curves {
             let _ = write!(csv, ",{}", c[i]);
         }
         csv.push('\n');
     }
-    crate::outfile::write_file(&a.out.join("chung_ooi_test5.csv"), csv.as_bytes())?;
+    crate::outfile::write_file(&out.join(format!("{}.csv", t.stem)), csv.as_bytes())?;
     let fig = Figure {
-        stem: "chung_ooi_test5".into(),
+        stem: t.stem.into(),
         panels: vec![Panel {
-            title: "Chung & Ooi test 5: rebound spin of an elastic sphere".into(),
-            x_label: "incidence V_t / (μ V_n)".into(),
-            y_label: "rebound spin R ω′ / (μ V_n)".into(),
-            x_scale: XScale::Linear,
+            title: t.title.into(),
+            x_label: t.x_label.into(),
+            y_label: t.y_label.into(),
+            x_scale: scale,
             series,
         }],
         caption: format!(
-            "legend: form (summed error whole curve / V_t/(μV_n) ≤ {TEST5_STICKING}); {} git {}",
+            "legend: form (summed error whole curve / {sticking}); {} git {}",
             crate::scenario::engine_version(),
             crate::GIT_DESCRIBE
         ),
     };
-    for p in render(&fig, &a.out)? {
+    for p in render(&fig, out)? {
         println!("wrote {}", p.display());
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
