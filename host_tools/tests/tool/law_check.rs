@@ -15,10 +15,10 @@
 //! points scatter up to 0.014 about that line), and Kratos' own compared points (its
 //! "sliding regime", the six with x ≤ 1.19) pass its 10 %. Where the contact sticks
 //! (x > 1) no form reaches the reference (summed errors 84–89 %, whole curve 37–39 %, at
-//! f76fa81); no form is uniformly nearer than `history` there. The test pins what is
+//! c5a14c6); not every form is nearer than `history` there. The test pins what is
 //! measured: those errors do not grow (whole ≤ 45 %, sticking ≤ 95 %), and for x ≥ 5.7,
-//! where the reference contact point keeps up to a third of its reversed speed
-//! (β_ref ≤ −0.17), every form's β lies between the reference and 0.
+//! where the reference contact point leaves still sliding forward at up to a third of
+//! V_st (β_ref ≤ −0.17), every form's β lies between the reference and 0.
 
 use hop_core::contact::tangential::TangentialModel;
 use host_tools::law_check::{TEST5, TEST6, summed_error};
