@@ -57,8 +57,8 @@ pub enum Command {
     /// (resumable; writes a table and a figure).
     #[command(allow_negative_numbers = true)]
     PatchStudy(patch_study::Args),
-    /// Check the contact law's tangential forms against Chung & Ooi's test 5 (FEM
-    /// reference): summed errors, a CSV and a figure.
+    /// Check the contact law's tangential forms against Chung & Ooi's tests 5 (FEM
+    /// reference) and 6 (a spinning sphere on a plane): summed errors, CSVs and figures.
     LawCheck(law_check::Args),
     /// Compare two tables of one grid cell by cell (θ, v, standard errors, differences
     /// beyond one standard error): a Markdown table, a CSV and a figure.
