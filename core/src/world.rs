@@ -217,14 +217,34 @@ impl WorldConfig {
             return Err(ParamError::Radius);
         }
         self.validate_coarse_grain()?;
-        let mut t_r = self.sand.rayleigh_time(self.min_radius);
-        if self.is_graded() {
-            t_r = t_r.min(
-                self.coarse_sand()
-                    .rayleigh_time(self.coarse_grain * self.min_radius),
-            );
-        }
-        let dt = match self.time_step {
+        let t_r = rayleigh_limit(
+            &self.sand,
+            &self.coarse_sand(),
+            self.min_radius,
+            self.coarse_grain,
+        );
+        self.time_step.dt(t_r)
+    }
+}
+
+/// The Rayleigh time of the smallest sphere of each species, the shorter one (s): the
+/// bound on a stable time step.
+fn rayleigh_limit(sand: &Material, coarse: &Material, min_radius: f64, coarse_grain: f64) -> f64 {
+    let t_r = sand.rayleigh_time(min_radius);
+    if coarse_grain != 1.0 {
+        t_r.min(coarse.rayleigh_time(coarse_grain * min_radius))
+    } else {
+        t_r
+    }
+}
+
+impl TimeStep {
+    /// The time step this rule gives for the Rayleigh time `t_r` (s).
+    ///
+    /// # Errors
+    /// A non-positive or non-finite step, or one above `t_r`.
+    pub fn dt(&self, t_r: f64) -> Result<f64, ParamError> {
+        let dt = match *self {
             TimeStep::RayleighFraction(f) => {
                 if !(f.is_finite() && f > 0.0) {
                     return Err(ParamError::TimeStep);
@@ -416,6 +436,28 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.ejected = 0;
         self.elastic_energy = R::ZERO;
         self.rover = RoverBody::ABSENT;
+        Ok(())
+    }
+
+    /// Change the time step of a configured world to `rule` (from the next step on; the
+    /// Rayleigh time is the configured world's). Its state is kept: a hop may run at
+    /// another step than its bed was prepared at.
+    ///
+    /// # Errors
+    /// The rule's step is invalid or above the Rayleigh time; [`ParamError::TimeStep`] on
+    /// an unconfigured world.
+    pub fn set_time_step(&mut self, rule: TimeStep) -> Result<(), ParamError> {
+        if !self.configured {
+            return Err(ParamError::TimeStep);
+        }
+        let min_radius = self.p.min_radius.to_f64();
+        let t_r = rayleigh_limit(
+            &self.p.sand,
+            &self.p.coarse_sand,
+            min_radius,
+            self.p.coarse_grain.to_f64(),
+        );
+        self.p.dt = lit(rule.dt(t_r)?);
         Ok(())
     }
 

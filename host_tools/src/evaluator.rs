@@ -9,6 +9,7 @@ use hop_core::hop::ReleaseRule;
 use hop_core::hop::{self, NoHop};
 use hop_core::material::LawChoice;
 use hop_core::rover::RoverShape;
+use hop_core::world::TimeStep;
 use std::path::PathBuf;
 
 /// Where an evaluator may keep files.
@@ -30,6 +31,8 @@ pub struct DemEvaluator {
     rover: RoverShape,
     /// The release rule of every run.
     release: ReleaseRule,
+    /// The hops' time step as a fraction of the Rayleigh time (`None`: the bed's).
+    hop_time_step: Option<f64>,
 }
 
 impl DemEvaluator {
@@ -46,6 +49,7 @@ impl DemEvaluator {
             law: LawChoice::SEED,
             rover: RoverShape::Smooth,
             release: ReleaseRule::Horizon,
+            hop_time_step: None,
         }
     }
 
@@ -53,6 +57,16 @@ impl DemEvaluator {
     #[must_use]
     pub fn with_release(self, release: ReleaseRule) -> Self {
         DemEvaluator { release, ..self }
+    }
+
+    /// The same evaluator with the hops run at `fraction` of the Rayleigh time (`None`:
+    /// the bed's time step).
+    #[must_use]
+    pub fn with_hop_time_step(self, fraction: Option<f64>) -> Self {
+        DemEvaluator {
+            hop_time_step: fraction,
+            ..self
+        }
     }
 
     /// This evaluator with the rover's contact surface `rover` for every run.
@@ -74,6 +88,7 @@ impl Evaluator for DemEvaluator {
         let mut hop = hop_params(spec.mu, spec.mu_r, spec.omega_rad_s);
         apply_law(&mut bed, &mut hop, self.law);
         hop.release = self.release;
+        hop.time_step = self.hop_time_step.map(TimeStep::RayleighFraction);
         if let Err(e) = crate::scenario::apply_rover(&mut hop, self.rover, bed.mean_radius) {
             return RunResult::failed(FailKind::Other, format!("{e:#}"));
         }
@@ -165,6 +180,9 @@ impl Evaluator for DemEvaluator {
         });
         // The `flight` release rule is named (the study's `horizon` is not, so its sweeps
         // keep their parameter hash).
+        if let Some(f) = self.hop_time_step {
+            d["hop"]["time_step_rayleigh_fraction"] = serde_json::json!(f);
+        }
         if !self.release.is_horizon() {
             d["hop"]["release"] = serde_json::json!(self.release.name());
         }
@@ -205,7 +223,8 @@ pub fn make_evaluator(
         DemEvaluator::with_bed(ctx.bed_cache_dir.clone(), params.bed)
             .with_law(params.law)
             .with_rover(params.rover)
-            .with_release(params.release),
+            .with_release(params.release)
+            .with_hop_time_step(params.hop_time_step),
     ))
 }
 

@@ -6,7 +6,7 @@ use crate::error::{ParamError, SetupError};
 use crate::math::{Real, Vec2, lit, norm};
 use crate::range::{Range, RangeError};
 use crate::rover::{RoverBody, RoverParams, TorquerParams};
-use crate::world::{Serial, Stepper, World};
+use crate::world::{Serial, Stepper, TimeStep, World};
 
 /// Rest on the bed before the torquer starts ([`HopParams::rest_time`]): none to 1 s
 /// (the study's 5 ms settles the rover's weight; DESIGN §2.8).
@@ -45,6 +45,9 @@ pub struct HopParams {
     pub horizon: f64,
     /// After spin-up, a rover in contact slower than this (centre and rim, m/s) is `stuck`.
     pub stuck_speed: f64,
+    /// The hop's own time step, from the rest on (`None`: the bed's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_step: Option<TimeStep>,
 }
 
 impl HopParams {
@@ -58,6 +61,7 @@ impl HopParams {
             release: ReleaseRule::Horizon,
             horizon: 0.01,
             stuck_speed: 1.0e-4,
+            time_step: None,
         }
     }
 
@@ -80,6 +84,9 @@ impl HopParams {
         }
         if self.max_time <= 0.0 {
             return Err(ParamError::Threshold);
+        }
+        if let Some(t) = self.time_step {
+            t.check_range()?;
         }
         self.check_limits()?;
         Ok(())
@@ -176,6 +183,9 @@ pub fn run_placed_hop_with<R: Real, const N: usize, const K: usize, const C: usi
     stepper: &mut impl Stepper<R>,
 ) -> Result<HopReport, SetupError> {
     hop.validate()?;
+    if let Some(t) = hop.time_step {
+        world.set_time_step(t)?;
+    }
     let dt = world.dt().to_f64();
     let start_step = world.steps();
     let start_ejected = world.ejected();

@@ -85,6 +85,10 @@ pub struct Args {
     /// `release` in the sweep file) [default: horizon].
     #[arg(long, value_name = "RULE")]
     pub release: Option<String>,
+    /// The hops' time step as a fraction of the Rayleigh time (the beds keep theirs; also
+    /// `hop_time_step` in the sweep file; docs/study/time_step) [default: the bed's, 0.15].
+    #[arg(long, value_name = "FRACTION")]
+    pub hop_time_step: Option<f64>,
 }
 
 /// Runs `build-table`.
@@ -103,6 +107,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         rolling_damping: args.law.rolling_damping,
         rover: args.rover.clone(),
         release: args.release.clone(),
+        hop_time_step: args.hop_time_step,
         axes_from: None,
     };
     let params = resolve_params(file.as_ref(), &flags)?;

@@ -304,6 +304,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 rolling_damping: None,
                 rover: None,
                 release: None,
+                hop_time_step: None,
                 axes_from: Some("study file".into()),
             },
         )

@@ -46,6 +46,7 @@ impl Preset {
                 law: LawChoice::SEED,
                 rover: RoverShape::Smooth,
                 release: ReleaseRule::Horizon,
+                hop_time_step: None,
             },
             Preset::Paper => SweepParams {
                 preset: Some(self),
@@ -59,6 +60,7 @@ impl Preset {
                 law: LawChoice::SEED,
                 rover: RoverShape::Smooth,
                 release: ReleaseRule::Horizon,
+                hop_time_step: None,
             },
         }
     }
@@ -116,6 +118,10 @@ pub struct SweepParams {
     /// parameter hash).
     #[serde(default, skip_serializing_if = "ReleaseRule::is_horizon")]
     pub release: ReleaseRule,
+    /// The hops' own time step as a fraction of the Rayleigh time (left out when the bed's,
+    /// so those sweeps keep their parameter hash).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hop_time_step: Option<f64>,
 }
 
 impl SweepParams {
@@ -161,6 +167,10 @@ impl SweepParams {
             law
         } else {
             format!("{law} release={}", self.release.name())
+        };
+        let law = match self.hop_time_step {
+            None => law,
+            Some(f) => format!("{law} hop_time_step={f}"),
         };
         format!(
             "preset={} bed={} omega_rad_s=[{}] mu=[{}] mu_r=[{}] g_m_s2=[{}] seeds={} seed_base={}{law}",
@@ -264,6 +274,7 @@ pub enum ParamError {
 /// seeds = 3
 /// seed_base = 0
 /// bed = "patch"             # or "paper", "onboard", "spheres=1000,width=0.16,coarse=2.5"
+/// hop_time_step = 0.2       # the hops' Δt / Rayleigh time (default: the bed's, 0.15)
 /// ```
 #[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -292,6 +303,8 @@ pub struct SweepFile {
     pub rover: Option<String>,
     /// Release rule (`horizon`, `flight`).
     pub release: Option<String>,
+    /// The hops' time step, a fraction of the Rayleigh time (default: the bed's).
+    pub hop_time_step: Option<f64>,
 }
 
 impl SweepFile {
@@ -335,6 +348,8 @@ pub struct ParamOverrides {
     pub rover: Option<String>,
     /// `--release`.
     pub release: Option<String>,
+    /// `--hop-time-step`.
+    pub hop_time_step: Option<f64>,
     /// Where the axes came from, for messages: `None` for the command line (an error
     /// names the flag, `--mu: …`), else e.g. `"study file"` (`mu (study file): …`).
     pub axes_from: Option<String>,
@@ -430,6 +445,12 @@ pub fn resolve_params(
         .or(file.and_then(|f| f.release.as_deref()))
     {
         p.release = crate::scenario::parse_release(r)?;
+    }
+    if let Some(f) = flags.hop_time_step.or(file.and_then(|f| f.hop_time_step)) {
+        hop_core::world::RAYLEIGH_FRACTION
+            .check(f)
+            .map_err(|e| anyhow::anyhow!("hop time step: {e}"))?;
+        p.hop_time_step = Some(f);
     }
     p.validate()?;
     Ok(p)
@@ -580,6 +601,40 @@ mod tests {
             };
             let e = resolve_params(None, &flags).unwrap_err();
             assert!(format!("{e:#}").contains(msg), "{r}: {e:#}");
+        }
+    }
+
+    #[test]
+    fn the_hop_time_step_comes_from_the_file_then_the_flags_and_is_checked() {
+        let file: SweepFile = toml::from_str("hop_time_step = 0.2").unwrap();
+        let p = resolve_params(Some(&file), &ParamOverrides::default()).unwrap();
+        assert_eq!(p.hop_time_step, Some(0.2));
+        assert!(
+            p.summary().ends_with(" hop_time_step=0.2"),
+            "{}",
+            p.summary()
+        );
+        assert!(
+            serde_json::to_string(&p)
+                .unwrap()
+                .contains("\"hop_time_step\":0.2")
+        );
+        let flags = ParamOverrides {
+            hop_time_step: Some(0.25),
+            ..Default::default()
+        };
+        let p = resolve_params(Some(&file), &flags).unwrap();
+        assert_eq!(p.hop_time_step, Some(0.25));
+        // The bed's step leaves the JSON form (and the parameter hash) as it was.
+        let p = resolve_params(None, &ParamOverrides::default()).unwrap();
+        assert!(!serde_json::to_string(&p).unwrap().contains("time_step"));
+        for bad in [0.0, -0.1, 1.5, f64::NAN] {
+            let flags = ParamOverrides {
+                hop_time_step: Some(bad),
+                ..Default::default()
+            };
+            let e = resolve_params(None, &flags).unwrap_err();
+            assert!(format!("{e:#}").contains("hop time step"), "{bad}: {e:#}");
         }
     }
 

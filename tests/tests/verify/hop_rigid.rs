@@ -289,3 +289,38 @@ fn f32_agrees_with_f64() {
         assert_eq!(a.strikes, b.strikes);
     }
 }
+
+#[test]
+fn a_hop_at_its_own_time_step_keeps_the_rigid_ground_law() {
+    // `HopParams::time_step` sets the hop's Δt (the rigid world is configured at 0.15 of
+    // the Rayleigh time): at 0.10 and 0.25 the hop takes 1.5 × and 0.6 × the steps (within
+    // one step of the rest and of the release test's 8-step stride) and θ stays atan μ
+    // within 1°; a step above the Rayleigh time is refused.
+    use hop_core::world::TimeStep;
+    let run = |rule: Option<TimeStep>| {
+        let mut w: Box<World<f64, 4, 4, 512>> = bytemuck::zeroed_box();
+        let hop = HopParams {
+            time_step: rule,
+            ..HopParams::study(RoverParams::study(Material::sand(0.5, 0.1)), 1000.0)
+        };
+        run_rigid_hop(&mut *w, &RigidGround::study(0.5, G), &hop, &mut |_, _| {})
+    };
+    let base = run(None).expect("valid");
+    let theta = |r: &hop_core::hop::HopReport| r.outcome.hop().expect("a hop").theta_deg;
+    for f in [0.10, 0.25] {
+        let r = run(Some(TimeStep::RayleighFraction(f))).expect("valid");
+        let ratio = r.steps as f64 / base.steps as f64;
+        eprintln!(
+            "Δt = {f} T_R: {} steps against {} at 0.15 (ratio {ratio:.3}), θ {:.3}°",
+            r.steps,
+            base.steps,
+            theta(&r)
+        );
+        assert!(
+            (ratio - 0.15 / f).abs() < 0.01 * 0.15 / f,
+            "step ratio {ratio}"
+        );
+        assert!((theta(&r) - 0.5f64.atan().to_degrees()).abs() < 1.0);
+    }
+    assert!(run(Some(TimeStep::RayleighFraction(1.5))).is_err());
+}
