@@ -329,6 +329,119 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         };
     }
 
+    /// Start a sweep whose owners are entered in parts at once ([`SweepPart`]): as
+    /// [`Self::begin_sweep`], if the `total` entries the sweep will write stay below the
+    /// moved entries (then no part's writes can reach an entry another part still reads);
+    /// otherwise nothing happens and `None` says to sweep serially.
+    pub(crate) fn begin_parallel_sweep(&mut self, total: usize) -> Option<ParallelSweep> {
+        let cap = Self::CAPACITY;
+        let end = (self.end as usize).min(cap);
+        if total > cap - end {
+            return None;
+        }
+        self.begin_sweep();
+        let sw = self.sweep;
+        self.sweep.active = false;
+        Some(ParallelSweep {
+            shift: sw.shift,
+            old_owners: sw.old_owners,
+            old_end: sw.old_end,
+        })
+    }
+
+    /// The old run end of `owner` (before the sweep's shift), for owners below
+    /// `plan.old_owners`.
+    fn old_run_end(&self, plan: &ParallelSweep, owner: usize) -> u32 {
+        if owner + 1 < plan.old_owners as usize {
+            self.start.get(owner + 1).copied().unwrap_or(plan.old_end)
+        } else {
+            plan.old_end
+        }
+    }
+
+    /// Split the pool for a parallel sweep into one part per `(owners, entries)`: the
+    /// owner ranges contiguous from 0 in increasing order, `entries` the contacts each
+    /// part will enter, `last_old[k]` the last owner of part k below the old owner count
+    /// that it will visit (for the part after it). Each part writes only its owners'
+    /// starts and its own run of entries.
+    pub(crate) fn parallel_parts<'a, const M: usize>(
+        &'a mut self,
+        plan: &ParallelSweep,
+        parts: &[(core::ops::Range<usize>, usize, Option<usize>)],
+    ) -> heapless::Vec<SweepPart<'a, R>, M> {
+        let shift = plan.shift as usize;
+        // Each part's first limit (the serial sweep's `limit` when it reaches the part) and
+        // the old end of its last owner's run.
+        let mut limit = plan.shift;
+        let mut firsts = heapless::Vec::<(u32, u32), M>::new();
+        for (owners, _, last_old) in parts {
+            let tail = if owners.end < plan.old_owners as usize {
+                self.start.get(owners.end).copied().unwrap_or(plan.old_end)
+            } else {
+                plan.old_end
+            };
+            let _ = firsts.push((limit, tail));
+            if let Some(j) = last_old {
+                limit = limit.max(plan.shift + self.old_run_end(plan, *j));
+            }
+        }
+        let cap = Self::CAPACITY;
+        let (lower_codes, upper_codes) = self.partners.as_flattened_mut().split_at_mut(shift);
+        let (lower_hist, upper_hist) = self.history.as_flattened_mut().split_at_mut(shift);
+        let (upper_codes, upper_hist) = (&*upper_codes, &*upper_hist);
+        let mut codes_rest = lower_codes;
+        let mut hist_rest = lower_hist;
+        let mut starts_rest = self.start.as_mut_slice();
+        let mut base = 0usize;
+        let mut out = heapless::Vec::new();
+        for ((owners, entries, _), (limit, tail)) in parts.iter().zip(firsts) {
+            let n = (*entries).min(codes_rest.len()).min(hist_rest.len());
+            let (codes, cr) = core::mem::take(&mut codes_rest).split_at_mut(n);
+            let (hist, hr) = core::mem::take(&mut hist_rest).split_at_mut(n);
+            codes_rest = cr;
+            hist_rest = hr;
+            let k = owners.len().min(starts_rest.len());
+            let (starts, sr) = core::mem::take(&mut starts_rest).split_at_mut(k);
+            starts_rest = sr;
+            let _ = out.push(SweepPart {
+                codes,
+                hist,
+                base: base as u32,
+                written: 0,
+                starts,
+                first_owner: owners.start,
+                next_owner: owners.start,
+                tail,
+                old_codes: upper_codes,
+                old_hist: upper_hist,
+                shift: plan.shift,
+                old_owners: plan.old_owners,
+                old_end: plan.old_end,
+                limit,
+                cap: cap as u32,
+                old_len: 0,
+                buf_codes: [EMPTY as StoredCode; MAX_PER_OWNER],
+                buf_hist: [Self::EMPTY_HISTORY; MAX_PER_OWNER],
+                owner: None,
+                owner_start: 0,
+                peak: 0,
+                pool_peak: 0,
+            });
+            base += n;
+        }
+        out
+    }
+
+    /// Close a parallel sweep of `owners` owners that wrote `total` entries, with the
+    /// parts' peaks.
+    pub(crate) fn end_parallel_sweep(&mut self, owners: usize, total: usize, peaks: (u32, u32)) {
+        self.owners = owners.min(N) as u32;
+        self.end = total.min(Self::CAPACITY) as u32;
+        self.sweep = Sweep::default();
+        self.peak = self.peak.max(peaks.0);
+        self.pool_peak = self.pool_peak.max(peaks.1);
+    }
+
     /// Give the owners `from..to` no entries in the sweep (spheres it does not visit).
     fn skip_owners(&mut self, from: usize, to: usize) {
         let w = self.sweep.write;
@@ -639,6 +752,228 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
 impl<R: Real, const N: usize, const K: usize> Default for ContactStore<R, N, K> {
     fn default() -> Self {
         Self::new()
+    }
+}
+
+/// Where a force evaluation enters its contacts: the whole store in a serial sweep, or
+/// one part of a parallel one.
+pub(crate) trait EnterContacts {
+    /// Visit `owner` ([`ContactStore::visit`]).
+    fn visit_owner(&mut self, owner: usize) -> Result<(), CapacityError>;
+    /// Enter the visited owner's contact with `partner`; its pool entry
+    /// ([`ContactStore::find_or_insert_entry`]).
+    fn enter(&mut self, owner: usize, partner: Partner) -> Result<usize, CapacityError>;
+    /// One past the last entry written.
+    fn written_end(&self) -> usize;
+}
+
+impl<R: Real, const N: usize, const K: usize> EnterContacts for ContactStore<R, N, K> {
+    fn visit_owner(&mut self, owner: usize) -> Result<(), CapacityError> {
+        self.visit(owner)
+    }
+    fn enter(&mut self, owner: usize, partner: Partner) -> Result<usize, CapacityError> {
+        self.find_or_insert_entry(owner, partner).map(|(_, e)| e)
+    }
+    fn written_end(&self) -> usize {
+        self.entries_written()
+    }
+}
+
+impl<R: Real> EnterContacts for SweepPart<'_, R> {
+    fn visit_owner(&mut self, owner: usize) -> Result<(), CapacityError> {
+        self.visit(owner)
+    }
+    fn enter(&mut self, owner: usize, partner: Partner) -> Result<usize, CapacityError> {
+        self.find_or_insert_entry(owner, partner)
+    }
+    fn written_end(&self) -> usize {
+        (self.base + self.written) as usize
+    }
+}
+
+/// A parallel sweep in progress (the layout before it).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ParallelSweep {
+    shift: u32,
+    old_owners: u32,
+    old_end: u32,
+}
+
+impl ParallelSweep {
+    /// Owners with runs before the sweep.
+    pub(crate) fn old_owners(&self) -> usize {
+        self.old_owners as usize
+    }
+}
+
+/// One part of a parallel sweep: a contiguous range of owners, visited in increasing order
+/// as in [`ContactStore::visit`], their contacts entered with [`Self::find_or_insert_entry`]
+/// into the part's own run of entries. The entries, starts and peaks it writes are those
+/// the serial sweep writes.
+pub(crate) struct SweepPart<'a, R: Real> {
+    codes: &'a mut [StoredCode],
+    hist: &'a mut [ContactHistory<R>],
+    /// Pool entry of `codes[0]`.
+    base: u32,
+    written: u32,
+    /// Starts of the owners `first_owner..`.
+    starts: &'a mut [u32],
+    first_owner: usize,
+    next_owner: usize,
+    /// Old end of the run of the part's last owner (the next part's first start).
+    tail: u32,
+    /// The moved pool above the written part (entries `shift..`), read only.
+    old_codes: &'a [StoredCode],
+    old_hist: &'a [ContactHistory<R>],
+    shift: u32,
+    old_owners: u32,
+    old_end: u32,
+    limit: u32,
+    cap: u32,
+    old_len: u32,
+    buf_codes: [StoredCode; MAX_PER_OWNER],
+    buf_hist: [ContactHistory<R>; MAX_PER_OWNER],
+    owner: Option<usize>,
+    owner_start: u32,
+    peak: u32,
+    pool_peak: u32,
+}
+
+impl<R: Real> SweepPart<'_, R> {
+    fn beyond(&self) -> CapacityError {
+        CapacityError {
+            what: Capacity::Particles,
+            limit: self.cap,
+        }
+    }
+
+    /// Set the starts of the owners `from..to` (not visited) to the write position.
+    fn skip(&mut self, from: usize, to: usize) {
+        let w = self.base + self.written;
+        let (a, b) = (
+            from.saturating_sub(self.first_owner),
+            to.saturating_sub(self.first_owner),
+        );
+        for s in self.starts.iter_mut().take(b).skip(a) {
+            *s = w;
+        }
+    }
+
+    /// Old start of `owner` (a start of this part not yet rewritten, or the tail).
+    fn old_start(&self, owner: usize) -> u32 {
+        match owner.checked_sub(self.first_owner) {
+            Some(k) if k < self.starts.len() => self.starts.get(k).copied().unwrap_or(0),
+            _ => self.tail,
+        }
+    }
+
+    /// [`ContactStore::visit`] within the part.
+    pub(crate) fn visit(&mut self, owner: usize) -> Result<(), CapacityError> {
+        if owner < self.next_owner || owner >= self.first_owner + self.starts.len() {
+            return Err(self.beyond());
+        }
+        self.skip(self.next_owner, owner);
+        let (s, e) = if owner < self.old_owners as usize {
+            let s = self.old_start(owner);
+            let e = if owner + 1 < self.old_owners as usize {
+                self.old_start(owner + 1)
+            } else {
+                self.old_end
+            };
+            (s + self.shift, e.max(s) + self.shift)
+        } else {
+            (self.limit, self.limit)
+        };
+        let mut n = 0;
+        let r = (s - self.shift) as usize..(e - self.shift) as usize;
+        for (c, h) in self
+            .old_codes
+            .get(r.clone())
+            .unwrap_or(&[])
+            .iter()
+            .zip(self.old_hist.get(r).unwrap_or(&[]))
+            .filter(|(c, _)| **c != EMPTY as StoredCode)
+        {
+            let (Some(oc), Some(oh)) = (self.buf_codes.get_mut(n), self.buf_hist.get_mut(n)) else {
+                return Err(CapacityError {
+                    what: Capacity::ContactsPerParticle,
+                    limit: MAX_PER_OWNER as u32,
+                });
+            };
+            *oc = *c;
+            *oh = *h;
+            n += 1;
+        }
+        let w = self.base + self.written;
+        if let Some(st) = owner
+            .checked_sub(self.first_owner)
+            .and_then(|k| self.starts.get_mut(k))
+        {
+            *st = w;
+        }
+        self.owner = Some(owner);
+        self.owner_start = w;
+        self.next_owner = owner + 1;
+        self.old_len = n as u32;
+        self.limit = e.max(self.limit);
+        Ok(())
+    }
+
+    /// [`ContactStore::find_or_insert_entry`] within the part: the pool entry of the
+    /// visited owner's contact with `partner`.
+    pub(crate) fn find_or_insert_entry(
+        &mut self,
+        owner: usize,
+        partner: Partner,
+    ) -> Result<usize, CapacityError> {
+        let code = pack(partner.code()).ok_or(self.beyond())?;
+        if self.owner != Some(owner) {
+            return Err(self.beyond());
+        }
+        let w = self.base + self.written;
+        let place = w.saturating_sub(self.owner_start) as usize;
+        if place >= MAX_PER_OWNER {
+            return Err(CapacityError {
+                what: Capacity::ContactsPerParticle,
+                limit: MAX_PER_OWNER as u32,
+            });
+        }
+        if w >= self.limit {
+            return Err(CapacityError {
+                what: Capacity::Contacts,
+                limit: self.cap,
+            });
+        }
+        let old = self
+            .buf_codes
+            .iter()
+            .take(self.old_len as usize)
+            .position(|c| *c == code)
+            .and_then(|k| self.buf_hist.get(k).copied())
+            .unwrap_or(ContactHistory::NEW);
+        let k = self.written as usize;
+        let (Some(c), Some(h)) = (self.codes.get_mut(k), self.hist.get_mut(k)) else {
+            return Err(CapacityError {
+                what: Capacity::Contacts,
+                limit: self.cap,
+            });
+        };
+        *c = code;
+        *h = old;
+        let in_use = w + 1 + self.cap.saturating_sub(self.limit);
+        self.pool_peak = self.pool_peak.max(in_use);
+        self.peak = self.peak.max(place as u32 + 1);
+        self.written += 1;
+        Ok(w as usize)
+    }
+
+    /// Close the part: the owners after the last visited one get empty runs. Returns the
+    /// part's peaks (most entries of one owner, most pool entries in use).
+    pub(crate) fn finish(&mut self) -> (u32, u32) {
+        let end = self.first_owner + self.starts.len();
+        self.skip(self.next_owner, end);
+        self.next_owner = end;
+        (self.peak, self.pool_peak)
     }
 }
 

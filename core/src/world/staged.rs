@@ -28,6 +28,7 @@ use core::ops::Range;
 
 use crate::contact::ContactOutput;
 use crate::contact::Partner;
+use crate::contact::store::{ContactStore, EnterContacts};
 use crate::error::{Capacity, CapacityError, StepError};
 use crate::math::{Real, Vec2};
 
@@ -229,10 +230,10 @@ impl<B> Chunk<B> {
     }
 
     /// Stage 2: visit this chunk's active owners in the sweep and enter their contacts.
-    fn enter<R: Real, const N: usize, const K: usize>(
+    fn enter<R: Real, const N: usize>(
         &mut self,
         active: &[bool; N],
-        contacts: &mut crate::contact::store::ContactStore<R, N, K>,
+        contacts: &mut impl EnterContacts,
     ) -> Result<(), StepError>
     where
         B: ChunkBuffer<R>,
@@ -243,11 +244,11 @@ impl<B> Chunk<B> {
             if !active.get(i).copied().unwrap_or(false) {
                 continue;
             }
-            contacts.visit(i)?;
+            contacts.visit_owner(i)?;
             while let Some(c) = staged.get_mut(k)
                 && c.owner as usize == i
             {
-                c.entry = contacts.find_or_insert_entry(i, c.found.partner)?.1 as u32;
+                c.entry = contacts.enter(i, c.found.partner)? as u32;
                 k += 1;
             }
             if let Some((owner, e)) = self.failure
@@ -256,7 +257,7 @@ impl<B> Chunk<B> {
                 return Err(e);
             }
         }
-        self.entries_end = contacts.entries_written();
+        self.entries_end = contacts.written_end();
         Ok(())
     }
 
@@ -310,6 +311,68 @@ fn gather<R: Real, B: ChunkBuffer<R>>(
     }
 }
 
+/// Stage 2: enter every chunk's contacts in the contact pool, the chunks at once when the
+/// pool has room to keep the entries written apart from those still to be read, else in
+/// one serial sweep. Either way the pool, its peaks and each contact's entry are those of
+/// the serial pass, and the error is the first the serial pass would meet.
+fn enter_all<
+    R: Real,
+    P: Parallel,
+    B: ChunkBuffer<R>,
+    const N: usize,
+    const K: usize,
+    const C: usize,
+>(
+    exec: &P,
+    scene: &Scene<'_, R, N, C>,
+    contacts: &mut ContactStore<R, N, K>,
+    chunks: &mut [Chunk<B>],
+    n: usize,
+) -> Result<(), StepError> {
+    let total: usize = chunks.iter().map(|c| c.buf.contacts().len()).sum();
+    let Some(plan) = (chunks.len() > 1)
+        .then(|| contacts.begin_parallel_sweep(total))
+        .flatten()
+    else {
+        contacts.begin_sweep();
+        for chunk in chunks.iter_mut() {
+            chunk.enter(scene.active, contacts)?;
+        }
+        contacts.end_sweep(n);
+        return Ok(());
+    };
+    let mut specs = heapless::Vec::<_, MAX_CHUNKS>::new();
+    for chunk in chunks.iter() {
+        let below = chunk.owners.end.min(plan.old_owners());
+        let last_old = (chunk.owners.start..below)
+            .rev()
+            .find(|&i| scene.active.get(i).copied().unwrap_or(false));
+        let _ = specs.push((chunk.owners.clone(), chunk.buf.contacts().len(), last_old));
+    }
+    let mut results = [Ok((0, 0)); MAX_CHUNKS];
+    {
+        let mut parts = contacts.parallel_parts::<MAX_CHUNKS>(&plan, &specs);
+        let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
+        for ((part, chunk), result) in parts
+            .iter_mut()
+            .zip(chunks.iter_mut())
+            .zip(results.iter_mut())
+        {
+            let _ = items.push((part, chunk, result));
+        }
+        exec.run(&mut items, |_, (part, chunk, result)| {
+            **result = chunk.enter(scene.active, *part).map(|()| part.finish());
+        });
+    }
+    let mut peaks = (0, 0);
+    for r in results.iter().take(chunks.len()) {
+        let (peak, pool_peak) = (*r)?;
+        peaks = (peaks.0.max(peak), peaks.1.max(pool_peak));
+    }
+    contacts.end_parallel_sweep(n, total, peaks);
+    Ok(())
+}
+
 /// Owners `0..n` split into `t` contiguous chunks: chunk `c`'s range.
 fn owner_range(c: usize, t: usize, n: usize) -> Range<usize> {
     let t = t.max(1);
@@ -349,11 +412,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let (scene, force, torque, contacts) = self.split_for_forces();
         exec.run(chunks, |c, chunk| chunk.find(&scene, owner_range(c, t, n)));
 
-        contacts.begin_sweep();
-        for chunk in chunks.iter_mut() {
-            chunk.enter(scene.active, contacts)?;
-        }
-        contacts.end_sweep(n);
+        enter_all(exec, &scene, contacts, chunks, n)?;
 
         let mut results = [Ok(()); MAX_CHUNKS];
         {

@@ -2,16 +2,21 @@
 //! serial pass's state bit for bit, for any number of chunks and on real threads.
 //!
 //! * The graded firmware patch (2 630 spheres of two species, f32) with the smooth rover
-//!   and with a clumped one: the world's digest after every step of the rest and the
-//!   spin-up (4 ms of hop) is the serial one: 1 and 8 chunks run in order, 2 on threads
-//!   (smooth rover); 3 on threads (clump).
+//!   and with a clumped one: the state after every step of the rest and the spin-up (4 ms
+//!   of hop) is the serial one: 1 and 8 chunks run in order, 2 on threads (smooth rover);
+//!   3 on threads (clump).
 //! * A 300-sphere graded bed in f64 falling onto the floor with a clumped rover on it
 //!   (many new contacts each step): the same for 1, 2, 5 and 64 chunks on threads, in
 //!   fixed-capacity chunk buffers.
-//!
-//! The hop reads nothing but the world, so a hop whose steps are the serial ones is the
-//! serial hop.
+//! * A settled 200-sphere bed under full gravity in a pool of one entry per sphere: the
+//!   same for 3 chunks on threads.
 //! * A failure is the serial failure: an overlap too deep, planted in one chunk.
+//!
+//! "The same" is the digest and the contact pool's peaks after every step. The chunks
+//! enter their contacts in the pool at once when it has room for the new entries beside
+//! the old ones (the graded patch and the falling bed) and in one serial sweep otherwise
+//! (the crowded pool): both paths are checked. The hop reads nothing but the world, so a
+//! hop whose steps are the serial ones is the serial hop.
 
 use std::sync::Mutex;
 
@@ -75,9 +80,21 @@ fn chunks<R: Real>(n: usize) -> Vec<Chunk<Growing<R>>> {
     (0..n).map(|_| Chunk::new(Growing::default())).collect()
 }
 
+/// What must match after a step: the world's digest and the contact pool's peaks (the
+/// most entries in use, the most of one sphere).
+fn state<Rl: Real, const N: usize, const K: usize, const C: usize>(
+    w: &World<Rl, N, K, C>,
+) -> [u64; 3] {
+    [
+        w.digest(),
+        w.contact_pool_peak() as u64,
+        w.one_sphere_contact_peak() as u64,
+    ]
+}
+
 /// Digests after every step of the first 0.02 s of a hop on the graded patch (rest,
 /// torquer on), each step taken by `stepper`.
-fn graded_hop_digests(rover: RoverParams, stepper: &mut impl Stepper<f32>) -> Vec<u64> {
+fn graded_hop_digests(rover: RoverParams, stepper: &mut impl Stepper<f32>) -> Vec<[u64; 3]> {
     let mut w: Box<GradedPatchWorld> = bytemuck::zeroed_box();
     *w = GradedPatchWorld::new();
     let cfg = hop_core::bed::load(&mut *w, GRADED_BED).expect("fixture bed");
@@ -92,7 +109,7 @@ fn graded_hop_digests(rover: RoverParams, stepper: &mut impl Stepper<f32>) -> Ve
         &mut *w,
         &hop,
         mean,
-        &mut |_, world| digests.lock().expect("lock").push(world.digest()),
+        &mut |_, world| digests.lock().expect("lock").push(state(world)),
         stepper,
     )
     .expect("hop runs");
@@ -142,14 +159,17 @@ fn staged_steps_on_the_graded_patch_are_the_serial_steps() {
     }
 }
 
-type Tiny<Rl> = World<Rl, 400, 4, 4096>;
+type Tiny<Rl, const K: usize = 4> = World<Rl, 400, K, 4096>;
 
 /// A 300-sphere graded bed falling from its lattice with a clumped rover on it: the digest
 /// after each of 1 200 steps, each taken by `stepper`.
-fn falling_clump_digests<Rl: Real>(stepper: &mut impl Stepper<Rl>) -> Vec<u64> {
+fn falling_clump_digests<Rl: Real, const K: usize>(
+    stepper: &mut impl Stepper<Rl>,
+    steps: usize,
+) -> Vec<[u64; 3]> {
     let mut p = BedParams::new(300, 0.07, 0.5, 0.2, 7).with_coarse_substrate(2.0, 180);
     p.headroom = 0.01;
-    let mut w: Box<Tiny<Rl>> = bytemuck::zeroed_box();
+    let mut w: Box<Tiny<Rl, K>> = bytemuck::zeroed_box();
     place_lattice(&mut *w, &p).expect("lattice");
     let sand = Material::sand(0.5, 0.2);
     let rover = RoverParams::study(sand).with_shape(RoverShape::Clump { spheres: None });
@@ -165,26 +185,61 @@ fn falling_clump_digests<Rl: Real>(stepper: &mut impl Stepper<Rl>) -> Vec<u64> {
     place_rover_on_bed(&mut *w, body).expect("rover fits");
     w.start_torquer(&TorquerParams::study(1000.0))
         .expect("torquer");
-    (0..1200)
+    (0..steps)
         .map(|_| {
             stepper.step(&mut *w).expect("step");
-            w.digest()
+            state(&*w)
         })
         .collect()
 }
 
 #[test]
 fn staged_steps_of_a_falling_bed_with_a_clump_are_the_serial_steps() {
-    let serial = falling_clump_digests::<f64>(&mut hop_core::world::Serial);
+    let serial = falling_clump_digests::<f64, 4>(&mut hop_core::world::Serial, 1200);
     for n in [1, 2, 5, 64] {
         let mut c: Vec<Chunk<FixedChunk<f64, 1024>>> =
             (0..n).map(|_| Chunk::new(FixedChunk::new())).collect();
-        let staged = falling_clump_digests::<f64>(&mut Staged {
-            exec: &Threads,
-            chunks: &mut c,
-        });
+        let staged = falling_clump_digests::<f64, 4>(
+            &mut Staged {
+                exec: &Threads,
+                chunks: &mut c,
+            },
+            1200,
+        );
         assert_eq!(staged, serial, "{n} chunks");
     }
+}
+
+#[test]
+fn staged_steps_with_a_crowded_pool_are_the_serial_steps() {
+    // A settled 200-sphere bed in a pool of one entry per sphere: more than half of it in
+    // use, so the chunks cannot enter their contacts at once and the serial sweep runs.
+    type Crowded = World<f64, 512, 1, 2048>;
+    let mut p = BedParams::new(200, 0.02, 0.5, 0.1, 1);
+    p.headroom = 0.01;
+    p.settle_energy_ratio = 1e-2;
+    // Relaxed under full gravity: every sphere keeps its contacts.
+    p.gravity = 9.81;
+    let mut bed: Box<Crowded> = bytemuck::zeroed_box();
+    hop_core::bed::build_bed(&mut *bed, &p).expect("bed builds");
+    let run = |stepper: &mut dyn FnMut(&mut Crowded)| {
+        let mut w: Box<Crowded> = bytemuck::zeroed_box();
+        *w = *bed;
+        (0..400)
+            .map(|_| {
+                stepper(&mut w);
+                state(&*w)
+            })
+            .collect::<Vec<_>>()
+    };
+    let serial = run(&mut |w| {
+        w.step().expect("step");
+    });
+    let mut c = chunks::<f64>(3);
+    let staged = run(&mut |w| {
+        w.step_staged(&Threads, &mut c).expect("step");
+    });
+    assert_eq!(staged, serial);
 }
 
 #[test]
