@@ -3,6 +3,7 @@
 
 use core::fmt;
 
+pub use crate::bed::LayoutError;
 pub use crate::material::MaterialError;
 use crate::range::RangeError;
 pub use crate::rover::RoverError;
@@ -16,6 +17,8 @@ pub enum ParamError {
     Material(MaterialError),
     /// The rover, its torquer or its placement ([`crate::rover`]).
     Rover(RoverError),
+    /// A bed's layout ([`crate::bed::BedLayout`]).
+    Layout(LayoutError),
     /// Sphere radius must be finite and > 0.
     Radius,
     /// Radius spread must lie in [0, 0.5).
@@ -38,8 +41,8 @@ pub enum ParamError {
     Threshold,
     /// A NaN or infinite value where a finite one is required.
     NotFinite,
-    /// The coarse-grain factor of a graded bed must be 1, or finite with F · r_min > r_max
-    /// (disjoint species), and the surface layer must leave room for the substrate.
+    /// A world's coarse-grain factor must be 1, or finite with F · r_min > r_max
+    /// (disjoint species).
     CoarseGrain,
     /// A value outside its quantity's physical range ([`crate::range`]): which quantity,
     /// its range and the value.
@@ -49,6 +52,12 @@ pub enum ParamError {
 impl From<MaterialError> for ParamError {
     fn from(e: MaterialError) -> Self {
         ParamError::Material(e)
+    }
+}
+
+impl From<LayoutError> for ParamError {
+    fn from(e: LayoutError) -> Self {
+        ParamError::Layout(e)
     }
 }
 
@@ -82,6 +91,7 @@ impl fmt::Display for ParamError {
             ParamError::OutOfRange(e) => return e.fmt(f),
             ParamError::Material(e) => return e.fmt(f),
             ParamError::Rover(e) => return e.fmt(f),
+            ParamError::Layout(e) => return e.fmt(f),
             ParamError::Radius => "sphere radius must be finite and positive",
             ParamError::RadiusSpread => "radius spread must lie in [0, 0.5)",
             ParamError::TimeStep => "time step must be finite and positive",
@@ -98,7 +108,7 @@ impl fmt::Display for ParamError {
             }
             ParamError::NotFinite => "a parameter is NaN or infinite",
             ParamError::CoarseGrain => {
-                "coarse-grain factor must be 1 or separate the species (F r_min > r_max), with fewer surface spheres than spheres"
+                "coarse-grain factor must be 1 or separate the species (F r_min > r_max)"
             }
         };
         f.write_str(s)

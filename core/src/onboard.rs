@@ -80,7 +80,7 @@
 //! instructions per hop. The sizes of [`PatchWorld`] and [`GradedPatchWorld`] and the
 //! instruction counts are in BENCHMARKS.md.
 
-use crate::bed::{self, BedError, BedParams};
+use crate::bed::{self, BedError, BedParams, Graded};
 use crate::error::SetupError;
 use crate::hop::{HopParams, HopReport, NoHop, run_hop};
 use crate::planner::{
@@ -142,6 +142,12 @@ pub const GRADED_SUBSTRATE_GRAIN: f64 = 3.0;
 pub const GRADED_WIDTH_M: f64 = 0.40;
 /// Width of its fine surface layer, m (centred).
 pub const GRADED_SURFACE_WIDTH_M: f64 = 0.1;
+/// The layout of the graded patch: [`GRADED_SURFACE_SPHERES`] fine spheres
+/// [`GRADED_SURFACE_WIDTH_M`] wide, poured level, on a substrate [`GRADED_SUBSTRATE_GRAIN`]
+/// times coarser.
+pub const GRADED_LAYOUT: Graded = Graded::new(GRADED_SUBSTRATE_GRAIN, GRADED_SURFACE_SPHERES)
+    .plateau(GRADED_SURFACE_WIDTH_M)
+    .poured_level();
 /// Contact pool entries per sphere of [`GradedPatchWorld`] (its pool holds 2 × 2 630
 /// contacts): the graded hops hold ≈ 1 live contact per sphere at most (2 705 at ω 1000,
 /// μ 0.5, seed 1; on the 4 × substrate predecessor 2 029 of 1 990 spheres), though one
@@ -165,7 +171,7 @@ pub type GradedPatchWorld =
 
 /// The graded patch, the patch of the study that agrees with the full bed and fits the
 /// target (docs/PATCH_STUDY.md, "Eight seeds of a 3 × substrate"): **1 220 spheres of the
-/// study's sand in a 0.10 m layer poured level (`BedParams::surface_level`), 17.4 rows
+/// study's sand in a 0.10 m layer poured level ([`GRADED_LAYOUT`]), 17.4 rows
 /// deep, onto 1 410 spheres 3 × larger of similarity-scaled sand (15 full rows of 94), in
 /// the full bed's 0.40 m box**, 9.0 cm of lattice in all, headroom 0.1 m. It fits with
 /// the contact pool of 2 entries per sphere. Its time step is the fine sand's (2.5 ×
@@ -179,14 +185,12 @@ pub type GradedPatchWorld =
 /// # Examples
 /// ```
 /// let p = hop_core::onboard::graded_patch_bed(0.5, 0.2, 1);
-/// assert_eq!((p.count, p.surface_count, p.substrate_grain), (2630, 1220, 3.0));
-/// assert!(p.surface_level);
+/// assert_eq!((p.count, p.layout.surface_count(), p.layout.substrate_grain()), (2630, 1220, 3.0));
+/// assert!(p.layout.is_level());
 /// ```
 pub fn graded_patch_bed(mu: f64, mu_r: f64, seed: u64) -> BedParams {
     let mut p = BedParams::new(GRADED_SPHERES, GRADED_WIDTH_M, mu, mu_r, seed)
-        .with_coarse_substrate(GRADED_SUBSTRATE_GRAIN, GRADED_SURFACE_SPHERES);
-    p.surface_width = GRADED_SURFACE_WIDTH_M;
-    p.surface_level = true;
+        .with_layout(GRADED_LAYOUT.into());
     p.headroom = PATCH_HEADROOM_M;
     p.gravity = PATCH_GRAVITY_M_S2;
     p.relax_time = p.default_relax_time();
@@ -577,8 +581,8 @@ mod tests {
         );
         // 15 whole rows of 94 coarse spheres under 17 rows of 70 fine ones and 30 more (the
         // level fill takes the lowest sites).
-        assert_eq!(p.count - p.surface_count, 15 * 94);
-        assert_eq!(p.surface_count, 17 * 70 + 30);
+        assert_eq!(p.count - p.layout.surface_count(), 15 * 94);
+        assert_eq!(p.layout.surface_count(), 17 * 70 + 30);
         // Static RAM: 78 B per sphere (66 B with its 2 contact-pool entries, 12 B of
         // neighbour list), 4 B per cell, 2 012 B of the rest (992 B of it the clumped
         // rover's layout and wall-contact table, 96 entries): within the study's 224 KiB

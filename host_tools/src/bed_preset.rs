@@ -1,7 +1,7 @@
 //! The sand beds hops run on: named presets and custom patches (sphere count, box width,
-//! coarse-graining factor), written and read as one short string everywhere — on the
-//! command line (`--bed`), in sweep and scenario files (`bed = "…"`), in journals and in
-//! provenance.
+//! coarse-graining factor, layout), written and read as one short string everywhere — on
+//! the command line (`--bed`), in sweep and scenario files (`bed = "…"`), in journals and
+//! in provenance.
 //!
 //! ```text
 //! patch                                 2 400 spheres, 0.16 m (simulate's default)
@@ -12,19 +12,24 @@
 //! spheres=1000,width=0.16,coarse=2.5    a custom patch
 //! spheres=1400,width=0.16,substrate=3,surface=800
 //!                                       a graded patch: 800 fine spheres on top of
-//!                                       600 spheres 3 × larger (BedParams::with_coarse_substrate)
+//!                                       600 spheres 3 × larger (hop_core::bed::Graded)
 //! …,pocket=0.1                          the fine layer 0.1 m wide, centred, as a plateau
+//!                                       (SurfaceSpan::Plateau)
 //! …,pocket=0.1,inlay=1                  … inlaid between substrate shoulders
-//!                                       (BedParams::surface_inlaid)
+//!                                       (SurfaceSpan::Inlaid)
 //! …,level=1                             the fine layer poured onto the settled
-//!                                       substrate to a level top (BedParams::surface_level)
+//!                                       substrate to a level top (Graded::level)
 //! …,slots=6                             the target world's contact pool holds 6
 //!                                       entries per sphere, not 8: a hop whose contacts
-//!                                       need more fails
+//!                                       need more fails (TargetWorld)
 //! ```
+//!
+//! The layout keys (`substrate`, `surface`, `pocket`, `inlay`, `level`) are the flat
+//! fields of [`hop_core::bed::LayoutFields`]; the layout's rules are hop-core's
+//! ([`hop_core::bed::LayoutError`]), applied to the bed the spec makes.
 
 use crate::scenario::BED_GRAVITY;
-use hop_core::bed::BedParams;
+use hop_core::bed::{BedLayout, BedParams, LayoutFields};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::cmp::Ordering;
 use std::fmt;
@@ -32,7 +37,11 @@ use std::hash::{Hash, Hasher};
 use std::str::FromStr;
 
 /// A custom bed: `spheres` spheres of the study's sand with mean radius `coarse` × 0.63 mm
-/// in a box `width` metres wide (host headroom, relaxation scaled to its depth).
+/// in a box `width` metres wide (host headroom, relaxation scaled to its depth), laid out
+/// as `layout`.
+///
+/// Two specs are the same bed when their string forms (`Display`) are the same: the form
+/// names every field, each number in its shortest exact decimal.
 #[derive(Clone, Copy, Debug)]
 pub struct BedSpec {
     /// Number of spheres.
@@ -41,54 +50,77 @@ pub struct BedSpec {
     pub width_m: f64,
     /// Coarse-graining factor: mean radius over the study's 0.63 mm (1 = the study's sand).
     pub coarse_grain: f64,
-    /// Graded bed: radius factor of the coarse substrate under the surface layer (1 = a
-    /// uniform bed).
-    pub substrate_grain: f64,
-    /// Graded bed: spheres of the fine surface layer (0 in a uniform bed).
-    pub surface: u32,
-    /// Graded bed: width of the fine surface layer, m, centred (0 = the whole box).
-    pub pocket_m: f64,
-    /// Graded bed with a pocket: the fine layer is inlaid between substrate shoulders
-    /// rather than lying on the substrate as a plateau.
-    pub inlaid: bool,
-    /// Graded bed: the fine layer is poured to a level top (`BedParams::surface_level`).
-    pub level: bool,
-    /// Contact pool entries per sphere of the firmware world that would hold this bed
-    /// (K of `World<f32, N, K, C>`, whose pool holds N · K contacts); the host runs with
-    /// [`crate::scenario::HOST_CONTACT_SLOTS`] and fails a hop whose contacts needed more than
-    /// K times the bed's spheres (`World::contact_pool_peak`).
-    pub contact_slots: usize,
+    /// Uniform, or a coarse substrate under a fine surface layer.
+    pub layout: BedLayout,
 }
 
-/// The `--bed` help of every command, stated once: the presets and the custom form with
-/// every key [`BedSpec`]'s parser takes.
-pub const BED_HELP: &str = "Sand bed: `patch` (2 400 spheres, 0.16 m), `paper` (the study's 16 081 \
-spheres, 0.40 m), `onboard` (the firmware's patch), `graded` (the firmware's graded patch) or \
-`spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]][,level=1]][,slots=K]` \
-(host_tools/README.md, \"Beds\")";
+/// The firmware world that would hold a bed (not the bed itself).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TargetWorld {
+    /// Contact pool entries per sphere (K of `World<f32, N, K, C>`, whose pool holds N · K
+    /// contacts); the host runs with [`crate::scenario::HOST_CONTACT_SLOTS`] and fails a hop
+    /// whose contacts needed more than K times the bed's spheres
+    /// (`World::contact_pool_peak`).
+    pub contact_slots: usize,
+}
 
 /// Contact pool entries per sphere of a target world unless a bed says otherwise
 /// (`slots=`).
 pub const DEFAULT_TARGET_SLOTS: usize = 8;
 
-impl BedSpec {
-    fn key(&self) -> (u32, u64, u64, u64, u32, u64, bool, bool, usize) {
-        (
-            self.spheres,
-            self.width_m.to_bits(),
-            self.coarse_grain.to_bits(),
-            self.substrate_grain.to_bits(),
-            self.surface,
-            self.pocket_m.to_bits(),
-            self.inlaid,
-            self.level,
-            self.contact_slots,
-        )
-    }
+impl TargetWorld {
+    /// A target world of [`DEFAULT_TARGET_SLOTS`].
+    pub const DEFAULT: TargetWorld = TargetWorld {
+        contact_slots: DEFAULT_TARGET_SLOTS,
+    };
+}
 
+/// The custom form of `--bed`, stated once for the help and the parser's messages.
+macro_rules! custom_form {
+    () => {
+        "spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]][,level=1]][,slots=K]"
+    };
+}
+
+/// The custom form of a bed: every key [`BedSpec`]'s parser takes.
+pub const CUSTOM_FORM: &str = custom_form!();
+
+/// The `--bed` help of every command, stated once: the presets ([`PRESETS`]) and the
+/// custom form ([`CUSTOM_FORM`]).
+pub const BED_HELP: &str = concat!(
+    "Sand bed: `patch` (2 400 spheres, 0.16 m), `paper` (the study's 16 081 spheres, 0.40 m), \
+     `onboard` (the firmware's patch), `graded` (the firmware's graded patch) or `",
+    custom_form!(),
+    "` (host_tools/README.md, \"Beds\")"
+);
+
+/// The named beds, each with its name in the string form.
+pub const PRESETS: [(&str, BedPreset); 4] = [
+    ("patch", BedPreset::Patch),
+    ("paper", BedPreset::Paper),
+    ("onboard", BedPreset::Onboard),
+    ("graded", BedPreset::Graded),
+];
+
+impl BedSpec {
     /// True for a graded bed.
     pub fn is_graded(&self) -> bool {
-        self.substrate_grain != 1.0
+        self.layout.is_graded()
+    }
+
+    /// The bed's parameters for sand of friction `mu`, rolling friction `mu_r`, lattice
+    /// seed `seed` (the host's headroom and gravity not yet set).
+    fn params(&self, mu: f64, mu_r: f64, seed: u64) -> BedParams {
+        let p = BedParams::new(self.spheres, self.width_m, mu, mu_r, seed)
+            .with_coarse_grain(self.coarse_grain);
+        match self.layout {
+            BedLayout::Uniform => p,
+            layout => p.with_layout(layout),
+        }
+    }
+
+    fn key(&self) -> String {
+        self.to_string()
     }
 }
 
@@ -126,8 +158,8 @@ pub enum BedPreset {
     /// The graded patch, exactly as `hop_core::onboard::graded_patch_bed` defines it (the
     /// quick tables' bed).
     Graded,
-    /// Any other patch.
-    Custom(BedSpec),
+    /// Any other patch, and the target world that would hold it.
+    Custom(BedSpec, TargetWorld),
 }
 
 impl BedPreset {
@@ -139,178 +171,134 @@ impl BedPreset {
             BedPreset::Paper => BedParams::paper(mu, mu_r, seed),
             BedPreset::Onboard => return hop_core::onboard::patch_bed(mu, mu_r, seed),
             BedPreset::Graded => return hop_core::onboard::graded_patch_bed(mu, mu_r, seed),
-            BedPreset::Custom(s) => {
-                let p = BedParams::new(s.spheres, s.width_m, mu, mu_r, seed)
-                    .with_coarse_grain(s.coarse_grain);
-                if s.is_graded() {
-                    let mut p = p.with_coarse_substrate(s.substrate_grain, s.surface);
-                    p.surface_width = s.pocket_m;
-                    p.surface_inlaid = s.inlaid;
-                    p.surface_level = s.level;
-                    p.relax_time = p.default_relax_time();
-                    p
-                } else {
-                    p
-                }
-            }
+            BedPreset::Custom(s, _) => s.params(mu, mu_r, seed),
         };
         p.gravity = BED_GRAVITY;
         p.headroom = 0.1;
         p
     }
 
-    /// Sphere count, box width (m) and coarse-graining factor of the bed.
+    /// Sphere count, box width (m), coarse-graining factor and layout of the bed.
     pub fn spec(self) -> BedSpec {
         match self {
-            BedPreset::Custom(s) => s,
+            BedPreset::Custom(s, _) => s,
             other => {
                 let p = other.params(0.5, 0.2, 0);
                 BedSpec {
                     spheres: p.count,
                     width_m: p.width,
                     coarse_grain: p.mean_radius / BedParams::paper(0.5, 0.2, 0).mean_radius,
-                    substrate_grain: p.substrate_grain,
-                    surface: p.surface_count,
-                    pocket_m: p.surface_width,
-                    inlaid: p.surface_inlaid,
-                    level: p.surface_level,
-                    contact_slots: match other {
-                        BedPreset::Graded => hop_core::onboard::GRADED_CONTACT_SLOTS,
-                        BedPreset::Onboard => hop_core::onboard::PATCH_CONTACT_SLOTS,
-                        _ => DEFAULT_TARGET_SLOTS,
-                    },
+                    layout: p.layout,
                 }
             }
         }
+    }
+
+    /// The target world that would hold the bed.
+    pub fn target(self) -> TargetWorld {
+        let contact_slots = match self {
+            BedPreset::Custom(_, t) => return t,
+            BedPreset::Graded => hop_core::onboard::GRADED_CONTACT_SLOTS,
+            BedPreset::Onboard => hop_core::onboard::PATCH_CONTACT_SLOTS,
+            BedPreset::Patch | BedPreset::Paper => DEFAULT_TARGET_SLOTS,
+        };
+        TargetWorld { contact_slots }
+    }
+}
+
+impl fmt::Display for BedSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "spheres={},width={},coarse={}",
+            self.spheres, self.width_m, self.coarse_grain
+        )?;
+        let l = LayoutFields::from(self.layout);
+        let d = LayoutFields::default();
+        if l.substrate_grain != d.substrate_grain {
+            write!(
+                f,
+                ",substrate={},surface={}",
+                l.substrate_grain, l.surface_count
+            )?;
+        }
+        if l.surface_width != d.surface_width {
+            write!(f, ",pocket={}", l.surface_width)?;
+        }
+        if l.surface_inlaid {
+            f.write_str(",inlay=1")?;
+        }
+        if l.surface_level {
+            f.write_str(",level=1")?;
+        }
+        Ok(())
     }
 }
 
 impl fmt::Display for BedPreset {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            BedPreset::Patch => f.write_str("patch"),
-            BedPreset::Paper => f.write_str("paper"),
-            BedPreset::Onboard => f.write_str("onboard"),
-            BedPreset::Graded => f.write_str("graded"),
-            BedPreset::Custom(s) => {
-                write!(
-                    f,
-                    "spheres={},width={},coarse={}",
-                    s.spheres, s.width_m, s.coarse_grain
-                )?;
-                if s.is_graded() {
-                    write!(f, ",substrate={},surface={}", s.substrate_grain, s.surface)?;
-                }
-                if s.pocket_m != 0.0 {
-                    write!(f, ",pocket={}", s.pocket_m)?;
-                }
-                if s.inlaid {
-                    f.write_str(",inlay=1")?;
-                }
-                if s.level {
-                    f.write_str(",level=1")?;
-                }
-                if s.contact_slots != DEFAULT_TARGET_SLOTS {
-                    write!(f, ",slots={}", s.contact_slots)?;
-                }
-                Ok(())
-            }
+        if let Some((name, _)) = PRESETS.iter().find(|(_, b)| b == self) {
+            return f.write_str(name);
         }
+        let BedPreset::Custom(s, t) = self else {
+            return Err(fmt::Error);
+        };
+        s.fmt(f)?;
+        if *t != TargetWorld::DEFAULT {
+            write!(f, ",slots={}", t.contact_slots)?;
+        }
+        Ok(())
     }
 }
 
 impl FromStr for BedPreset {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim() {
-            "patch" => return Ok(BedPreset::Patch),
-            "paper" => return Ok(BedPreset::Paper),
-            "onboard" => return Ok(BedPreset::Onboard),
-            "graded" => return Ok(BedPreset::Graded),
-            _ => {}
+        if let Some((_, b)) = PRESETS.iter().find(|(name, _)| *name == s.trim()) {
+            return Ok(*b);
         }
-        let usage = "known beds: patch, paper, onboard, graded, or \
-                     `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]][,level=1]][,slots=K]`";
+        let names: Vec<&str> = PRESETS.iter().map(|(name, _)| *name).collect();
+        let usage = format!("known beds: {}, or `{CUSTOM_FORM}`", names.join(", "));
         let mut spheres = None;
         let mut width = None;
         let mut coarse = 1.0;
-        let mut substrate = None;
-        let mut surface = None;
-        let mut pocket = 0.0;
-        let mut inlaid = false;
-        let mut level = false;
-        let mut contact_slots = DEFAULT_TARGET_SLOTS;
+        let mut layout = LayoutFields::default();
+        let mut target = TargetWorld::DEFAULT;
         for part in s.split(',') {
             let (k, v) = part
                 .split_once('=')
                 .ok_or_else(|| format!("unknown bed `{s}` ({usage})"))?;
+            let v = v.trim();
             let bad = |what: &str| format!("bed `{s}`: {k} must be {what}");
+            let whole = || v.parse::<u32>().map_err(|_| bad("a whole number"));
+            let number = || v.parse::<f64>().map_err(|_| bad("a number"));
+            let positive = || match number()? {
+                x if x.is_finite() && x > 0.0 => Ok(x),
+                _ => Err(bad("positive")),
+            };
+            let flag = || match v {
+                "1" => Ok(true),
+                "0" => Ok(false),
+                _ => Err(bad("0 or 1")),
+            };
             match k.trim() {
-                "spheres" => {
-                    let n: u32 = v.trim().parse().map_err(|_| bad("a whole number"))?;
-                    if n == 0 {
-                        return Err(bad("at least 1"));
-                    }
-                    spheres = Some(n);
-                }
-                "width" => {
-                    let w: f64 = v.trim().parse().map_err(|_| bad("a number (m)"))?;
-                    if !(w.is_finite() && w > 0.0) {
-                        return Err(bad("positive (m)"));
-                    }
-                    width = Some(w);
-                }
-                "coarse" => {
-                    let c: f64 = v.trim().parse().map_err(|_| bad("a number"))?;
-                    if !(c.is_finite() && c > 0.0) {
-                        return Err(bad("positive"));
-                    }
-                    coarse = c;
-                }
-                "substrate" => {
-                    let c: f64 = v.trim().parse().map_err(|_| bad("a number"))?;
-                    if !(c.is_finite() && c > 1.0) {
-                        return Err(bad("above 1"));
-                    }
-                    substrate = Some(c);
-                }
-                "surface" => {
-                    let n: u32 = v.trim().parse().map_err(|_| bad("a whole number"))?;
-                    if n == 0 {
-                        return Err(bad("at least 1"));
-                    }
-                    surface = Some(n);
-                }
-                "pocket" => {
-                    let w: f64 = v.trim().parse().map_err(|_| bad("a number (m)"))?;
-                    if !(w.is_finite() && w > 0.0) {
-                        return Err(bad("positive (m)"));
-                    }
-                    pocket = w;
-                }
-                "inlay" => {
-                    inlaid = match v.trim() {
-                        "1" => true,
-                        "0" => false,
-                        _ => return Err(bad("0 or 1")),
-                    };
-                }
-                "level" => {
-                    level = match v.trim() {
-                        "1" => true,
-                        "0" => false,
-                        _ => return Err(bad("0 or 1")),
-                    };
-                }
+                "spheres" => match whole()? {
+                    0 => return Err(bad("at least 1")),
+                    n => spheres = Some(n),
+                },
+                "width" => width = Some(positive()?),
+                "coarse" => coarse = positive()?,
+                "substrate" => layout.substrate_grain = number()?,
+                "surface" => layout.surface_count = whole()?,
+                "pocket" => layout.surface_width = number()?,
+                "inlay" => layout.surface_inlaid = flag()?,
+                "level" => layout.surface_level = flag()?,
                 "slots" => {
-                    let k: usize = v.trim().parse().map_err(|_| bad("a whole number"))?;
-                    if !(1..=crate::scenario::HOST_CONTACT_SLOTS).contains(&k) {
-                        return Err(bad(&format!(
-                            "1 to {} (the host world's slots)",
-                            crate::scenario::HOST_CONTACT_SLOTS
-                        )));
-                    }
-                    contact_slots = k;
+                    let host = crate::scenario::HOST_CONTACT_SLOTS;
+                    target.contact_slots = match v.parse::<usize>() {
+                        Ok(k) if (1..=host).contains(&k) => k,
+                        _ => return Err(bad(&format!("1 to {host} (the host world's slots)"))),
+                    };
                 }
                 other => return Err(format!("bed `{s}`: unknown key `{other}` ({usage})")),
             }
@@ -320,46 +308,18 @@ impl FromStr for BedPreset {
                 "bed `{s}`: a custom bed needs spheres= and width= ({usage})"
             ));
         };
-        if inlaid && pocket == 0.0 {
-            return Err(format!(
-                "bed `{s}`: inlay=1 needs pocket= (a fine layer narrower than the box)"
-            ));
-        }
-        if level && substrate.is_none() {
-            return Err(format!(
-                "bed `{s}`: level=1 needs a graded bed (substrate= and surface=)"
-            ));
-        }
-        let (substrate_grain, surface) = match (substrate, surface) {
-            (None, None) if pocket != 0.0 => {
-                return Err(format!(
-                    "bed `{s}`: pocket= needs a graded bed (substrate= and surface=)"
-                ));
-            }
-            (None, None) => (1.0, 0),
-            (Some(f), Some(n)) if n < spheres => (f, n),
-            (Some(_), Some(_)) => {
-                return Err(format!(
-                    "bed `{s}`: surface= must be fewer than spheres= (the rest is the substrate)"
-                ));
-            }
-            _ => {
-                return Err(format!(
-                    "bed `{s}`: a graded bed needs both substrate= and surface= ({usage})"
-                ));
-            }
-        };
-        Ok(BedPreset::Custom(BedSpec {
+        let layout_error = |e| format!("bed `{s}`: {e} ({usage})");
+        let spec = BedSpec {
             spheres,
             width_m,
             coarse_grain: coarse,
-            substrate_grain,
-            surface,
-            pocket_m: pocket,
-            inlaid,
-            level,
-            contact_slots,
-        }))
+            layout: BedLayout::from_fields(layout).map_err(layout_error)?,
+        };
+        let p = spec.params(0.5, 0.2, 0);
+        p.layout
+            .check(p.count, p.width, p.radius_spread)
+            .map_err(layout_error)?;
+        Ok(BedPreset::Custom(spec, target))
     }
 }
 
@@ -414,20 +374,37 @@ mod tests {
             ("spheres=10,width=-1", "positive"),
             ("spheres=10,width=0.1,coarse=nan", "positive"),
             ("spheres=10,width=0.1,depth=3", "unknown key"),
-            ("spheres=10,width=0.1,substrate=3", "needs both"),
-            ("spheres=10,width=0.1,surface=3", "needs both"),
-            ("spheres=10,width=0.1,substrate=1,surface=3", "above 1"),
-            ("spheres=10,width=0.1,substrate=3,surface=10", "fewer than"),
+            (
+                "spheres=10,width=0.1,substrate=3",
+                "surface layer must hold at least 1 sphere",
+            ),
+            ("spheres=10,width=0.1,surface=3", "needs a graded bed"),
+            (
+                "spheres=10,width=0.1,substrate=1,surface=3",
+                "needs a graded bed",
+            ),
+            (
+                "spheres=10,width=0.1,substrate=1.1,surface=3",
+                "separate the species",
+            ),
+            (
+                "spheres=10,width=0.1,substrate=3,surface=10",
+                "fewer than the bed",
+            ),
             ("spheres=10,width=0.1,pocket=0.05", "needs a graded bed"),
             (
+                "spheres=10,width=0.1,substrate=3,surface=5,pocket=0.1",
+                "below the box's",
+            ),
+            (
                 "spheres=10,width=0.1,substrate=3,surface=5,inlay=1",
-                "needs pocket=",
+                "needs a width below the box's (a pocket)",
             ),
             (
                 "spheres=10,width=0.1,substrate=3,surface=5,pocket=0.05,inlay=yes",
                 "0 or 1",
             ),
-            ("spheres=10,width=0.1,level=1", "level=1 needs a graded bed"),
+            ("spheres=10,width=0.1,level=1", "needs a graded bed"),
             ("spheres=10,width=0.1,slots=0", "1 to 8"),
             ("spheres=10,width=0.1,slots=9", "1 to 8"),
         ] {
@@ -450,13 +427,16 @@ mod tests {
         }
         let s = BedPreset::Graded.spec();
         assert_eq!(
-            (s.spheres, s.surface, s.substrate_grain, s.pocket_m),
-            (2630, 1220, 3.0, 0.1)
+            (s.spheres, s.layout),
+            (2630, hop_core::onboard::GRADED_LAYOUT.into())
         );
-        assert!(s.level && !s.inlaid);
-        assert_eq!(s.contact_slots, hop_core::onboard::GRADED_CONTACT_SLOTS);
+        assert_eq!(custom.spec(), s);
         assert_eq!(
-            BedPreset::Onboard.spec().contact_slots,
+            BedPreset::Graded.target().contact_slots,
+            hop_core::onboard::GRADED_CONTACT_SLOTS
+        );
+        assert_eq!(
+            BedPreset::Onboard.target().contact_slots,
             hop_core::onboard::PATCH_CONTACT_SLOTS
         );
     }
@@ -476,5 +456,60 @@ mod tests {
             BedPreset::Onboard.spec().spheres,
             hop_core::onboard::PATCH_SPHERES
         );
+    }
+
+    /// The serialized parameters of the presets and of custom beds of each layout, as
+    /// the bed cache's file names and the sweeps' hashes were made from them.
+    #[test]
+    fn the_serialized_parameters_keep_their_form() {
+        for (bed, json) in [
+            (
+                "patch",
+                r#"{"count":2400,"width":0.16,"mean_radius":0.00063,"radius_spread":0.1,"sand":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"wall":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"damping":"Seed","time_step":{"RayleighFraction":0.15},"headroom":0.1,"seed":0,"prep_gravity":9.81,"gravity":0.0001,"settle_energy_ratio":0.0001,"min_settle_time":0.02,"max_settle_time":2.0,"relax_time":0.26012448}"#,
+            ),
+            (
+                "paper",
+                r#"{"count":16081,"width":0.4,"mean_radius":0.00063,"radius_spread":0.1,"sand":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"wall":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"damping":"Seed","time_step":{"RayleighFraction":0.15},"headroom":0.1,"seed":0,"prep_gravity":9.81,"gravity":0.0001,"settle_energy_ratio":0.0001,"min_settle_time":0.02,"max_settle_time":2.0,"relax_time":0.66727584}"#,
+            ),
+            (
+                "onboard",
+                r#"{"count":1030,"width":0.16,"mean_radius":0.001575,"radius_spread":0.1,"sand":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"wall":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"damping":"Seed","time_step":{"RayleighFraction":0.15},"headroom":0.1,"seed":0,"prep_gravity":9.81,"gravity":0.0001,"settle_energy_ratio":0.0001,"min_settle_time":0.02,"max_settle_time":2.0,"relax_time":0.6785856000000001}"#,
+            ),
+            (
+                "graded",
+                r#"{"count":2630,"width":0.4,"mean_radius":0.00063,"radius_spread":0.1,"sand":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"wall":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"damping":"Seed","time_step":{"RayleighFraction":0.15},"headroom":0.1,"seed":0,"prep_gravity":9.81,"gravity":0.0001,"settle_energy_ratio":0.0001,"min_settle_time":0.02,"max_settle_time":2.0,"relax_time":0.7238246400000001,"substrate_grain":3.0,"surface_count":1220,"surface_width":0.1,"surface_level":true}"#,
+            ),
+            (
+                "spheres=1000,width=0.16,coarse=2.5",
+                r#"{"count":1000,"width":0.16,"mean_radius":0.001575,"radius_spread":0.1,"sand":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"wall":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"damping":"Seed","time_step":{"RayleighFraction":0.15},"headroom":0.1,"seed":0,"prep_gravity":9.81,"gravity":0.0001,"settle_energy_ratio":0.0001,"min_settle_time":0.02,"max_settle_time":2.0,"relax_time":0.6785856000000001}"#,
+            ),
+            (
+                "spheres=1461,width=0.26,coarse=1,substrate=4,surface=840,pocket=0.1,inlay=1",
+                r#"{"count":1461,"width":0.26,"mean_radius":0.00063,"radius_spread":0.1,"sand":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"wall":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"damping":"Seed","time_step":{"RayleighFraction":0.15},"headroom":0.1,"seed":0,"prep_gravity":9.81,"gravity":0.0001,"settle_energy_ratio":0.0001,"min_settle_time":0.02,"max_settle_time":2.0,"relax_time":0.7351344,"substrate_grain":4.0,"surface_count":840,"surface_width":0.1,"surface_inlaid":true}"#,
+            ),
+            (
+                "spheres=1680,width=0.4,coarse=1,substrate=4,surface=840,pocket=0.1,inlay=1,level=1,slots=6",
+                r#"{"count":1680,"width":0.4,"mean_radius":0.00063,"radius_spread":0.1,"sand":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"wall":{"young":50000000.0,"poisson":0.2,"density":2650.0,"restitution":0.5,"friction":0.5,"rolling_friction":0.2},"damping":"Seed","time_step":{"RayleighFraction":0.15},"headroom":0.1,"seed":0,"prep_gravity":9.81,"gravity":0.0001,"settle_energy_ratio":0.0001,"min_settle_time":0.02,"max_settle_time":2.0,"relax_time":0.5994172799999999,"substrate_grain":4.0,"surface_count":840,"surface_width":0.1,"surface_inlaid":true,"surface_level":true}"#,
+            ),
+        ] {
+            let p = bed.parse::<BedPreset>().unwrap().params(0.5, 0.2, 0);
+            assert_eq!(serde_json::to_string(&p).unwrap(), json, "{bed}");
+            assert_eq!(serde_json::from_str::<BedParams>(json).unwrap(), p, "{bed}");
+        }
+    }
+
+    #[test]
+    fn the_help_names_every_preset_and_the_custom_form() {
+        for (name, _) in PRESETS {
+            assert!(BED_HELP.contains(&format!("`{name}` (")), "{name}");
+        }
+        assert!(BED_HELP.contains(&format!("`{CUSTOM_FORM}`")));
+        // Every key of the custom form is parsed.
+        let all = "spheres=1680,width=0.4,coarse=1,substrate=4,surface=840,pocket=0.1,inlay=1,level=1,slots=6";
+        for part in all.split(',') {
+            let (key, _) = part.split_once('=').unwrap();
+            assert!(CUSTOM_FORM.contains(&format!("{key}=")), "{key}");
+        }
+        assert_eq!(all.parse::<BedPreset>().unwrap().to_string(), all);
     }
 }

@@ -211,8 +211,7 @@ pub fn make_evaluator(
 /// Entries of the contact pool of the target world that would hold `bed`: its `slots=`
 /// per sphere of the bed.
 pub fn target_pool(bed: crate::bed_preset::BedPreset) -> usize {
-    let spec = bed.spec();
-    spec.contact_slots * spec.spheres as usize
+    bed.target().contact_slots * bed.spec().spheres as usize
 }
 
 /// Why a hop whose contacts needed `pool_peak` pool entries (`World::contact_pool_peak`)
@@ -223,7 +222,7 @@ pub fn pool_overflow(pool_peak: usize, bed: crate::bed_preset::BedPreset) -> Opt
         format!(
             "the contacts needed {pool_peak} pool entries; the target world holds {holds} ({} \
              per sphere)",
-            bed.spec().contact_slots
+            bed.target().contact_slots
         )
     })
 }

@@ -384,6 +384,7 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bed::tests::graded;
     use crate::bed::{BedParams, place_lattice};
     use crate::contact::tangential::TangentialModel;
 
@@ -435,5 +436,44 @@ mod tests {
             let n = save(&w, &loaded, &mut again).unwrap();
             assert_eq!(&again[..n], &bytes[..]);
         }
+    }
+
+    #[test]
+    fn a_bed_saved_in_f64_loads_into_an_f32_world_rounded() {
+        let p = graded();
+        let mut w = W::new();
+        place_lattice(&mut w, &p).unwrap();
+        for _ in 0..40_000 {
+            w.step().unwrap();
+        }
+        assert!(w.contact_count() > 100, "{} contacts", w.contact_count());
+        let cfg = p.world_config().unwrap();
+        let mut buf = [0u8; 64 * 1024];
+        let n = save(&w, &cfg, &mut buf).unwrap();
+        let mut v = World::<f32, 400, 6, 4096>::new();
+        assert_eq!(
+            load_converted::<f64, _, 400, 6, 4096>(&mut v, &buf[..n]),
+            Ok(cfg)
+        );
+        let (a, b) = (&w.grains(), &v.grains());
+        assert_eq!((a.len(), v.steps()), (b.len(), w.steps()));
+        for i in 0..a.len() {
+            assert_eq!(b.pos[i].x, a.pos[i].x as f32);
+            assert_eq!(b.vel[i].y, a.vel[i].y as f32);
+            assert_eq!(b.radius[i], a.radius[i] as f32);
+            for (s, t) in w.contacts_of(i).zip(v.contacts_of(i)) {
+                assert_eq!(s.partner, t.partner);
+                let h = s.history.tangential.spring as f32;
+                assert_eq!(t.history.tangential.spring, h);
+            }
+        }
+        assert_eq!(v.contact_count(), w.contact_count());
+        // The bytes of one precision are refused as the other's.
+        let mut u = World::<f32, 400, 6, 4096>::new();
+        assert_eq!(load(&mut u, &buf[..n]), Err(BedError::Decode));
+        // The loaded contacts fill the pool's first entries, one sphere after another
+        // (a pool too small for them is refused: contact::store's tests).
+        assert_eq!(v.contact_pool_peak(), v.contact_count());
+        assert!(v.one_sphere_contact_peak() > 1);
     }
 }

@@ -29,9 +29,8 @@ pub struct Args {
     /// override it.
     #[arg(long, value_name = "FILE.toml")]
     pub study: Option<PathBuf>,
-    /// Candidate beds (repeat): `patch`, `onboard`, `graded` or
-    /// `spheres=N,width=M[,coarse=F][,substrate=F,surface=S[,pocket=W[,inlay=1]]]` (see
-    /// host_tools/README.md).
+    /// Candidate beds (repeat), each a bed as `--bed` takes it: a preset or a custom patch
+    /// (host_tools/README.md, "Beds").
     #[arg(long = "candidate", value_name = "BED")]
     pub candidates: Vec<String>,
     /// Reference bed [default: paper].

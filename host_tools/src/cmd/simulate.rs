@@ -457,7 +457,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             world.contact_pool_peak(),
             s.bed,
             crate::evaluator::target_pool(s.bed),
-            s.bed.spec().contact_slots
+            s.bed.target().contact_slots
         );
     }
     crate::outfile::write_file(

@@ -15,10 +15,10 @@ pub(crate) fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figu
         groups
             .entry((
                 f.coarse_grain.to_bits(),
-                f.substrate_grain.to_bits(),
+                f.layout.substrate_grain().to_bits(),
                 f.width_m.to_bits(),
-                f.surface_inlaid,
-                f.surface_level,
+                f.layout.is_inlaid(),
+                f.layout.is_level(),
             ))
             .or_default()
             .push(r);
@@ -36,31 +36,31 @@ pub(crate) fn figure(rows: &[Comparison], c: &Criteria, reference: &str) -> Figu
         // graded beds of different fine layers are separate designs, not a curve.
         let joined = g
             .iter()
-            .all(|r| r.footprint.surface_spheres == f.surface_spheres);
+            .all(|r| r.footprint.layout.surface_count() == f.layout.surface_count());
         let color = DATA_COLORS[i % DATA_COLORS.len()];
         // Each point says which bed it is: spheres (fine ones) and seeds.
         let notes: Vec<(usize, String)> = g
             .iter()
             .enumerate()
             .map(|(k, r)| {
-                let fine = match r.footprint.surface_spheres {
+                let fine = match r.footprint.layout.surface_count() {
                     0 => String::new(),
                     s => format!("/{s}"),
                 };
                 (k, format!("{}{fine}, {}s", r.footprint.spheres, r.seeds))
             })
             .collect();
-        let label = if f.substrate_grain > 1.0 {
+        let label = if f.layout.substrate_grain() > 1.0 {
             format!(
                 "{}× sand {} {}× substrate, {} m box",
                 f.coarse_grain,
-                match (f.surface_inlaid, f.surface_level) {
+                match (f.layout.is_inlaid(), f.layout.is_level()) {
                     (true, true) => "poured level, inlaid in",
                     (true, false) => "inlaid in",
                     (false, true) => "poured level on",
                     (false, false) => "on",
                 },
-                f.substrate_grain,
+                f.layout.substrate_grain(),
                 f.width_m
             )
         } else {

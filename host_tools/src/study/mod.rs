@@ -15,6 +15,7 @@ use crate::bed_preset::BedPreset;
 use crate::sweep::SweepParams;
 use crate::table_file::SweepTable;
 use hop_core::World;
+use hop_core::bed::BedLayout;
 use serde::Serialize;
 use std::mem::size_of;
 
@@ -56,14 +57,13 @@ pub struct BedFootprint {
     pub width_m: f64,
     /// Coarse-graining factor (mean radius / 0.63 mm).
     pub coarse_grain: f64,
-    /// Radius factor of a graded bed's substrate (1 in a uniform bed).
-    pub substrate_grain: f64,
-    /// Spheres of a graded bed's fine surface layer (0 in a uniform bed).
-    pub surface_spheres: u32,
-    /// A graded bed's fine layer is inlaid between substrate shoulders (`inlay=1`).
-    pub surface_inlaid: bool,
-    /// A graded bed's fine layer is poured level onto the substrate (`level=1`).
-    pub surface_level: bool,
+    /// Uniform, or a coarse substrate under a fine surface layer: written as the radius
+    /// factor of a graded bed's substrate (`substrate_grain`, 1 in a uniform bed), the
+    /// spheres of its fine surface layer (`surface_spheres`, 0 in a uniform bed), and
+    /// whether that layer is inlaid between substrate shoulders (`surface_inlaid`,
+    /// `inlay=1`) or poured level onto the substrate (`surface_level`, `level=1`).
+    #[serde(flatten, serialize_with = "footprint_layout")]
+    pub layout: BedLayout,
     /// Mean sphere radius, m.
     pub mean_radius_m: f64,
     /// Depth of the initial square lattice, m (the settled bed is ≈ 0.77 × as deep).
@@ -76,6 +76,24 @@ pub struct BedFootprint {
     pub target_world_bytes: usize,
 }
 
+/// The layout fields of a [`BedFootprint`].
+fn footprint_layout<S: serde::Serializer>(l: &BedLayout, s: S) -> Result<S::Ok, S::Error> {
+    #[derive(Serialize)]
+    struct Fields {
+        substrate_grain: f64,
+        surface_spheres: u32,
+        surface_inlaid: bool,
+        surface_level: bool,
+    }
+    Fields {
+        substrate_grain: l.substrate_grain(),
+        surface_spheres: l.surface_count(),
+        surface_inlaid: l.is_inlaid(),
+        surface_level: l.is_level(),
+    }
+    .serialize(s)
+}
+
 /// The footprint of `bed` (its geometry does not depend on μ, μ_r or the seed).
 pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
     let p = bed.params(0.5, 0.2, 0);
@@ -83,20 +101,17 @@ pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
         .world_config()
         .map_err(|e| anyhow::anyhow!("bed {bed}: {e}"))?;
     let cells = cfg.grid_cells();
-    let spec = bed.spec();
+    let (spec, target) = (bed.spec(), bed.target());
     Ok(BedFootprint {
         spheres: p.count,
         width_m: p.width,
         coarse_grain: spec.coarse_grain,
-        substrate_grain: spec.substrate_grain,
-        surface_spheres: spec.surface,
-        surface_inlaid: spec.inlaid,
-        surface_level: spec.level,
+        layout: spec.layout,
         mean_radius_m: p.mean_radius,
         lattice_depth_m: cfg.height - p.headroom,
         cells,
-        contact_slots: spec.contact_slots,
-        target_world_bytes: target_world_bytes(p.count as usize, spec.contact_slots, cells),
+        contact_slots: target.contact_slots,
+        target_world_bytes: target_world_bytes(p.count as usize, target.contact_slots, cells),
     })
 }
 

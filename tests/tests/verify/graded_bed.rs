@@ -24,10 +24,13 @@
 //!   surface does not copy the substrate's waves, which a block of equal rows does: over
 //!   the middle of a wall-to-wall layer the column tops spread over at most 3 fine
 //!   diameters (the full 16 081-sphere bed: 2.4) and under 0.6 × the block's.
-//! * **Bad parameters** give `ParamError::CoarseGrain`.
+//! * **Bad layouts** give `ParamError::Layout`, the rule they break named.
 
 use hop_core::World;
-use hop_core::bed::{BedParams, GRADED_BED_FORMAT_VERSION, build_bed, load, save, surface_relief};
+use hop_core::bed::{
+    BedLayout, BedParams, GRADED_BED_FORMAT_VERSION, Graded, LayoutError, LayoutFields, build_bed,
+    load, save, surface_relief,
+};
 use hop_core::contact::damping::DampingModel;
 use hop_core::error::{ParamError, SetupError};
 use hop_core::material::Material;
@@ -149,7 +152,7 @@ fn graded_bed() -> BedParams {
     // 60 mm box: 10 full rows of a 3 × substrate (14 columns, 140 spheres), and on them
     // a 30 mm wide layer of 6 rows of 21 fine spheres.
     let mut p = BedParams::new(266, 0.06, 0.5, 0.2, 7).with_coarse_substrate(3.0, 126);
-    p.surface_width = 0.03;
+    p.layout = Graded::new(3.0, 126).plateau(0.03).into();
     p.headroom = 0.01;
     p.relax_time = p.default_relax_time();
     p
@@ -262,7 +265,7 @@ fn an_inlaid_layer_settles_level_with_its_shoulders() {
     // shoulders (3 columns × 2 rows each side) beside the 30 mm pocket.
     let mut p = graded_bed();
     p.count += 12;
-    p.surface_inlaid = true;
+    p.layout = Graded::new(3.0, 126).inlaid(0.03).into();
     let mut w: Box<Bed> = bytemuck::zeroed_box();
     let rep = build_bed(&mut *w, &p).expect("inlaid bed settles");
     let g = &w.grains();
@@ -307,11 +310,13 @@ fn a_level_filled_layer_does_not_copy_the_substrates_waves() {
     // either lowered onto it as a block of equal rows or poured onto it to a level top.
     let relief_over_middle = |level: bool| {
         let mut p = graded_bed();
-        p.surface_width = 0.0;
-        p.surface_count = 282;
+        p.layout = Graded {
+            level,
+            ..Graded::new(3.0, 282)
+        }
+        .into();
         p.count = 140 + 282;
         p.relax_time = p.default_relax_time();
-        p.surface_level = level;
         let mut w: Box<Bed> = bytemuck::zeroed_box();
         let rep = build_bed(&mut *w, &p).expect("bed settles");
         assert_eq!(rep.stats.spheres, 422, "no sphere lost");
@@ -329,7 +334,7 @@ fn a_level_filled_layer_does_not_copy_the_substrates_waves() {
     let (block, level) = (relief_over_middle(false), relief_over_middle(true));
     // The settled substrate's top waves by several mm here (coarse spheres 3.8 mm). A block of
     // equal rows settles into it and copies it (measured: 6.03 mm over the middle 40 mm);
-    // poured level (one lattice pitch before settling, `bed.rs` unit test), the top is as
+    // poured level (one lattice pitch before settling, `bed::settle` unit test), the top is as
     // rough as a uniform bed's (measured 3.08 mm; the 16 081-sphere bed 3.0 mm = 2.4 fine
     // diameters over 40 columns): at most 3 fine diameters, and under 0.6 × the block's.
     let d = 2.0 * 6.3e-4;
@@ -340,26 +345,62 @@ fn a_level_filled_layer_does_not_copy_the_substrates_waves() {
 #[test]
 fn bad_graded_parameters_are_refused() {
     let base = BedParams::new(100, 0.04, 0.5, 0.2, 0);
-    let mut pocket_too_wide = base.with_coarse_substrate(3.0, 50);
-    pocket_too_wide.surface_width = 0.04;
-    let mut pocket_without_grading = base;
-    pocket_without_grading.surface_width = 0.02;
-    let mut surface_without_grading = base;
-    surface_without_grading.surface_count = 10;
-    for (label, p) in [
+    for (label, p, rule) in [
         // 1.2 < (1 + 0.1) / (1 − 0.1): the species' radius ranges would overlap.
-        ("overlapping species", base.with_coarse_substrate(1.2, 50)),
-        ("no substrate", base.with_coarse_substrate(3.0, 100)),
-        ("no surface", base.with_coarse_substrate(3.0, 0)),
-        ("NaN factor", base.with_coarse_substrate(f64::NAN, 50)),
-        ("pocket as wide as the box", pocket_too_wide),
-        ("pocket in a uniform bed", pocket_without_grading),
-        ("surface count in a uniform bed", surface_without_grading),
+        (
+            "overlapping species",
+            base.with_coarse_substrate(1.2, 50),
+            LayoutError::SubstrateGrain,
+        ),
+        (
+            "NaN factor",
+            base.with_coarse_substrate(f64::NAN, 50),
+            LayoutError::SubstrateGrain,
+        ),
+        (
+            "no substrate",
+            base.with_coarse_substrate(3.0, 100),
+            LayoutError::SurfaceCount,
+        ),
+        (
+            "no surface",
+            base.with_coarse_substrate(3.0, 0),
+            LayoutError::SurfaceCount,
+        ),
+        (
+            "pocket as wide as the box",
+            base.with_layout(Graded::new(3.0, 50).plateau(0.04).into()),
+            LayoutError::SurfaceWidth,
+        ),
     ] {
         assert_eq!(
             p.world_config(),
-            Err(ParamError::CoarseGrain),
+            Err(ParamError::Layout(rule)),
             "{label}: {p:?}"
+        );
+    }
+    // A uniform bed's flat form holds no surface layer.
+    let uniform = LayoutFields::default();
+    for (label, f) in [
+        (
+            "pocket in a uniform bed",
+            LayoutFields {
+                surface_width: 0.02,
+                ..uniform
+            },
+        ),
+        (
+            "surface count in a uniform bed",
+            LayoutFields {
+                surface_count: 10,
+                ..uniform
+            },
+        ),
+    ] {
+        assert_eq!(
+            BedLayout::from_fields(f),
+            Err(LayoutError::UniformSurface),
+            "{label}"
         );
     }
 }
