@@ -111,12 +111,9 @@ impl BedSpec {
     /// The bed's parameters for sand of friction `mu`, rolling friction `mu_r`, lattice
     /// seed `seed` (the host's headroom and gravity not yet set).
     fn params(&self, mu: f64, mu_r: f64, seed: u64) -> BedParams {
-        let p = BedParams::new(self.spheres, self.width_m, mu, mu_r, seed)
-            .with_coarse_grain(self.coarse_grain);
-        match self.layout {
-            BedLayout::Uniform => p,
-            layout => p.with_layout(layout),
-        }
+        BedParams::new(self.spheres, self.width_m, mu, mu_r, seed)
+            .with_coarse_grain(self.coarse_grain)
+            .with_layout(self.layout)
     }
 
     fn key(&self) -> String {
@@ -237,11 +234,9 @@ impl fmt::Display for BedSpec {
 
 impl fmt::Display for BedPreset {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if let Some((name, _)) = PRESETS.iter().find(|(_, b)| b == self) {
-            return f.write_str(name);
-        }
         let BedPreset::Custom(s, t) = self else {
-            return Err(fmt::Error);
+            let (name, _) = PRESETS.iter().find(|(_, b)| b == self).ok_or(fmt::Error)?;
+            return f.write_str(name);
         };
         s.fmt(f)?;
         if *t != TargetWorld::DEFAULT {

@@ -17,7 +17,6 @@ use crate::contact::damping::DampingModel;
 use crate::contact::rolling::RollingState;
 use crate::contact::tangential::TangentialState;
 use crate::contact::{ContactEntry, ContactHistory, Partner};
-use crate::error::{Capacity, CapacityError, SetupError};
 use crate::material::{LawChoice, Material};
 use crate::math::{Real, Vec2, lit};
 use crate::world::{TimeStep, World, WorldConfig};
@@ -317,13 +316,7 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
         }
         _ => return Err(BedError::Decode),
     };
-    if h.count as usize > N {
-        return Err(SetupError::Capacity(CapacityError {
-            what: Capacity::Particles,
-            limit: N as u32,
-        })
-        .into());
-    }
+    super::lattice::fits_capacity::<N>(h.count as usize)?;
     world.configure(&config)?;
     world.set_gravity(lit(h.gravity))?;
     for i in 0..h.count as usize {

@@ -260,13 +260,7 @@ pub fn place_lattice<R: Real, const N: usize, const K: usize, const C: usize>(
 ) -> Result<(), BedError> {
     let cfg = params.world_config()?;
     let l = params.lattice()?;
-    if params.count as usize > N {
-        return Err(SetupError::Capacity(CapacityError {
-            what: Capacity::Particles,
-            limit: N as u32,
-        })
-        .into());
-    }
+    fits_capacity::<N>(params.count as usize)?;
     world.configure(&cfg)?;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
     // The fine surface layer first: contact histories live with the lower index, so the
@@ -278,6 +272,18 @@ pub fn place_lattice<R: Real, const N: usize, const K: usize, const C: usize>(
     }
     for side in l.shoulders.iter().flatten() {
         place_layer(world, side, params.radius_spread, &mut rng)?;
+    }
+    Ok(())
+}
+
+/// [`Capacity::Particles`] unless `count` spheres fit a world of capacity `N`.
+pub(super) fn fits_capacity<const N: usize>(count: usize) -> Result<(), BedError> {
+    if count > N {
+        return Err(SetupError::Capacity(CapacityError {
+            what: Capacity::Particles,
+            limit: N as u32,
+        })
+        .into());
     }
     Ok(())
 }
