@@ -19,7 +19,7 @@ use std::process::ExitCode;
 /// Arguments of `simulate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A TOML scenario file (keys: mu, mu_r, omega, g, bed, ground, seed, max_time, rest_time, tangential, rolling_damping, rover, release); flags override it.
+    /// A TOML scenario file (keys: mu, mu_r, omega, g, bed, ground, seed, max_time, rest_time, tangential, rolling_damping, rover, release, hop_time_step); flags override it.
     #[arg(long, value_name = "FILE.toml")]
     pub scenario: Option<PathBuf>,
     /// Sand friction μ (sand–sand and sand–rover) [default: 0.5].
@@ -67,6 +67,10 @@ pub struct Args {
     /// [default: horizon].
     #[arg(long, value_name = "RULE")]
     pub release: Option<String>,
+    /// The hop's own time step as a fraction of the Rayleigh time (the bed keeps its own;
+    /// DESIGN §2.3) [default: the bed's, 0.15].
+    #[arg(long, value_name = "FRACTION")]
+    pub hop_time_step: Option<f64>,
     /// Threads for the hop's force evaluation (the same hop, bit for bit, for any number;
     /// the bed is prepared on one).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=64))]
@@ -105,6 +109,9 @@ pub struct Scenario {
     /// The release rule (left out when the study's `horizon`).
     #[serde(default, skip_serializing_if = "ReleaseRule::is_horizon")]
     pub release: ReleaseRule,
+    /// The hop's own time step, a fraction of the Rayleigh time (left out when the bed's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hop_time_step: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -123,6 +130,7 @@ struct ScenarioFile {
     rolling_damping: Option<f64>,
     rover: Option<String>,
     release: Option<String>,
+    hop_time_step: Option<f64>,
 }
 
 /// The flag's text, else the scenario file's, parsed (the default if neither is given).
@@ -171,6 +179,7 @@ impl Scenario {
             .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?,
             rover: flag_or_key(&a.rover, &f.rover, crate::scenario::parse_rover)?,
             release: flag_or_key(&a.release, &f.release, crate::scenario::parse_release)?,
+            hop_time_step: a.hop_time_step.or(f.hop_time_step),
         };
         // Named as the user gave them: the flag, or the scenario file's key.
         let name = |flag: &'static str, given: bool, key: &'static str| {
@@ -248,6 +257,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     hop.max_time = s.max_time;
     hop.rest_time = s.rest_time;
     hop.release = s.release;
+    hop.time_step = s
+        .hop_time_step
+        .map(hop_core::world::TimeStep::RayleighFraction);
     hop.validate()
         .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?;
     let bed_from = if a.bed.is_some() { "--bed" } else { "bed" };

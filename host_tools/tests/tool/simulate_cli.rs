@@ -168,6 +168,30 @@ fn sand_hop_end_to_end_from_a_scenario_file() {
         std::fs::read_dir(dir.path().join("beds")).unwrap().count() >= 1,
         "bed cached"
     );
+    // The same hop with its forces on two threads (DESIGN §2.3): the same numbers, to the
+    // last digit of the JSON.
+    let out2 = dir.path().join("sand2");
+    let st = host_tools()
+        .args(["simulate", "-q", "--threads", "2", "--scenario"])
+        .arg(&scenario)
+        .arg("--bed-cache")
+        .arg(dir.path().join("beds"))
+        .arg("--out")
+        .arg(&out2)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let s2 = check_outputs(&out2, "hop");
+    for key in [
+        "theta_deg",
+        "speed_m_s",
+        "release_time_s",
+        "sinkage_m",
+        "kinetic_energy_j",
+        "live_contacts",
+    ] {
+        assert_eq!(s[key], s2[key], "{key}");
+    }
 }
 
 /// The clumped rover (DESIGN §2.1) on rigid ground: θ = atan μ as for the smooth one; the
@@ -251,6 +275,51 @@ fn the_release_rule_is_taken_and_recorded() {
     assert_eq!(f["parameters"]["scenario"]["release"], "flight");
     assert_eq!(f["parameters"]["hop"]["release"], "flight");
     assert!(h["parameters"]["scenario"].get("release").is_none());
+}
+
+/// `--hop-time-step` on rigid ground: the hop runs at its own Δt (0.10 of the Rayleigh
+/// time: 1.5 × the steps of the default 0.15, θ = atan μ as before) and records it.
+#[test]
+fn the_hops_own_time_step_is_taken_and_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let st = host_tools()
+            .args(["simulate", "--ground", "rigid", "--mu", "0.3", "-q"])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        check_outputs(&out, "hop")
+    };
+    let (base, fine) = (run(&[], "base"), run(&["--hop-time-step", "0.1"], "fine"));
+    assert_eq!(fine["parameters"]["scenario"]["hop_time_step"], 0.1);
+    assert!(
+        base["parameters"]["scenario"]
+            .get("hop_time_step")
+            .is_none()
+    );
+    let steps = |s: &serde_json::Value| s["steps"].as_f64().expect("steps");
+    let ratio = steps(&fine) / steps(&base);
+    assert!((ratio - 1.5).abs() < 0.01, "step ratio {ratio}");
+    let theta = |s: &serde_json::Value| s["theta_deg"].as_f64().expect("θ");
+    assert!((theta(&fine) - theta(&base)).abs() < 0.1);
+    let o = host_tools()
+        .args([
+            "simulate",
+            "--ground",
+            "rigid",
+            "--hop-time-step",
+            "2",
+            "-q",
+            "--out",
+        ])
+        .arg(dir.path().join("bad"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
 }
 
 #[test]
