@@ -1,65 +1,18 @@
-//! Tables on the host: the aggregated result of a sweep ([`SweepTable`]), its file
-//! `table.bin` in hop-core's format (`hop_core::table`, DESIGN §4), and a decoded table
-//! ([`LoadedTable`]) for `inspect`, `plot` and `plan`.
+//! Tables on the host, the sweep's last stage: a finished sweep ([`SweepTable`]) as the
+//! file `table.bin` in hop-core's format (`hop_core::table`, DESIGN §4), and a decoded
+//! table ([`LoadedTable`]) for `inspect`, `plot` and `plan`. The sweep does not depend on
+//! this module.
 //!
 //! [`encode`] and [`decode`] are the only places that touch the byte format.
 
 use crate::sweep::aggregate::{CellStats, CellValidity};
-use crate::sweep::params::SweepParams;
-use crate::sweep::run::{FailKind, Grid};
+pub use crate::sweep::params::{HOST_TABLE_CELLS, core_axes};
+use crate::sweep::run::FailKind;
+pub use crate::sweep::table::SweepTable;
 use anyhow::Context;
 use hop_core::table::{
     Axes, Cell, HopValues, Provenance, TableError, TableHeader, TableView, Validity,
 };
-
-/// The largest table the host tools read or write, in cells: the codec writes into a
-/// `Vec` of at most this many (each axis is limited to
-/// [`hop_core::table::MAX_AXIS_LEN`] values anyway).
-pub const HOST_TABLE_CELLS: usize = 1 << 16;
-
-/// A finished sweep: one [`CellStats`] per cell in table order (ω fastest, then μ, μ_r,
-/// g), with everything that produced it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SweepTable {
-    /// Hash of the parameters, scenario and evaluator.
-    pub params_hash: String,
-    /// The sweep's parameters (axes, seeds, bed).
-    pub params: SweepParams,
-    /// The scenario, as written into the table header.
-    pub provenance: Provenance,
-    /// The evaluator's further description.
-    pub evaluator: serde_json::Value,
-    /// The cells.
-    pub cells: Vec<CellStats>,
-}
-
-impl SweepTable {
-    /// Axis lengths `[ω, μ, μ_r, g]`.
-    pub fn dims(&self) -> [usize; 4] {
-        self.params.axes().map(|a| a.len())
-    }
-
-    /// The cell at axis indices `[ω, μ, μ_r, g]`.
-    pub fn cell(&self, idx: [usize; 4]) -> &CellStats {
-        &self.cells[Grid::new(&self.params).linear(idx)]
-    }
-
-    /// Number of cells the planner may use.
-    pub fn valid_cells(&self) -> usize {
-        self.cells.iter().filter(|c| c.is_valid()).count()
-    }
-}
-
-/// The table's axes in hop-core's (f32) form; fails if f32 merges two values.
-pub fn core_axes(params: &SweepParams) -> Result<Axes, TableError> {
-    let f = |a: &crate::sweep::Axis| a.values.iter().map(|&v| v as f32).collect::<Vec<f32>>();
-    Axes::new(
-        &f(&params.omega),
-        &f(&params.mu),
-        &f(&params.mu_r),
-        &f(&params.g),
-    )
-}
 
 /// hop-core's cell for aggregated statistics.
 pub fn core_cell(c: &CellStats) -> Cell {

@@ -11,6 +11,7 @@ pub mod exec;
 pub mod journal;
 pub mod params;
 pub mod run;
+pub mod table;
 
 pub use axis::{Axis, AxisError, AxisKind};
 pub use exec::{Progress, RunOptions, SweepReport, SweepStatus, merge, merge_with, run_sweep};

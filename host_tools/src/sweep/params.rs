@@ -206,16 +206,34 @@ impl SweepParams {
         for a in self.axes() {
             Axis::new(a.kind, a.values.clone())?;
         }
-        crate::table_file::core_axes(self).map_err(|e| ParamError::Table(e.to_string()))?;
+        core_axes(self).map_err(|e| ParamError::Table(e.to_string()))?;
         let cells: usize = self.axes().iter().map(|a| a.len()).product();
-        if cells > crate::table_file::HOST_TABLE_CELLS {
+        if cells > HOST_TABLE_CELLS {
             return Err(ParamError::Table(format!(
                 "{cells} cells, more than the {} a table may hold",
-                crate::table_file::HOST_TABLE_CELLS
+                HOST_TABLE_CELLS
             )));
         }
         Ok(())
     }
+}
+
+/// The largest table the host tools read or write, in cells: the codec writes into a
+/// `Vec` of at most this many (each axis is limited to
+/// [`hop_core::table::MAX_AXIS_LEN`] values anyway).
+pub const HOST_TABLE_CELLS: usize = 1 << 16;
+
+/// The table's axes in hop-core's (f32) form; fails if f32 merges two values.
+pub fn core_axes(
+    params: &SweepParams,
+) -> Result<hop_core::table::Axes, hop_core::table::TableError> {
+    let f = |a: &Axis| a.values.iter().map(|&v| v as f32).collect::<Vec<f32>>();
+    hop_core::table::Axes::new(
+        &f(&params.omega),
+        &f(&params.mu),
+        &f(&params.mu_r),
+        &f(&params.g),
+    )
 }
 
 /// Why sweep parameters were refused.
