@@ -2,14 +2,13 @@
 //! (bed preset, μ, μ_r, seed) cached on disk and reused across ω and g.
 
 use crate::scenario::{
-    BedCache, Ground, apply_law, bed_params, engine_version, hop_params, simulate_hop,
+    BedCache, Ground, RunSetup, bed_params, engine_version, hop_params, simulate_hop,
 };
 use crate::sweep::{Evaluator, FailKind, LaunchVelocity, RunResult, RunSpec, SweepParams};
 use hop_core::hop::ReleaseRule;
 use hop_core::hop::{self, NoHop};
 use hop_core::material::LawChoice;
 use hop_core::rover::RoverShape;
-use hop_core::world::TimeStep;
 use std::path::PathBuf;
 
 /// Where an evaluator may keep files.
@@ -84,14 +83,17 @@ impl DemEvaluator {
 
 impl Evaluator for DemEvaluator {
     fn evaluate(&self, spec: &RunSpec) -> RunResult {
-        let mut bed = bed_params(spec.bed, spec.mu, spec.mu_r, spec.seed);
-        let mut hop = hop_params(spec.mu, spec.mu_r, spec.omega_rad_s);
-        apply_law(&mut bed, &mut hop, self.law);
-        hop.release = self.release;
-        hop.time_step = self.hop_time_step.map(TimeStep::RayleighFraction);
-        if let Err(e) = crate::scenario::apply_rover(&mut hop, self.rover, bed.mean_radius) {
-            return RunResult::failed(FailKind::Other, format!("{e:#}"));
-        }
+        let setup = RunSetup {
+            law: self.law,
+            rover: self.rover,
+            release: self.release,
+            hop_time_step: self.hop_time_step,
+            ..RunSetup::study(spec.bed, spec.mu, spec.mu_r, spec.omega_rad_s, spec.seed)
+        };
+        let (bed, hop) = match setup.build() {
+            Ok(run) => run,
+            Err(e) => return RunResult::failed(FailKind::Other, format!("{e:#}")),
+        };
         match simulate_hop(
             &self.cache,
             Ground::Sand,

@@ -13,6 +13,7 @@ use hop_core::hop::{
 use hop_core::material::LawChoice;
 use hop_core::range::Range;
 use hop_core::rover::{ClumpLayout, RoverParams, RoverShape};
+use hop_core::world::TimeStep;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -44,6 +45,62 @@ pub fn bed_params(preset: BedPreset, mu: f64, mu_r: f64, seed: u64) -> BedParams
 /// The hop parameters of the study at (μ, μ_r, ω): the rover's skin is the sand's material.
 pub fn hop_params(mu: f64, mu_r: f64, omega: f64) -> HopParams {
     HopParams::study(RoverParams::study(Material::sand(mu, mu_r)), omega)
+}
+
+/// One run's choices, from which its bed and hop are built once ([`Self::build`]): μ and
+/// μ_r reach the sand, the walls and the rover's skin from here only.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSetup {
+    /// The bed.
+    pub bed: BedPreset,
+    /// Sand friction μ.
+    pub mu: f64,
+    /// Rolling friction μ_r.
+    pub mu_r: f64,
+    /// Torquer speed ω (rad/s).
+    pub omega: f64,
+    /// The bed's seed.
+    pub seed: u64,
+    /// Contact law choices of every contact.
+    pub law: LawChoice,
+    /// The rover's contact surface.
+    pub rover: RoverShape,
+    /// The release rule.
+    pub release: ReleaseRule,
+    /// The hop's own time step (a fraction of the Rayleigh time; `None`: the bed's).
+    pub hop_time_step: Option<f64>,
+}
+
+impl RunSetup {
+    /// The study's run at (μ, μ_r, ω) on `bed` with `seed`: the seed's law, the smooth
+    /// rover, the `horizon` rule, the bed's time step.
+    pub fn study(bed: BedPreset, mu: f64, mu_r: f64, omega: f64, seed: u64) -> Self {
+        RunSetup {
+            bed,
+            mu,
+            mu_r,
+            omega,
+            seed,
+            law: LawChoice::SEED,
+            rover: RoverShape::Smooth,
+            release: ReleaseRule::Horizon,
+            hop_time_step: None,
+        }
+    }
+
+    /// The bed and the hop.
+    ///
+    /// # Errors
+    /// A rover shape the bed's sphere size refuses.
+    pub fn build(&self) -> anyhow::Result<(BedParams, HopParams)> {
+        let mut bed = bed_params(self.bed, self.mu, self.mu_r, self.seed);
+        let mut hop = hop_params(self.mu, self.mu_r, self.omega);
+        apply_law(&mut bed, &mut hop, self.law);
+        apply_rover(&mut hop, self.rover, bed.mean_radius)?;
+        hop.release = self.release;
+        hop.time_step = self.hop_time_step.map(TimeStep::RayleighFraction);
+        Ok((bed, hop))
+    }
 }
 
 /// Parse a release rule: `horizon` (the study's) or `flight` (DESIGN §2.5).
@@ -179,10 +236,14 @@ pub fn check_sweep(params: &crate::sweep::SweepParams) -> anyhow::Result<()> {
     for &mu in &params.mu.values {
         for &mu_r in &params.mu_r.values {
             for &omega in &params.omega.values {
-                let mut bed = bed_params(params.bed, mu, mu_r, params.seed_base);
-                let mut hop = hop_params(mu, mu_r, omega);
-                apply_law(&mut bed, &mut hop, params.law);
-                apply_rover(&mut hop, params.rover, bed.mean_radius)?;
+                let (bed, hop) = RunSetup {
+                    law: params.law,
+                    rover: params.rover,
+                    release: params.release,
+                    hop_time_step: params.hop_time_step,
+                    ..RunSetup::study(params.bed, mu, mu_r, omega, params.seed_base)
+                }
+                .build()?;
                 for &g in &params.g.values {
                     check_sand_scenario(&bed, &hop, g).map_err(|e| {
                         anyhow!(

@@ -2,7 +2,7 @@
 //! JSON), a trajectory CSV, a velocity plot and snapshots of bed and rover.
 
 use crate::plot::{Figure, Panel, Series, XScale, render};
-use crate::scenario::{BedCache, Ground, bed_params, engine_version, hop_params, simulate_hop};
+use crate::scenario::{BedCache, Ground, engine_version, simulate_hop};
 use crate::snapshot::{Snapshot, draw_snapshot};
 use crate::sweep::BedPreset;
 use anyhow::{Context, bail};
@@ -249,17 +249,17 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.bed_cache {
         crate::scenario::check_cache_dir(dir)?;
     }
-    let mut bed = bed_params(s.bed, s.mu, s.mu_r, s.seed);
-    let mut hop = hop_params(s.mu, s.mu_r, s.omega);
-    crate::scenario::apply_law(&mut bed, &mut hop, s.law);
-    crate::scenario::apply_rover(&mut hop, s.rover, bed.mean_radius)
-        .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))?;
+    let (bed, mut hop) = crate::scenario::RunSetup {
+        law: s.law,
+        rover: s.rover,
+        release: s.release,
+        hop_time_step: s.hop_time_step,
+        ..crate::scenario::RunSetup::study(s.bed, s.mu, s.mu_r, s.omega, s.seed)
+    }
+    .build()
+    .map_err(|e| anyhow::anyhow!("invalid scenario: {e:#}"))?;
     hop.max_time = s.max_time;
     hop.rest_time = s.rest_time;
-    hop.release = s.release;
-    hop.time_step = s
-        .hop_time_step
-        .map(hop_core::world::TimeStep::RayleighFraction);
     hop.validate()
         .map_err(|e| anyhow::anyhow!("invalid scenario: {e}"))?;
     let bed_from = if a.bed.is_some() { "--bed" } else { "bed" };
