@@ -6,8 +6,8 @@
 //!   of hop) is the serial one: 1 and 8 chunks run in order, 2 on threads (smooth rover);
 //!   3 on threads (clump).
 //! * A 300-sphere graded bed in f64 falling onto the floor with a clumped rover on it
-//!   (many new contacts each step): the same for 1, 2, 5 and 64 chunks on threads, in
-//!   fixed-capacity chunk buffers.
+//!   (many new contacts each step): the same for 1, 2 and 5 chunks on threads and 64 in
+//!   order.
 //! * A settled 200-sphere bed under full gravity in a pool of one entry per sphere: the
 //!   same for 3 chunks on threads.
 //! * A failure is the serial failure: an overlap too deep, planted in one chunk.
@@ -24,9 +24,7 @@ use hop_core::bed::{BedParams, place_lattice};
 use hop_core::hop::{HopParams, place_rover_on_bed, run_hop_with};
 use hop_core::onboard::GradedPatchWorld;
 use hop_core::rover::{RoverParams, RoverShape, TorquerParams, rover_slab};
-use hop_core::world::{
-    Chunk, ChunkBuffer, FixedChunk, InOrder, Parallel, Staged, StagedContact, Stepper,
-};
+use hop_core::world::{Chunk, FixedChunk, InOrder, Parallel, Staged, Stepper};
 use hop_core::{Material, Real, Vec2, World};
 
 static GRADED_BED: &[u8] = include_bytes!("../../firmware/fixtures/graded_bed.bin");
@@ -45,39 +43,10 @@ impl Parallel for Threads {
     }
 }
 
-/// A chunk buffer that grows.
-#[derive(Default)]
-struct Growing<R: Real> {
-    contacts: Vec<StagedContact<R>>,
-    crossing: Vec<u32>,
-}
-
-impl<R: Real> ChunkBuffer<R> for Growing<R> {
-    fn clear(&mut self) {
-        self.contacts.clear();
-        self.crossing.clear();
-    }
-    fn push(&mut self, contact: StagedContact<R>) -> bool {
-        self.contacts.push(contact);
-        true
-    }
-    fn push_crossing(&mut self, index: u32) -> bool {
-        self.crossing.push(index);
-        true
-    }
-    fn contacts(&self) -> &[StagedContact<R>] {
-        &self.contacts
-    }
-    fn contacts_mut(&mut self) -> &mut [StagedContact<R>] {
-        &mut self.contacts
-    }
-    fn crossing(&self) -> &[u32] {
-        &self.crossing
-    }
-}
-
-fn chunks<R: Real>(n: usize) -> Vec<Chunk<Growing<R>>> {
-    (0..n).map(|_| Chunk::new(Growing::default())).collect()
+/// `n` chunks of fixed capacity M (a graded-patch chunk holds at most its ≈ 3 000
+/// contacts; the crowded bed's 200 spheres ≈ 400).
+fn chunks<R: Real, const M: usize>(n: usize) -> Vec<Chunk<FixedChunk<R, M>>> {
+    (0..n).map(|_| Chunk::new(FixedChunk::new())).collect()
 }
 
 /// What must match after a step: the world's digest and the contact pool's peaks (the
@@ -136,7 +105,7 @@ fn staged_steps_on_the_graded_patch_are_the_serial_steps() {
             &[(3, true)]
         };
         for &(n, threads) in runs {
-            let mut c = chunks::<f32>(n);
+            let mut c = chunks::<f32, 4096>(n);
             let staged = if threads {
                 graded_hop_digests(
                     rover,
@@ -196,24 +165,35 @@ fn falling_clump_digests<Rl: Real, const K: usize>(
 #[test]
 fn staged_steps_of_a_falling_bed_with_a_clump_are_the_serial_steps() {
     let serial = falling_clump_digests::<f64, 4>(&mut hop_core::world::Serial, 1200);
+    // 64 chunks run in order (a thread per chunk and stage would only cost time).
     for n in [1, 2, 5, 64] {
-        let mut c: Vec<Chunk<FixedChunk<f64, 1024>>> =
-            (0..n).map(|_| Chunk::new(FixedChunk::new())).collect();
-        let staged = falling_clump_digests::<f64, 4>(
-            &mut Staged {
-                exec: &Threads,
-                chunks: &mut c,
-            },
-            1200,
-        );
+        let mut c = chunks::<f64, 1024>(n);
+        let staged = if n <= 5 {
+            falling_clump_digests::<f64, 4>(
+                &mut Staged {
+                    exec: &Threads,
+                    chunks: &mut c,
+                },
+                1200,
+            )
+        } else {
+            falling_clump_digests::<f64, 4>(
+                &mut Staged {
+                    exec: &InOrder,
+                    chunks: &mut c,
+                },
+                1200,
+            )
+        };
         assert_eq!(staged, serial, "{n} chunks");
     }
 }
 
 #[test]
 fn staged_steps_with_a_crowded_pool_are_the_serial_steps() {
-    // A settled 200-sphere bed in a pool of one entry per sphere: more than half of it in
-    // use, so the chunks cannot enter their contacts at once and the serial sweep runs.
+    // A settled 200-sphere bed under full gravity in a pool of one entry per sphere: more
+    // than half of it in use, so the chunks cannot enter their contacts at once and the
+    // serial sweep runs.
     type Crowded = World<f64, 512, 1, 2048>;
     let mut p = BedParams::new(200, 0.02, 0.5, 0.1, 1);
     p.headroom = 0.01;
@@ -235,7 +215,7 @@ fn staged_steps_with_a_crowded_pool_are_the_serial_steps() {
     let serial = run(&mut |w| {
         w.step().expect("step");
     });
-    let mut c = chunks::<f64>(3);
+    let mut c = chunks::<f64, 1024>(3);
     let staged = run(&mut |w| {
         w.step_staged(&Threads, &mut c).expect("step");
     });
@@ -261,7 +241,7 @@ fn a_staged_failure_is_the_serial_failure() {
     let serial = run(&mut |w| w.step().map(|_| ()));
     assert!(serial.is_err(), "the planted overlap must fail");
     for n in [1, 2, 3, 7] {
-        let mut c = chunks::<f64>(n);
+        let mut c = chunks::<f64, 1024>(n);
         let staged = run(&mut |w| w.step_staged(&Threads, &mut c).map(|_| ()));
         assert_eq!(staged, serial, "{n} chunks");
     }
