@@ -161,6 +161,44 @@ impl fmt::Display for CapacityError {
 
 impl core::error::Error for CapacityError {}
 
+/// Failure of one step of a contact sweep ([`crate::contact::store::Sweep`]): an owner
+/// visited out of order, or a capacity that ran out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum SweepError {
+    /// An owner visited out of order: not after the last one visited, or outside the
+    /// owners of a parallel sweep's part.
+    OwnerOrder {
+        /// The owner asked for.
+        owner: u32,
+        /// The first owner the sweep (or part) could visit next.
+        next: u32,
+    },
+    /// A fixed capacity ran out.
+    Capacity(CapacityError),
+}
+
+impl From<CapacityError> for SweepError {
+    fn from(e: CapacityError) -> Self {
+        SweepError::Capacity(e)
+    }
+}
+
+impl fmt::Display for SweepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SweepError::OwnerOrder { owner, next } => write!(
+                f,
+                "contact sweep visited owner {owner} out of order (next possible: {next})"
+            ),
+            SweepError::Capacity(c) => c.fmt(f),
+        }
+    }
+}
+
+impl core::error::Error for SweepError {}
+
 /// The body a step failed on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -205,11 +243,23 @@ pub enum StepError {
     },
     /// A fixed capacity ran out.
     Capacity(CapacityError),
+    /// The contact sweep was entered out of order (never [`SweepError::Capacity`]: a
+    /// capacity the sweep runs out of is [`StepError::Capacity`]).
+    Sweep(SweepError),
 }
 
 impl From<CapacityError> for StepError {
     fn from(e: CapacityError) -> Self {
         StepError::Capacity(e)
+    }
+}
+
+impl From<SweepError> for StepError {
+    fn from(e: SweepError) -> Self {
+        match e {
+            SweepError::Capacity(c) => StepError::Capacity(c),
+            e => StepError::Sweep(e),
+        }
     }
 }
 
@@ -223,6 +273,7 @@ impl fmt::Display for StepError {
             }
             StepError::Penetration { body } => write!(f, "excessive overlap ({body})"),
             StepError::Capacity(c) => c.fmt(f),
+            StepError::Sweep(e) => e.fmt(f),
         }
     }
 }

@@ -37,7 +37,7 @@ pub mod material;
 pub mod neighbours;
 pub mod world;
 
-pub use error::{Body, Capacity, CapacityError, ParamError, SetupError, StepError};
+pub use error::{Body, Capacity, CapacityError, ParamError, SetupError, StepError, SweepError};
 pub use material::Material;
 pub use range::{Range, RangeError};
 pub use world::{World, WorldConfig};

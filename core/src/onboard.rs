@@ -584,10 +584,10 @@ mod tests {
         assert_eq!(p.count - p.layout.surface_count(), 15 * 94);
         assert_eq!(p.layout.surface_count(), 17 * 70 + 30);
         // Static RAM: 78 B per sphere (66 B with its 2 contact-pool entries, 12 B of
-        // neighbour list), 4 B per cell, 2 012 B of the rest (992 B of it the clumped
+        // neighbour list), 4 B per cell, 2 004 B of the rest (992 B of it the clumped
         // rover's layout and wall-contact table, 96 entries): within the study's 224 KiB
         // budget ([`TARGET_WORLD_BUDGET`], asserted at compile time).
         let size = core::mem::size_of::<GradedPatchWorld>();
-        assert_eq!(size, 2630 * 78 + 4320 * 4 + 2012);
+        assert_eq!(size, 2630 * 78 + 4320 * 4 + 2004);
     }
 }

@@ -919,17 +919,17 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let (scene, force, torque, contacts) = self.split_for_forces();
         let mut sums = ForceSums::new();
         let mut list = OwnerContacts::new();
-        contacts.begin_sweep();
+        let mut sweep = contacts.sweep();
         for i in 0..n {
             if !scene.active.get(i).copied().unwrap_or(false) {
                 continue;
             }
             // This sphere's contacts of the last step become findable; those it does not
             // touch now end.
-            contacts.visit(i)?;
+            let mut visit = sweep.visit(i)?;
             let failure = scene.find_contacts(i, &mut list);
             for f in &list {
-                let (_, hist) = contacts.find_or_insert(i, f.partner)?;
+                let (_, hist) = visit.find_or_insert(f.partner)?;
                 let out = scene.resolve(i, f, hist)?;
                 forces::apply(force, torque, 0, i, f.partner, &out);
                 sums.add(f.partner, &out);
@@ -939,7 +939,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 return Err(e);
             }
         }
-        contacts.end_sweep(n);
+        sweep.finish(n);
         self.finish_forces(sums)
     }
 

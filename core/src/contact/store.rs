@@ -4,7 +4,7 @@
 //! rover live in the sphere's slots. A slot lives from first touch to separation.
 
 pub use super::law::ContactHistory;
-use crate::error::{Capacity, CapacityError};
+use crate::error::{Capacity, CapacityError, SweepError};
 use crate::math::Real;
 
 /// Who is on the other side of a contact.
@@ -159,7 +159,7 @@ pub struct ContactStore<R: Real, const N: usize, const K: usize> {
     /// Entries in use: `0..end` (live ones and holes).
     end: u32,
     /// The sweep in progress, if any.
-    sweep: Sweep,
+    sweep: SweepState,
     /// The visited owner's old entries.
     old_codes: [StoredCode; MAX_PER_OWNER],
     old_history: [ContactHistory<R>; MAX_PER_OWNER],
@@ -172,7 +172,7 @@ pub struct ContactStore<R: Real, const N: usize, const K: usize> {
 
 /// State of a sweep (all zero: none).
 #[derive(Debug, Clone, Copy, Default, bytemuck::Zeroable)]
-struct Sweep {
+struct SweepState {
     active: bool,
     /// The old entries were moved up by this many places.
     shift: u32,
@@ -181,9 +181,6 @@ struct Sweep {
     old_end: u32,
     /// Next owner the sweep may visit.
     next_owner: u32,
-    /// Owner being visited (valid when `visiting`).
-    owner: u32,
-    visiting: bool,
     /// Entries of the visited owner in `old_codes`.
     old_len: u32,
     /// First unread old entry (the visited owner's are read): the written part must stay
@@ -212,14 +209,12 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             start: [0; N],
             owners: 0,
             end: 0,
-            sweep: Sweep {
+            sweep: SweepState {
                 active: false,
                 shift: 0,
                 old_owners: 0,
                 old_end: 0,
                 next_owner: 0,
-                owner: 0,
-                visiting: false,
                 old_len: 0,
                 limit: 0,
                 write: 0,
@@ -256,7 +251,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     pub fn clear(&mut self) {
         self.owners = 0;
         self.end = 0;
-        self.sweep = Sweep::default();
+        self.sweep = SweepState::default();
         self.peak = 0;
         self.pool_peak = 0;
     }
@@ -305,9 +300,40 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     }
 
     /// Start a sweep over the owners (a force evaluation): moves the entries in use to the
-    /// top of the pool. Owners are then visited in increasing order with
-    /// [`Self::visit`]; [`Self::end_sweep`] closes it.
-    pub fn begin_sweep(&mut self) {
+    /// top of the pool and returns the guard through which owners are visited
+    /// ([`Sweep::visit`], in increasing order) and their contacts entered
+    /// ([`Visit::find_or_insert`]); [`Sweep::finish`] closes it (so does dropping the
+    /// guard, as [`Sweep::finish`] of the owners visited).
+    ///
+    /// ```
+    /// use hop_core::contact::{Partner, store::ContactStore};
+    /// let mut s = ContactStore::<f64, 2, 2>::new();
+    /// let mut sweep = s.sweep();
+    /// for owner in 0..2 {
+    ///     let mut visit = sweep.visit(owner)?;
+    ///     let (_, history) = visit.find_or_insert(Partner::Wall(0))?;
+    ///     history.tangential.spring += 1.0;
+    /// }
+    /// sweep.finish(2);
+    /// assert_eq!(s.live(), 2);
+    /// # Ok::<(), hop_core::SweepError>(())
+    /// ```
+    pub fn sweep(&mut self) -> Sweep<'_, R, N, K> {
+        self.begin_sweep();
+        Sweep { store: self }
+    }
+
+    /// Close a sweep left open by a guard that was forgotten ([`core::mem::forget`]) rather
+    /// than finished or dropped, as dropping it would have.
+    fn settle(&mut self) {
+        if self.sweep.active {
+            self.end_sweep(self.sweep.next_owner as usize);
+        }
+    }
+
+    /// Move the entries in use to the top of the pool and open the sweep.
+    fn begin_sweep(&mut self) {
+        self.settle();
         let cap = Self::CAPACITY;
         let end = (self.end as usize).min(cap);
         let shift = cap - end;
@@ -315,14 +341,12 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
             self.partners.as_flattened_mut().copy_within(0..end, shift);
             self.history.as_flattened_mut().copy_within(0..end, shift);
         }
-        self.sweep = Sweep {
+        self.sweep = SweepState {
             active: true,
             shift: shift as u32,
             old_owners: self.owners,
             old_end: end as u32,
             next_owner: 0,
-            owner: 0,
-            visiting: false,
             old_len: 0,
             limit: shift as u32,
             write: 0,
@@ -330,10 +354,11 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     }
 
     /// Start a sweep whose owners are entered in parts at once ([`SweepPart`]): as
-    /// [`Self::begin_sweep`], if the `total` entries the sweep will write stay below the
-    /// moved entries (then no part's writes can reach an entry another part still reads);
+    /// [`Self::sweep`], if the `total` entries the sweep will write stay below the moved
+    /// entries (then no part's writes can reach an entry another part still reads);
     /// otherwise nothing happens and `None` says to sweep serially.
-    pub(crate) fn begin_parallel_sweep(&mut self, total: usize) -> Option<ParallelSweep> {
+    pub(crate) fn parallel_sweep(&mut self, total: usize) -> Option<ParallelSweep<'_, R, N, K>> {
+        self.settle();
         let cap = Self::CAPACITY;
         let end = (self.end as usize).min(cap);
         if total > cap - end {
@@ -343,105 +368,13 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         let sw = self.sweep;
         self.sweep.active = false;
         Some(ParallelSweep {
+            store: self,
             shift: sw.shift,
             old_owners: sw.old_owners,
             old_end: sw.old_end,
+            open: true,
         })
     }
-
-    /// The old run end of `owner` (before the sweep's shift), for owners below
-    /// `plan.old_owners`.
-    fn old_run_end(&self, plan: &ParallelSweep, owner: usize) -> u32 {
-        if owner + 1 < plan.old_owners as usize {
-            self.start.get(owner + 1).copied().unwrap_or(plan.old_end)
-        } else {
-            plan.old_end
-        }
-    }
-
-    /// Split the pool for a parallel sweep into one part per `(owners, entries)`: the
-    /// owner ranges contiguous from 0 in increasing order, `entries` the contacts each
-    /// part will enter, `last_old[k]` the last owner of part k below the old owner count
-    /// that it will visit (for the part after it). Each part writes only its owners'
-    /// starts and its own run of entries.
-    pub(crate) fn parallel_parts<'a, const M: usize>(
-        &'a mut self,
-        plan: &ParallelSweep,
-        parts: &[(core::ops::Range<usize>, usize, Option<usize>)],
-    ) -> heapless::Vec<SweepPart<'a, R>, M> {
-        let shift = plan.shift as usize;
-        // Each part's first limit (the serial sweep's `limit` when it reaches the part) and
-        // the old end of its last owner's run.
-        let mut limit = plan.shift;
-        let mut firsts = heapless::Vec::<(u32, u32), M>::new();
-        for (owners, _, last_old) in parts {
-            let tail = if owners.end < plan.old_owners as usize {
-                self.start.get(owners.end).copied().unwrap_or(plan.old_end)
-            } else {
-                plan.old_end
-            };
-            let _ = firsts.push((limit, tail));
-            if let Some(j) = last_old {
-                limit = limit.max(plan.shift + self.old_run_end(plan, *j));
-            }
-        }
-        let cap = Self::CAPACITY;
-        let (lower_codes, upper_codes) = self.partners.as_flattened_mut().split_at_mut(shift);
-        let (lower_hist, upper_hist) = self.history.as_flattened_mut().split_at_mut(shift);
-        let (upper_codes, upper_hist) = (&*upper_codes, &*upper_hist);
-        let mut codes_rest = lower_codes;
-        let mut hist_rest = lower_hist;
-        let mut starts_rest = self.start.as_mut_slice();
-        let mut base = 0usize;
-        let mut out = heapless::Vec::new();
-        for ((owners, entries, _), (limit, tail)) in parts.iter().zip(firsts) {
-            let n = (*entries).min(codes_rest.len()).min(hist_rest.len());
-            let (codes, cr) = core::mem::take(&mut codes_rest).split_at_mut(n);
-            let (hist, hr) = core::mem::take(&mut hist_rest).split_at_mut(n);
-            codes_rest = cr;
-            hist_rest = hr;
-            let k = owners.len().min(starts_rest.len());
-            let (starts, sr) = core::mem::take(&mut starts_rest).split_at_mut(k);
-            starts_rest = sr;
-            let _ = out.push(SweepPart {
-                codes,
-                hist,
-                base: base as u32,
-                written: 0,
-                starts,
-                first_owner: owners.start,
-                next_owner: owners.start,
-                tail,
-                old_codes: upper_codes,
-                old_hist: upper_hist,
-                shift: plan.shift,
-                old_owners: plan.old_owners,
-                old_end: plan.old_end,
-                limit,
-                cap: cap as u32,
-                old_len: 0,
-                buf_codes: [EMPTY as StoredCode; MAX_PER_OWNER],
-                buf_hist: [Self::EMPTY_HISTORY; MAX_PER_OWNER],
-                owner: None,
-                owner_start: 0,
-                peak: 0,
-                pool_peak: 0,
-            });
-            base += n;
-        }
-        out
-    }
-
-    /// Close a parallel sweep of `owners` owners that wrote `total` entries, with the
-    /// parts' peaks.
-    pub(crate) fn end_parallel_sweep(&mut self, owners: usize, total: usize, peaks: (u32, u32)) {
-        self.owners = owners.min(N) as u32;
-        self.end = total.min(Self::CAPACITY) as u32;
-        self.sweep = Sweep::default();
-        self.peak = self.peak.max(peaks.0);
-        self.pool_peak = self.pool_peak.max(peaks.1);
-    }
-
     /// Give the owners `from..to` no entries in the sweep (spheres it does not visit).
     fn skip_owners(&mut self, from: usize, to: usize) {
         let w = self.sweep.write;
@@ -450,18 +383,17 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         }
     }
 
-    /// Visit sphere `owner` in the sweep: its old contacts become the ones
-    /// [`Self::find_or_insert`] finds; those it does not touch before the next visit end.
-    /// Spheres skipped since the last visit lose their contacts.
-    ///
-    /// # Errors
-    /// [`Capacity::Particles`] for an owner beyond the store or not after the last one
-    /// visited (or outside a sweep); [`Capacity::ContactsPerParticle`] when the owner holds
-    /// more than [`MAX_PER_OWNER`] contacts.
-    pub fn visit(&mut self, owner: usize) -> Result<(), CapacityError> {
+    /// [`Sweep::visit`] on the open sweep.
+    fn visit(&mut self, owner: usize) -> Result<(), SweepError> {
         let sw = self.sweep;
-        if !sw.active || owner < sw.next_owner as usize || owner >= N {
-            return Err(Self::beyond());
+        if owner < sw.next_owner as usize {
+            return Err(SweepError::OwnerOrder {
+                owner: owner as u32,
+                next: sw.next_owner,
+            });
+        }
+        if owner >= N {
+            return Err(Self::beyond().into());
         }
         self.skip_owners(sw.next_owner as usize, owner);
         // The owner's old run, in the moved pool.
@@ -489,7 +421,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         {
             let (Some(oc), Some(oh)) = (self.old_codes.get_mut(n), self.old_history.get_mut(n))
             else {
-                return Err(Self::owner_full());
+                return Err(Self::owner_full().into());
             };
             *oc = *c;
             *oh = *h;
@@ -498,10 +430,8 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         if let Some(st) = self.start.get_mut(owner) {
             *st = sw.write;
         }
-        self.sweep = Sweep {
+        self.sweep = SweepState {
             next_owner: owner as u32 + 1,
-            owner: owner as u32,
-            visiting: true,
             old_len: n as u32,
             limit: (e as u32).max(sw.limit),
             ..sw
@@ -510,7 +440,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     }
 
     /// Close the sweep: spheres `0..owners` have runs (those not visited, none).
-    pub fn end_sweep(&mut self, owners: usize) {
+    fn end_sweep(&mut self, owners: usize) {
         let owners = owners.min(N);
         let from = self.sweep.next_owner as usize;
         if owners > from {
@@ -518,45 +448,15 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         }
         self.owners = owners as u32;
         self.end = self.sweep.write;
-        self.sweep = Sweep::default();
+        self.sweep = SweepState::default();
     }
 
-    /// The history of the visited owner's contact with `partner`, new (zeroed) if it did
-    /// not touch it last step, and its place among the owner's contacts this step.
-    ///
-    /// # Errors
-    /// [`Capacity::Contacts`] when the pool is full; [`Capacity::ContactsPerParticle`]
-    /// beyond [`MAX_PER_OWNER`] contacts of one sphere; [`Capacity::Particles`] for a
-    /// partner sphere beyond the store, or an owner that is not the one visited.
+    /// [`Visit::find_or_insert_entry`] for the visited `owner`: its place among the
+    /// owner's contacts this step and its pool entry.
     #[inline]
-    pub fn find_or_insert(
-        &mut self,
-        owner: usize,
-        partner: Partner,
-    ) -> Result<(usize, &mut ContactHistory<R>), CapacityError> {
-        let (place, entry) = self.find_or_insert_entry(owner, partner)?;
-        match self.history.as_flattened_mut().get_mut(entry) {
-            Some(h) => Ok((place, h)),
-            None => Err(Self::pool_full()),
-        }
-    }
-
-    /// As [`Self::find_or_insert`], but returns the pool entry that holds the history
-    /// (it stays there until the next sweep begins: [`Self::histories_in_use_mut`]).
-    ///
-    /// # Errors
-    /// As [`Self::find_or_insert`].
-    #[inline]
-    pub fn find_or_insert_entry(
-        &mut self,
-        owner: usize,
-        partner: Partner,
-    ) -> Result<(usize, usize), CapacityError> {
+    fn enter(&mut self, owner: usize, partner: Partner) -> Result<(usize, usize), CapacityError> {
         let code = pack(partner.code()).ok_or(Self::beyond())?;
         let sw = self.sweep;
-        if !(sw.active && sw.visiting && sw.owner as usize == owner) {
-            return Err(Self::beyond());
-        }
         let own = self.start.get(owner).copied().unwrap_or(0);
         let place = sw.write.saturating_sub(own) as usize;
         if place >= MAX_PER_OWNER {
@@ -589,7 +489,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     }
 
     /// Entries written so far in the current sweep (after it, the entries in use).
-    pub fn entries_written(&self) -> usize {
+    fn entries_written(&self) -> usize {
         if self.sweep.active {
             self.sweep.write as usize
         } else {
@@ -597,8 +497,8 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
         }
     }
 
-    /// The histories of the entries written so far in the current sweep (all entries in
-    /// use after it), indexed by pool entry ([`Self::find_or_insert_entry`]).
+    /// The histories of all entries in use, indexed by pool entry
+    /// ([`Visit::find_or_insert_entry`]).
     pub fn histories_in_use_mut(&mut self) -> &mut [ContactHistory<R>] {
         let end = self.entries_written();
         let h = self.history.as_flattened_mut();
@@ -659,11 +559,11 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     /// # Errors
     /// [`Capacity::Contacts`] when the pool is full; [`Capacity::ContactsPerParticle`]
     /// beyond [`MAX_PER_OWNER`] of one sphere; [`Capacity::Particles`] for a partner beyond
-    /// the store, an owner beyond it, one before the last owner appended to, or a call
-    /// during a sweep.
+    /// the store, an owner beyond it, or one before the last owner appended to.
     pub fn append(&mut self, owner: usize, slot: ContactEntry<R>) -> Result<(), CapacityError> {
+        self.settle();
         let code = pack(slot.partner).ok_or(Self::beyond())?;
-        if self.sweep.active || owner >= N || owner + 1 < self.owners as usize {
+        if owner >= N || owner + 1 < self.owners as usize {
             return Err(Self::beyond());
         }
         let end = self.end;
@@ -755,60 +655,299 @@ impl<R: Real, const N: usize, const K: usize> Default for ContactStore<R, N, K> 
     }
 }
 
-/// Where a force evaluation enters its contacts: the whole store in a serial sweep, or
+/// An open sweep of a [`ContactStore`] ([`ContactStore::sweep`]): owners are visited in
+/// increasing order ([`Self::visit`]) and each visited owner's contacts entered through
+/// its [`Visit`]; [`Self::finish`] closes the sweep. While the guard lives nothing else
+/// reaches the store, and a contact can only be entered for the owner being visited.
+///
+/// Dropped without [`Self::finish`] (a failed step), it closes the sweep as
+/// [`Self::finish`] of the owners visited so far would: those keep the contacts they
+/// entered, the later ones have none.
+///
+/// ```compile_fail
+/// use hop_core::contact::{Partner, store::ContactStore};
+/// let mut s = ContactStore::<f64, 2, 2>::new();
+/// let mut sweep = s.sweep();
+/// let mut a = sweep.visit(0).unwrap();
+/// let _b = sweep.visit(1).unwrap(); // one visit at a time
+/// a.find_or_insert(Partner::Wall(0)).unwrap();
+/// ```
+#[must_use = "a sweep is closed by `finish`"]
+pub struct Sweep<'s, R: Real, const N: usize, const K: usize> {
+    store: &'s mut ContactStore<R, N, K>,
+}
+
+impl<R: Real, const N: usize, const K: usize> Sweep<'_, R, N, K> {
+    /// Visit sphere `owner`: its old contacts become the ones the returned [`Visit`]
+    /// finds; those it does not touch before the next visit end. Spheres skipped since
+    /// the last visit lose their contacts.
+    ///
+    /// # Errors
+    /// [`SweepError::OwnerOrder`] for an owner not after the last one visited;
+    /// [`Capacity::Particles`] for one beyond the store; [`Capacity::ContactsPerParticle`]
+    /// when the owner holds more than [`MAX_PER_OWNER`] contacts.
+    #[inline]
+    pub fn visit(&mut self, owner: usize) -> Result<Visit<'_, R, N, K>, SweepError> {
+        self.store.visit(owner)?;
+        Ok(Visit {
+            store: self.store,
+            owner,
+        })
+    }
+
+    /// Entries written so far in the sweep.
+    pub fn entries_written(&self) -> usize {
+        self.store.entries_written()
+    }
+
+    /// Close the sweep: spheres `0..owners` have runs (those not visited, none).
+    pub fn finish(self, owners: usize) {
+        self.store.end_sweep(owners);
+    }
+}
+
+impl<R: Real, const N: usize, const K: usize> Drop for Sweep<'_, R, N, K> {
+    fn drop(&mut self) {
+        self.store.settle();
+    }
+}
+
+/// The owner a [`Sweep`] is visiting ([`Sweep::visit`]), through which its contacts of
+/// this step are entered.
+pub struct Visit<'v, R: Real, const N: usize, const K: usize> {
+    store: &'v mut ContactStore<R, N, K>,
+    owner: usize,
+}
+
+impl<R: Real, const N: usize, const K: usize> Visit<'_, R, N, K> {
+    /// The sphere visited.
+    pub fn owner(&self) -> usize {
+        self.owner
+    }
+
+    /// The history of the owner's contact with `partner`, new (zeroed) if it did not
+    /// touch it last step, and its place among the owner's contacts this step.
+    ///
+    /// # Errors
+    /// [`Capacity::Contacts`] when the pool is full; [`Capacity::ContactsPerParticle`]
+    /// beyond [`MAX_PER_OWNER`] contacts of one sphere; [`Capacity::Particles`] for a
+    /// partner sphere beyond [`MAX_SPHERES`].
+    #[inline]
+    pub fn find_or_insert(
+        &mut self,
+        partner: Partner,
+    ) -> Result<(usize, &mut ContactHistory<R>), CapacityError> {
+        let (place, entry) = self.store.enter(self.owner, partner)?;
+        match self.store.history.as_flattened_mut().get_mut(entry) {
+            Some(h) => Ok((place, h)),
+            None => Err(ContactStore::<R, N, K>::pool_full()),
+        }
+    }
+
+    /// As [`Self::find_or_insert`], but returns the pool entry that holds the history
+    /// (it stays there until the next sweep begins: [`ContactStore::histories_in_use_mut`]).
+    ///
+    /// # Errors
+    /// As [`Self::find_or_insert`].
+    #[inline]
+    pub fn find_or_insert_entry(
+        &mut self,
+        partner: Partner,
+    ) -> Result<(usize, usize), CapacityError> {
+        self.store.enter(self.owner, partner)
+    }
+}
+
+/// Where a force evaluation enters its contacts: a serial [`Sweep`] of the whole store, or
 /// one part of a parallel one.
 pub(crate) trait EnterContacts {
-    /// Visit `owner` ([`ContactStore::visit`]).
-    fn visit_owner(&mut self, owner: usize) -> Result<(), CapacityError>;
-    /// Enter the visited owner's contact with `partner`; its pool entry
-    /// ([`ContactStore::find_or_insert_entry`]).
-    fn enter(&mut self, owner: usize, partner: Partner) -> Result<usize, CapacityError>;
+    /// The visited owner's handle.
+    type Owner<'v>: EnterOwner
+    where
+        Self: 'v;
+    /// Visit `owner` ([`Sweep::visit`]).
+    fn visit_owner(&mut self, owner: usize) -> Result<Self::Owner<'_>, SweepError>;
     /// One past the last entry written.
     fn written_end(&self) -> usize;
 }
 
-impl<R: Real, const N: usize, const K: usize> EnterContacts for ContactStore<R, N, K> {
-    fn visit_owner(&mut self, owner: usize) -> Result<(), CapacityError> {
+/// A visited owner of [`EnterContacts`].
+pub(crate) trait EnterOwner {
+    /// Enter the owner's contact with `partner`; its pool entry
+    /// ([`Visit::find_or_insert_entry`]).
+    fn enter(&mut self, partner: Partner) -> Result<usize, CapacityError>;
+}
+
+impl<R: Real, const N: usize, const K: usize> EnterContacts for Sweep<'_, R, N, K> {
+    type Owner<'v>
+        = Visit<'v, R, N, K>
+    where
+        Self: 'v;
+    fn visit_owner(&mut self, owner: usize) -> Result<Visit<'_, R, N, K>, SweepError> {
         self.visit(owner)
-    }
-    fn enter(&mut self, owner: usize, partner: Partner) -> Result<usize, CapacityError> {
-        self.find_or_insert_entry(owner, partner).map(|(_, e)| e)
     }
     fn written_end(&self) -> usize {
         self.entries_written()
     }
 }
 
-impl<R: Real> EnterContacts for SweepPart<'_, R> {
-    fn visit_owner(&mut self, owner: usize) -> Result<(), CapacityError> {
-        self.visit(owner)
+impl<R: Real, const N: usize, const K: usize> EnterOwner for Visit<'_, R, N, K> {
+    fn enter(&mut self, partner: Partner) -> Result<usize, CapacityError> {
+        self.find_or_insert_entry(partner).map(|(_, e)| e)
     }
-    fn enter(&mut self, owner: usize, partner: Partner) -> Result<usize, CapacityError> {
-        self.find_or_insert_entry(owner, partner)
+}
+
+impl<'a, R: Real> EnterContacts for SweepPart<'a, R> {
+    type Owner<'v>
+        = PartVisit<'v, 'a, R>
+    where
+        Self: 'v;
+    fn visit_owner(&mut self, owner: usize) -> Result<PartVisit<'_, 'a, R>, SweepError> {
+        self.visit(owner)
     }
     fn written_end(&self) -> usize {
         (self.base + self.written) as usize
     }
 }
 
-/// A parallel sweep in progress (the layout before it).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct ParallelSweep {
+impl<R: Real> EnterOwner for PartVisit<'_, '_, R> {
+    fn enter(&mut self, partner: Partner) -> Result<usize, CapacityError> {
+        self.find_or_insert_entry(partner)
+    }
+}
+
+/// An open parallel sweep ([`ContactStore::parallel_sweep`]): the layout before it, and
+/// the store it splits into parts ([`Self::parts`]). [`Self::finish`] closes it; dropped
+/// without (a part failed), it leaves the store empty, as the parts' partial writes make
+/// no runs.
+pub(crate) struct ParallelSweep<'s, R: Real, const N: usize, const K: usize> {
+    store: &'s mut ContactStore<R, N, K>,
     shift: u32,
     old_owners: u32,
     old_end: u32,
+    open: bool,
 }
 
-impl ParallelSweep {
+impl<R: Real, const N: usize, const K: usize> ParallelSweep<'_, R, N, K> {
     /// Owners with runs before the sweep.
     pub(crate) fn old_owners(&self) -> usize {
         self.old_owners as usize
     }
+
+    /// The old run end of `owner` (before the sweep's shift), for owners below
+    /// `old_owners`.
+    fn old_run_end(&self, owner: usize) -> u32 {
+        if owner + 1 < self.old_owners as usize {
+            self.store
+                .start
+                .get(owner + 1)
+                .copied()
+                .unwrap_or(self.old_end)
+        } else {
+            self.old_end
+        }
+    }
+
+    /// Split the pool for a parallel sweep into one part per `(owners, entries)`: the
+    /// owner ranges contiguous from 0 in increasing order, `entries` the contacts each
+    /// part will enter, `last_old[k]` the last owner of part k below the old owner count
+    /// that it will visit (for the part after it). Each part writes only its owners'
+    /// starts and its own run of entries.
+    pub(crate) fn parts<const M: usize>(
+        &mut self,
+        parts: &[(core::ops::Range<usize>, usize, Option<usize>)],
+    ) -> heapless::Vec<SweepPart<'_, R>, M> {
+        let plan = (self.shift, self.old_owners, self.old_end);
+        let shift = plan.0 as usize;
+        // Each part's first limit (the serial sweep's `limit` when it reaches the part) and
+        // the old end of its last owner's run.
+        let mut limit = plan.0;
+        let mut firsts = heapless::Vec::<(u32, u32), M>::new();
+        for (owners, _, last_old) in parts {
+            let tail = if owners.end < plan.1 as usize {
+                self.store.start.get(owners.end).copied().unwrap_or(plan.2)
+            } else {
+                plan.2
+            };
+            let _ = firsts.push((limit, tail));
+            if let Some(j) = last_old {
+                limit = limit.max(plan.0 + self.old_run_end(*j));
+            }
+        }
+        let cap = ContactStore::<R, N, K>::CAPACITY;
+        let store = &mut *self.store;
+        let (lower_codes, upper_codes) = store.partners.as_flattened_mut().split_at_mut(shift);
+        let (lower_hist, upper_hist) = store.history.as_flattened_mut().split_at_mut(shift);
+        let (upper_codes, upper_hist) = (&*upper_codes, &*upper_hist);
+        let mut codes_rest = lower_codes;
+        let mut hist_rest = lower_hist;
+        let mut starts_rest = store.start.as_mut_slice();
+        let mut base = 0usize;
+        let mut out = heapless::Vec::new();
+        for ((owners, entries, _), (limit, tail)) in parts.iter().zip(firsts) {
+            let n = (*entries).min(codes_rest.len()).min(hist_rest.len());
+            let (codes, cr) = core::mem::take(&mut codes_rest).split_at_mut(n);
+            let (hist, hr) = core::mem::take(&mut hist_rest).split_at_mut(n);
+            codes_rest = cr;
+            hist_rest = hr;
+            let k = owners.len().min(starts_rest.len());
+            let (starts, sr) = core::mem::take(&mut starts_rest).split_at_mut(k);
+            starts_rest = sr;
+            let _ = out.push(SweepPart {
+                codes,
+                hist,
+                base: base as u32,
+                written: 0,
+                starts,
+                first_owner: owners.start,
+                next_owner: owners.start,
+                tail,
+                old_codes: upper_codes,
+                old_hist: upper_hist,
+                shift: plan.0,
+                old_owners: plan.1,
+                old_end: plan.2,
+                limit,
+                cap: cap as u32,
+                old_len: 0,
+                buf_codes: [EMPTY as StoredCode; MAX_PER_OWNER],
+                buf_hist: [ContactStore::<R, N, K>::EMPTY_HISTORY; MAX_PER_OWNER],
+                owner_start: 0,
+                peak: 0,
+                pool_peak: 0,
+            });
+            base += n;
+        }
+        out
+    }
+
+    /// Close the sweep of `owners` owners whose parts wrote `total` entries, with the
+    /// parts' peaks.
+    pub(crate) fn finish(mut self, owners: usize, total: usize, peaks: (u32, u32)) {
+        let s = &mut *self.store;
+        s.owners = owners.min(N) as u32;
+        s.end = total.min(ContactStore::<R, N, K>::CAPACITY) as u32;
+        s.sweep = SweepState::default();
+        s.peak = s.peak.max(peaks.0);
+        s.pool_peak = s.pool_peak.max(peaks.1);
+        self.open = false;
+    }
+}
+
+impl<R: Real, const N: usize, const K: usize> Drop for ParallelSweep<'_, R, N, K> {
+    fn drop(&mut self) {
+        if self.open {
+            let s = &mut *self.store;
+            s.owners = 0;
+            s.end = 0;
+            s.sweep = SweepState::default();
+        }
+    }
 }
 
 /// One part of a parallel sweep: a contiguous range of owners, visited in increasing order
-/// as in [`ContactStore::visit`], their contacts entered with [`Self::find_or_insert_entry`]
-/// into the part's own run of entries. The entries, starts and peaks it writes are those
+/// as in [`Sweep::visit`], their contacts entered through the [`PartVisit`] into the part's
+/// own run of entries. The entries, starts and peaks it writes are those
 /// the serial sweep writes.
 pub(crate) struct SweepPart<'a, R: Real> {
     codes: &'a mut [StoredCode],
@@ -833,13 +972,12 @@ pub(crate) struct SweepPart<'a, R: Real> {
     old_len: u32,
     buf_codes: [StoredCode; MAX_PER_OWNER],
     buf_hist: [ContactHistory<R>; MAX_PER_OWNER],
-    owner: Option<usize>,
     owner_start: u32,
     peak: u32,
     pool_peak: u32,
 }
 
-impl<R: Real> SweepPart<'_, R> {
+impl<'a, R: Real> SweepPart<'a, R> {
     fn beyond(&self) -> CapacityError {
         CapacityError {
             what: Capacity::Particles,
@@ -867,10 +1005,17 @@ impl<R: Real> SweepPart<'_, R> {
         }
     }
 
-    /// [`ContactStore::visit`] within the part.
-    pub(crate) fn visit(&mut self, owner: usize) -> Result<(), CapacityError> {
+    /// [`Sweep::visit`] within the part.
+    ///
+    /// # Errors
+    /// [`SweepError::OwnerOrder`] for an owner not after the last one visited or beyond
+    /// the part's; [`Capacity::ContactsPerParticle`] as [`Sweep::visit`].
+    pub(crate) fn visit(&mut self, owner: usize) -> Result<PartVisit<'_, 'a, R>, SweepError> {
         if owner < self.next_owner || owner >= self.first_owner + self.starts.len() {
-            return Err(self.beyond());
+            return Err(SweepError::OwnerOrder {
+                owner: owner as u32,
+                next: self.next_owner as u32,
+            });
         }
         self.skip(self.next_owner, owner);
         let (s, e) = if owner < self.old_owners as usize {
@@ -898,7 +1043,8 @@ impl<R: Real> SweepPart<'_, R> {
                 return Err(CapacityError {
                     what: Capacity::ContactsPerParticle,
                     limit: MAX_PER_OWNER as u32,
-                });
+                }
+                .into());
             };
             *oc = *c;
             *oh = *h;
@@ -911,25 +1057,17 @@ impl<R: Real> SweepPart<'_, R> {
         {
             *st = w;
         }
-        self.owner = Some(owner);
         self.owner_start = w;
         self.next_owner = owner + 1;
         self.old_len = n as u32;
         self.limit = e.max(self.limit);
-        Ok(())
+        Ok(PartVisit { part: self })
     }
 
-    /// [`ContactStore::find_or_insert_entry`] within the part: the pool entry of the
-    /// visited owner's contact with `partner`.
-    pub(crate) fn find_or_insert_entry(
-        &mut self,
-        owner: usize,
-        partner: Partner,
-    ) -> Result<usize, CapacityError> {
+    /// [`Visit::find_or_insert_entry`] within the part for the visited owner: the pool
+    /// entry of its contact with `partner`.
+    fn enter(&mut self, partner: Partner) -> Result<usize, CapacityError> {
         let code = pack(partner.code()).ok_or(self.beyond())?;
-        if self.owner != Some(owner) {
-            return Err(self.beyond());
-        }
         let w = self.base + self.written;
         let place = w.saturating_sub(self.owner_start) as usize;
         if place >= MAX_PER_OWNER {
@@ -977,6 +1115,25 @@ impl<R: Real> SweepPart<'_, R> {
     }
 }
 
+/// The owner a [`SweepPart`] is visiting ([`SweepPart::visit`]).
+pub(crate) struct PartVisit<'v, 'a, R: Real> {
+    part: &'v mut SweepPart<'a, R>,
+}
+
+impl<R: Real> PartVisit<'_, '_, R> {
+    /// [`Visit::find_or_insert_entry`] within the part: the pool entry of the owner's
+    /// contact with `partner`.
+    ///
+    /// # Errors
+    /// As [`Visit::find_or_insert`].
+    pub(crate) fn find_or_insert_entry(
+        &mut self,
+        partner: Partner,
+    ) -> Result<usize, CapacityError> {
+        self.part.enter(partner)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -985,18 +1142,18 @@ mod tests {
     fn sweep<const N: usize, const K: usize>(
         s: &mut ContactStore<f64, N, K>,
         contacts: &[&[Partner]],
-    ) -> Result<(), CapacityError> {
-        s.begin_sweep();
+    ) -> Result<(), SweepError> {
+        let mut sweep = s.sweep();
         for (i, ps) in contacts.iter().enumerate() {
             if ps.is_empty() {
                 continue;
             }
-            s.visit(i)?;
+            let mut visit = sweep.visit(i)?;
             for p in *ps {
-                s.find_or_insert(i, *p)?.1.tangential.spring += 1.0;
+                visit.find_or_insert(*p)?.1.tangential.spring += 1.0;
             }
         }
-        s.end_sweep(contacts.len());
+        sweep.finish(contacts.len());
         Ok(())
     }
 
@@ -1059,15 +1216,17 @@ mod tests {
         assert_eq!(pack(Partner::Sphere(MAX_SPHERES as u32).code()), None);
         assert_eq!(pack(Partner::Sphere(70000).code()), None);
         let mut s = ContactStore::<f32, 2, 2>::new();
-        s.begin_sweep();
-        s.visit(0).unwrap();
+        let mut sweep = s.sweep();
         assert_eq!(
-            s.find_or_insert(0, Partner::Sphere(70000))
+            sweep
+                .visit(0)
+                .unwrap()
+                .find_or_insert(Partner::Sphere(70000))
                 .unwrap_err()
                 .what,
             Capacity::Particles
         );
-        s.end_sweep(2);
+        sweep.finish(2);
         assert_eq!(s.live(), 0);
         // A 16-bit code and two f32 per entry: 10 bytes, no padding in the pool.
         assert_eq!(entry_bytes::<f32>(), 10);
@@ -1131,10 +1290,10 @@ mod tests {
         sweep(&mut small, steps[0]).unwrap();
         assert_eq!(
             sweep(&mut small, steps[1]).unwrap_err(),
-            CapacityError {
+            SweepError::Capacity(CapacityError {
                 what: Capacity::Contacts,
                 limit: 3
-            }
+            })
         );
     }
 
@@ -1145,31 +1304,74 @@ mod tests {
             core::array::from_fn(|k| Partner::Sphere(k as u32 + 1));
         assert_eq!(
             sweep(&mut s, &[&many]).unwrap_err(),
-            CapacityError {
+            SweepError::Capacity(CapacityError {
                 what: Capacity::ContactsPerParticle,
                 limit: MAX_PER_OWNER as u32
-            }
+            })
         );
     }
 
-    /// Visits out of order, outside a sweep, or for another owner are refused.
+    /// An owner visited out of order is a typed error, one beyond the store a capacity;
+    /// visits outside a sweep and finds for another owner cannot be written (the guard
+    /// and its visit are the only ways in).
     #[test]
-    fn the_sweep_refuses_misuse() {
+    fn the_sweep_refuses_owners_out_of_order() {
         let mut s = ContactStore::<f64, 3, 2>::new();
-        assert!(s.visit(0).is_err(), "outside a sweep");
-        s.begin_sweep();
-        s.visit(1).unwrap();
-        assert!(s.visit(0).is_err(), "out of order");
-        assert!(
-            s.find_or_insert(2, Partner::Wall(0)).is_err(),
-            "not the visited owner"
+        let mut sweep = s.sweep();
+        sweep.visit(1).unwrap();
+        assert_eq!(
+            sweep.visit(0).err(),
+            Some(SweepError::OwnerOrder { owner: 0, next: 2 }),
         );
-        assert!(s.visit(3).is_err(), "beyond the store");
-        s.end_sweep(3);
-        assert!(
-            s.find_or_insert(1, Partner::Wall(0)).is_err(),
-            "after the sweep"
+        assert_eq!(
+            sweep.visit(1).err(),
+            Some(SweepError::OwnerOrder { owner: 1, next: 2 }),
+            "twice"
         );
+        assert_eq!(
+            sweep.visit(3).err(),
+            Some(SweepError::Capacity(CapacityError {
+                what: Capacity::Particles,
+                limit: 3
+            })),
+            "beyond the store"
+        );
+        sweep.visit(2).unwrap();
+        sweep.finish(3);
+        assert_eq!(s.live(), 0);
+    }
+
+    /// A sweep dropped without `finish` (a failed step) closes as `finish` of the owners
+    /// visited: they keep what they entered, the later ones have nothing, and the next
+    /// sweep starts from there.
+    #[test]
+    fn a_dropped_sweep_leaves_the_store_consistent() {
+        let mut s = ContactStore::<f64, 3, 2>::new();
+        let (a, w) = (Partner::Sphere(1), Partner::Wall(0));
+        sweep(&mut s, &[&[a, w], &[w], &[w]]).unwrap();
+        {
+            let mut sw = s.sweep();
+            sw.visit(0)
+                .unwrap()
+                .find_or_insert(a)
+                .unwrap()
+                .1
+                .tangential
+                .spring += 1.0;
+            assert_eq!(sw.entries_written(), 1);
+        }
+        assert_eq!(spring(&s, 0, a), Some(2.0));
+        assert_eq!(spring(&s, 0, w), None);
+        assert!(!s.has_contacts(1) && !s.has_contacts(2));
+        assert_eq!(s.live(), 1);
+        // A guard forgotten outright is closed the same way by the next use of the store.
+        let mut sw = s.sweep();
+        sw.visit(0).unwrap().find_or_insert(a).unwrap();
+        core::mem::forget(sw);
+        sweep(&mut s, &[&[a], &[w]]).unwrap();
+        assert_eq!(spring(&s, 0, a), Some(3.0));
+        assert_eq!(spring(&s, 1, w), Some(1.0));
+        assert_eq!(s.live(), 2);
     }
 
     /// Removals leave holes that the next sweep drops; `forget` clears a sphere's own

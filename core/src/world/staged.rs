@@ -28,7 +28,7 @@ use core::ops::Range;
 
 use crate::contact::ContactOutput;
 use crate::contact::Partner;
-use crate::contact::store::{ContactStore, EnterContacts};
+use crate::contact::store::{ContactStore, EnterContacts, EnterOwner, ParallelSweep};
 use crate::error::{Capacity, CapacityError, StepError};
 use crate::math::{Real, Vec2};
 
@@ -244,11 +244,11 @@ impl<B> Chunk<B> {
             if !active.get(i).copied().unwrap_or(false) {
                 continue;
             }
-            contacts.visit_owner(i)?;
+            let mut visit = contacts.visit_owner(i)?;
             while let Some(c) = staged.get_mut(k)
                 && c.owner as usize == i
             {
-                c.entry = contacts.enter(i, c.found.partner)? as u32;
+                c.entry = visit.enter(c.found.partner)? as u32;
                 k += 1;
             }
             if let Some((owner, e)) = self.failure
@@ -330,17 +330,35 @@ fn enter_all<
     n: usize,
 ) -> Result<(), StepError> {
     let total: usize = chunks.iter().map(|c| c.buf.contacts().len()).sum();
-    let Some(plan) = (chunks.len() > 1)
-        .then(|| contacts.begin_parallel_sweep(total))
-        .flatten()
-    else {
-        contacts.begin_sweep();
-        for chunk in chunks.iter_mut() {
-            chunk.enter(scene.active, contacts)?;
-        }
-        contacts.end_sweep(n);
-        return Ok(());
-    };
+    if chunks.len() > 1
+        && let Some(plan) = contacts.parallel_sweep(total)
+    {
+        return enter_parallel(exec, scene, plan, chunks, n, total);
+    }
+    let mut sweep = contacts.sweep();
+    for chunk in chunks.iter_mut() {
+        chunk.enter(scene.active, &mut sweep)?;
+    }
+    sweep.finish(n);
+    Ok(())
+}
+
+/// Stage 2 in parts at once: each chunk enters its contacts in its own part of `plan`.
+fn enter_parallel<
+    R: Real,
+    P: Parallel,
+    B: ChunkBuffer<R>,
+    const N: usize,
+    const K: usize,
+    const C: usize,
+>(
+    exec: &P,
+    scene: &Scene<'_, R, N, C>,
+    mut plan: ParallelSweep<'_, R, N, K>,
+    chunks: &mut [Chunk<B>],
+    n: usize,
+    total: usize,
+) -> Result<(), StepError> {
     let mut specs = heapless::Vec::<_, MAX_CHUNKS>::new();
     for chunk in chunks.iter() {
         let below = chunk.owners.end.min(plan.old_owners());
@@ -351,7 +369,7 @@ fn enter_all<
     }
     let mut results = [Ok((0, 0)); MAX_CHUNKS];
     {
-        let mut parts = contacts.parallel_parts::<MAX_CHUNKS>(&plan, &specs);
+        let mut parts = plan.parts::<MAX_CHUNKS>(&specs);
         let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
         for ((part, chunk), result) in parts
             .iter_mut()
@@ -369,7 +387,7 @@ fn enter_all<
         let (peak, pool_peak) = (*r)?;
         peaks = (peaks.0.max(peak), peaks.1.max(pool_peak));
     }
-    contacts.end_parallel_sweep(n, total, peaks);
+    plan.finish(n, total, peaks);
     Ok(())
 }
 
