@@ -28,7 +28,7 @@ use core::ops::Range;
 
 use crate::contact::ContactOutput;
 use crate::contact::Partner;
-use crate::contact::store::{ContactStore, EnterContacts, EnterOwner, ParallelSweep};
+use crate::contact::store::{ContactStore, EnterContacts, EnterOwner};
 use crate::error::{Capacity, CapacityError, StepError};
 use crate::math::{Real, Vec2};
 
@@ -331,63 +331,44 @@ fn enter_all<
 ) -> Result<(), StepError> {
     let total: usize = chunks.iter().map(|c| c.buf.contacts().len()).sum();
     if chunks.len() > 1
-        && let Some(plan) = contacts.parallel_sweep(total)
+        && let Some(mut plan) = contacts.parallel_sweep(total)
     {
-        return enter_parallel(exec, scene, plan, chunks, n, total);
+        let mut specs = heapless::Vec::<_, MAX_CHUNKS>::new();
+        for chunk in chunks.iter() {
+            let below = chunk.owners.end.min(plan.old_owners());
+            let last_old = (chunk.owners.start..below)
+                .rev()
+                .find(|&i| scene.active.get(i).copied().unwrap_or(false));
+            let _ = specs.push((chunk.owners.clone(), chunk.buf.contacts().len(), last_old));
+        }
+        let mut results = [Ok((0, 0)); MAX_CHUNKS];
+        {
+            let mut parts = plan.parts::<MAX_CHUNKS>(&specs);
+            let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
+            for ((part, chunk), result) in parts
+                .iter_mut()
+                .zip(chunks.iter_mut())
+                .zip(results.iter_mut())
+            {
+                let _ = items.push((part, chunk, result));
+            }
+            exec.run(&mut items, |_, (part, chunk, result)| {
+                **result = chunk.enter(scene.active, *part).map(|()| part.finish());
+            });
+        }
+        let mut peaks = (0, 0);
+        for r in results.iter().take(chunks.len()) {
+            let (peak, pool_peak) = (*r)?;
+            peaks = (peaks.0.max(peak), peaks.1.max(pool_peak));
+        }
+        plan.finish(n, total, peaks);
+        return Ok(());
     }
     let mut sweep = contacts.sweep();
     for chunk in chunks.iter_mut() {
         chunk.enter(scene.active, &mut sweep)?;
     }
     sweep.finish(n);
-    Ok(())
-}
-
-/// Stage 2 in parts at once: each chunk enters its contacts in its own part of `plan`.
-fn enter_parallel<
-    R: Real,
-    P: Parallel,
-    B: ChunkBuffer<R>,
-    const N: usize,
-    const K: usize,
-    const C: usize,
->(
-    exec: &P,
-    scene: &Scene<'_, R, N, C>,
-    mut plan: ParallelSweep<'_, R, N, K>,
-    chunks: &mut [Chunk<B>],
-    n: usize,
-    total: usize,
-) -> Result<(), StepError> {
-    let mut specs = heapless::Vec::<_, MAX_CHUNKS>::new();
-    for chunk in chunks.iter() {
-        let below = chunk.owners.end.min(plan.old_owners());
-        let last_old = (chunk.owners.start..below)
-            .rev()
-            .find(|&i| scene.active.get(i).copied().unwrap_or(false));
-        let _ = specs.push((chunk.owners.clone(), chunk.buf.contacts().len(), last_old));
-    }
-    let mut results = [Ok((0, 0)); MAX_CHUNKS];
-    {
-        let mut parts = plan.parts::<MAX_CHUNKS>(&specs);
-        let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
-        for ((part, chunk), result) in parts
-            .iter_mut()
-            .zip(chunks.iter_mut())
-            .zip(results.iter_mut())
-        {
-            let _ = items.push((part, chunk, result));
-        }
-        exec.run(&mut items, |_, (part, chunk, result)| {
-            **result = chunk.enter(scene.active, *part).map(|()| part.finish());
-        });
-    }
-    let mut peaks = (0, 0);
-    for r in results.iter().take(chunks.len()) {
-        let (peak, pool_peak) = (*r)?;
-        peaks = (peaks.0.max(peak), peaks.1.max(pool_peak));
-    }
-    plan.finish(n, total, peaks);
     Ok(())
 }
 
