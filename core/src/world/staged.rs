@@ -28,7 +28,7 @@ use core::ops::Range;
 
 use crate::contact::ContactOutput;
 use crate::contact::Partner;
-use crate::contact::store::{ContactStore, EnterContacts};
+use crate::contact::store::{ContactStore, EnterContacts, EnterOwner};
 use crate::error::{Capacity, CapacityError, StepError};
 use crate::math::{Real, Vec2};
 
@@ -244,11 +244,11 @@ impl<B> Chunk<B> {
             if !active.get(i).copied().unwrap_or(false) {
                 continue;
             }
-            contacts.visit_owner(i)?;
+            let mut visit = contacts.visit_owner(i)?;
             while let Some(c) = staged.get_mut(k)
                 && c.owner as usize == i
             {
-                c.entry = contacts.enter(i, c.found.partner)? as u32;
+                c.entry = visit.enter(c.found.partner)? as u32;
                 k += 1;
             }
             if let Some((owner, e)) = self.failure
@@ -330,46 +330,45 @@ fn enter_all<
     n: usize,
 ) -> Result<(), StepError> {
     let total: usize = chunks.iter().map(|c| c.buf.contacts().len()).sum();
-    let Some(plan) = (chunks.len() > 1)
-        .then(|| contacts.begin_parallel_sweep(total))
-        .flatten()
-    else {
-        contacts.begin_sweep();
-        for chunk in chunks.iter_mut() {
-            chunk.enter(scene.active, contacts)?;
-        }
-        contacts.end_sweep(n);
-        return Ok(());
-    };
-    let mut specs = heapless::Vec::<_, MAX_CHUNKS>::new();
-    for chunk in chunks.iter() {
-        let below = chunk.owners.end.min(plan.old_owners());
-        let last_old = (chunk.owners.start..below)
-            .rev()
-            .find(|&i| scene.active.get(i).copied().unwrap_or(false));
-        let _ = specs.push((chunk.owners.clone(), chunk.buf.contacts().len(), last_old));
-    }
-    let mut results = [Ok((0, 0)); MAX_CHUNKS];
+    if chunks.len() > 1
+        && let Some(mut plan) = contacts.parallel_sweep(total)
     {
-        let mut parts = contacts.parallel_parts::<MAX_CHUNKS>(&plan, &specs);
-        let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
-        for ((part, chunk), result) in parts
-            .iter_mut()
-            .zip(chunks.iter_mut())
-            .zip(results.iter_mut())
-        {
-            let _ = items.push((part, chunk, result));
+        let mut specs = heapless::Vec::<_, MAX_CHUNKS>::new();
+        for chunk in chunks.iter() {
+            let below = chunk.owners.end.min(plan.old_owners());
+            let last_old = (chunk.owners.start..below)
+                .rev()
+                .find(|&i| scene.active.get(i).copied().unwrap_or(false));
+            let _ = specs.push((chunk.owners.clone(), chunk.buf.contacts().len(), last_old));
         }
-        exec.run(&mut items, |_, (part, chunk, result)| {
-            **result = chunk.enter(scene.active, *part).map(|()| part.finish());
-        });
+        let mut results = [Ok((0, 0)); MAX_CHUNKS];
+        {
+            let mut parts = plan.parts::<MAX_CHUNKS>(&specs);
+            let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
+            for ((part, chunk), result) in parts
+                .iter_mut()
+                .zip(chunks.iter_mut())
+                .zip(results.iter_mut())
+            {
+                let _ = items.push((part, chunk, result));
+            }
+            exec.run(&mut items, |_, (part, chunk, result)| {
+                **result = chunk.enter(scene.active, *part).map(|()| part.finish());
+            });
+        }
+        let mut peaks = (0, 0);
+        for r in results.iter().take(chunks.len()) {
+            let (peak, pool_peak) = (*r)?;
+            peaks = (peaks.0.max(peak), peaks.1.max(pool_peak));
+        }
+        plan.finish(n, total, peaks);
+        return Ok(());
     }
-    let mut peaks = (0, 0);
-    for r in results.iter().take(chunks.len()) {
-        let (peak, pool_peak) = (*r)?;
-        peaks = (peaks.0.max(peak), peaks.1.max(pool_peak));
+    let mut sweep = contacts.sweep();
+    for chunk in chunks.iter_mut() {
+        chunk.enter(scene.active, &mut sweep)?;
     }
-    contacts.end_parallel_sweep(n, total, peaks);
+    sweep.finish(n);
     Ok(())
 }
 
