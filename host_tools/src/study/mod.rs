@@ -32,8 +32,14 @@ pub fn target_world_bytes(spheres: usize, slots: usize, cells: usize) -> usize {
     let measured = target_world_bytes_measured(spheres, cells);
     let fewer = MEASURED_SLOTS.saturating_sub(slots) * slot * spheres;
     let more = slots.saturating_sub(MEASURED_SLOTS) * slot * spheres;
-    measured - fewer + more
+    measured - fewer + more + ALIGNMENT_SLACK
 }
+
+/// Padding the linear formula cannot see: each of the world's arrays of 1- and 2-byte
+/// elements (activity, species, partner codes, list entries) may be followed by up to 3
+/// bytes that align the next f32 field; a small world shows it (`World<f32, 7, 8, 3>` is
+/// 4 bytes above the line through the measured sizes).
+const ALIGNMENT_SLACK: usize = 16;
 
 fn target_world_bytes_measured(spheres: usize, cells: usize) -> usize {
     type W1 = World<f32, 1, MEASURED_SLOTS, 1>;
