@@ -807,39 +807,25 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let h = R::HALF * dt;
         let (gravity, height) = (self.p.gravity, self.p.height);
         let n = self.grains.len();
+        let none = Drift {
+            ejected: 0,
+            max_speed_sq: R::ZERO,
+        };
+        // A sum of counts and a maximum: the same for any split.
         let Drift {
             ejected,
             max_speed_sq: v_max_sq,
-        } = if chunks <= 1 {
-            SphereRun::of(&mut self.grains, n).kick_drift(dt, gravity, height)
-        } else {
-            let mut drifts = [Drift {
-                ejected: 0,
-                max_speed_sq: R::ZERO,
-            }; MAX_CHUNKS];
-            let used = {
-                let mut runs = sphere_runs(&mut self.grains, n, chunks);
-                let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
-                for (run, d) in runs.iter_mut().zip(drifts.iter_mut()) {
-                    let _ = items.push((run, d));
-                }
-                exec.run(&mut items, |_, (run, d)| {
-                    **d = run.kick_drift(dt, gravity, height)
-                });
-                items.len()
-            };
-            // A sum of counts and a maximum: the same for any split.
-            drifts.iter().take(used).fold(
-                Drift {
-                    ejected: 0,
-                    max_speed_sq: R::ZERO,
-                },
-                |a, d| Drift {
-                    ejected: a.ejected + d.ejected,
-                    max_speed_sq: a.max_speed_sq.max(d.max_speed_sq),
-                },
-            )
-        };
+        } = over_runs(
+            &mut self.grains,
+            n,
+            (exec, chunks),
+            none,
+            |run| run.kick_drift(dt, gravity, height),
+            |a, d| Drift {
+                ejected: a.ejected + d.ejected,
+                max_speed_sq: a.max_speed_sq.max(d.max_speed_sq),
+            },
+        );
         if ejected > 0 {
             for i in 0..n {
                 if !self.grains.active.get(i).copied().unwrap_or(true)
@@ -891,23 +877,15 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         }
         let (dt, width) = (self.p.dt, self.p.width);
         let n = self.grains.len();
-        if chunks <= 1 {
-            return SphereRun::of(&mut self.grains, n).kick_and_check(dt, max_speed_sq, width);
-        }
-        let mut results = [Ok(()); MAX_CHUNKS];
-        let used = {
-            let mut runs = sphere_runs(&mut self.grains, n, chunks);
-            let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
-            for (run, res) in runs.iter_mut().zip(results.iter_mut()) {
-                let _ = items.push((run, res));
-            }
-            exec.run(&mut items, |_, (run, res)| {
-                **res = run.kick_and_check(dt, max_speed_sq, width);
-            });
-            items.len()
-        };
         // The first failure in index order.
-        results.iter().take(used).copied().collect()
+        over_runs(
+            &mut self.grains,
+            n,
+            (exec, chunks),
+            Ok(()),
+            |run| run.kick_and_check(dt, max_speed_sq, width),
+            Result::and,
+        )
     }
 
     /// Every contact on top of the weights set by [`Self::kick_drift`], in canonical
@@ -1188,6 +1166,32 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             .find(|s| s.partner == partner.code())
             .map(|s| s.history)
     }
+}
+
+/// `job` over the first `n` spheres of `g`, split into `chunks` runs run by `exec`, the
+/// runs' results folded in index order from `start` (one run: no split, nothing stored).
+fn over_runs<R: Real, T: Copy + Send, P: Parallel, const N: usize>(
+    g: &mut Grains<R, N>,
+    n: usize,
+    (exec, chunks): (&P, usize),
+    start: T,
+    job: impl Fn(&mut SphereRun<'_, R>) -> T + Sync,
+    fold: impl Fn(T, T) -> T,
+) -> T {
+    if chunks <= 1 {
+        return fold(start, job(&mut SphereRun::of(g, n)));
+    }
+    let mut results = [start; MAX_CHUNKS];
+    let used = {
+        let mut runs = sphere_runs(g, n, chunks);
+        let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
+        for (run, res) in runs.iter_mut().zip(results.iter_mut()) {
+            let _ = items.push((run, res));
+        }
+        exec.run(&mut items, |_, (run, res)| **res = job(run));
+        items.len()
+    };
+    results.iter().take(used).fold(start, |a, r| fold(a, *r))
 }
 
 /// The first `n` spheres of `g` in `chunks` runs of (nearly) equal length (at least one,

@@ -67,21 +67,6 @@ pub struct StagedContact<R: Real> {
     out: ContactOutput<R>,
 }
 
-impl<R: Real> StagedContact<R> {
-    /// The sphere that owns the contact.
-    pub fn owner(&self) -> u32 {
-        self.owner
-    }
-    /// The other body and the geometry.
-    pub fn found(&self) -> &Found<R> {
-        &self.found
-    }
-    /// The force and torques of the contact (zero before it is resolved).
-    pub fn output(&self) -> &ContactOutput<R> {
-        &self.out
-    }
-}
-
 /// The output of a contact not yet resolved.
 fn zero_output<R: Real>() -> ContactOutput<R> {
     ContactOutput {
@@ -175,11 +160,6 @@ impl<B> Chunk<B> {
             failure: None,
             entries_end: 0,
         }
-    }
-
-    /// The buffer (the contacts of the last evaluation).
-    pub fn buffer(&self) -> &B {
-        &self.buf
     }
 }
 
@@ -437,8 +417,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             let mut force_rest = force.as_mut_slice();
             let mut torque_rest = torque.as_mut_slice();
             let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
-            for c in 0..t {
-                let r = owner_range(c, t, n);
+            for r in chunks.iter().map(|c| c.owners.clone()) {
                 let len = r.len().min(force_rest.len()).min(torque_rest.len());
                 let (f, fl) = force_rest.split_at_mut(len);
                 let (q, ql) = torque_rest.split_at_mut(len);
@@ -466,8 +445,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     }
 }
 
-/// How a hop or a bed preparation advances its world: one step at a time, serially
-/// ([`Serial`]) or in stages ([`Staged`]).
+/// How a hop advances its world: one step at a time, serially ([`Serial`]) or in stages
+/// ([`Staged`]).
 pub trait Stepper<R: Real> {
     /// Advance `world` by one step.
     ///

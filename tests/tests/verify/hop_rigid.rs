@@ -292,10 +292,11 @@ fn f32_agrees_with_f64() {
 
 #[test]
 fn a_hop_at_its_own_time_step_keeps_the_rigid_ground_law() {
-    // `HopParams::time_step` sets the hop's Δt (the rigid world is configured at 0.15 of
-    // the Rayleigh time): at 0.10 and 0.25 the hop takes 1.5 × and 0.6 × the steps (within
-    // one step of the rest and of the release test's 8-step stride) and θ stays atan μ
-    // within 1°; a step above the Rayleigh time is refused.
+    // `HopParams::time_step` sets the hop's Δt (DESIGN §2.3; the rigid world is configured
+    // at 0.15 of the Rayleigh time): at 0.10 and 0.25 the hop takes 1.5 × and 0.6 × the
+    // steps (within 1 %: the rest and the release test's 8-step stride round to whole
+    // steps) and θ stays atan μ (DESIGN §2.6) within the 1° of the test above; a step
+    // above the Rayleigh time is refused.
     use hop_core::world::TimeStep;
     let run = |rule: Option<TimeStep>| {
         let mut w: Box<World<f64, 4, 4, 512>> = bytemuck::zeroed_box();
