@@ -66,20 +66,17 @@ fn qemu_on_target_tests_pass() {
     }
     let run = run_qemu(firmware().elf("target"), &[], TARGET_TESTS_INSNS);
     show("on-target tests", &run);
-    assert_eq!(run.code, 0, "on-target test harness failed");
+    assert_eq!(run.code, 0, "on-target tests failed (101: a test failed)");
+    // defmt-test announces each test as `(k/N) running `name`...` and closes with
+    // `all tests passed!`.
+    let started = run
+        .lines
+        .iter()
+        .filter(|l| l.contains(") running `"))
+        .count();
+    assert!(started >= 10, "on-target tests started: {started}");
     let last = run.lines.last().map(String::as_str).unwrap_or("");
-    assert!(
-        last.starts_with("test result: ok."),
-        "closing line: {last:?}"
-    );
-    // Filters reach the firmware through semihosting argv.
-    let filtered = run_qemu(firmware().elf("target"), &["sqrt"], TARGET_TESTS_INSNS);
-    assert_eq!(filtered.code, 0);
-    let last = filtered.lines.last().map(String::as_str).unwrap_or("");
-    assert!(
-        last.contains("1 passed") && !last.contains(" 0 filtered"),
-        "filtered: {last:?}"
-    );
+    assert_eq!(last, "all tests passed!", "closing line");
 }
 
 /// Steps of the short settle prefix booted twice by the determinism test.

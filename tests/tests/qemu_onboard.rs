@@ -290,8 +290,6 @@ fn qemu_onboard_planner_and_patch_hop_match_host() {
     );
 }
 
-// Named to sort early: libtest starts tests in name order, and this is the longest run of
-// the binary (≈ 3 min of QEMU); started early, the others run beside it.
 #[test]
 fn qemu_cycle_of_hops_learns_the_hidden_mu() {
     if !have_qemu() {

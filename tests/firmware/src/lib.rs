@@ -6,16 +6,17 @@
 //! - [`exit`] with a real exit code (QEMU 7.2 supports `SYS_EXIT_EXTENDED`);
 //! - a panic handler and a HardFault handler that log and exit, so a failure never hangs QEMU;
 //! - [`icount`]: an instruction counter built on SysTick, exact under `qemu -icount shift=0`;
-//! - [`stack`]: the stack high-water mark, from cortex-m-rt's `paint-stack`;
-//! - [`harness`]: a small libtest-style on-target test runner.
+//! - [`stack`]: the stack high-water mark, from cortex-m-rt's `paint-stack`.
 //!
-//! Exit codes: 0 success, 1 test failure, 2 engine error, 3 HardFault, 101 panic.
+//! The on-target tests (`tests/target.rs`) run under `defmt-test`.
+//!
+//! Exit codes: 0 success, 2 engine error, 3 HardFault, 4 instruction budget used up, 101 panic
+//! (an on-target test that fails panics).
 #![no_std]
 
 use cortex_m as _;
 use defmt_semihosting as _;
 
-pub mod harness;
 pub mod scenario;
 
 /// A `static` holding a `T` (e.g. a `World`, whose `new()` is a `const fn`) in `.bss`
@@ -40,7 +41,6 @@ pub fn exit(code: i32) -> ! {
 #[panic_handler]
 fn panic(info: &core::panic::PanicInfo) -> ! {
     defmt::error!("panicked: {}", defmt::Display2Format(info));
-    harness::report_panic();
     exit(EXIT_PANIC)
 }
 

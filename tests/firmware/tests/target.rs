@@ -1,6 +1,8 @@
-//! On-target tests of hop-core in f32 on the Cortex-M4F (custom harness, see
-//! `hop_firmware::harness`). Run by `cargo test` in tests/firmware (through the runner) and
-//! by the host test `tests/tests/qemu.rs`. Tolerances are written next to each check.
+//! On-target tests of hop-core in f32 on the Cortex-M4F, run by `defmt-test`: `cargo test`
+//! in tests/firmware (through the runner) and the host test `tests/tests/qemu.rs` boot it.
+//! Tolerances are written next to each check. A test returns `Err(why)` on failure;
+//! defmt-test then panics with the reason, and the panic handler ends the run with exit
+//! code 101.
 #![no_std]
 #![no_main]
 
@@ -8,7 +10,7 @@ use hop_core::bed::{self, BedParams};
 use hop_core::math::{Digest, Real, Vec2, cross, norm};
 use hop_core::world::TimeStep;
 use hop_core::{Capacity, CapacityError, ParamError, SetupError, World, WorldConfig};
-use hop_firmware::harness::{Test, check, run};
+use hop_firmware as _;
 
 /// A small world: 32 spheres, 8 contact slots each, 128 cells (≈ 6 KiB, on the stack).
 type Small = World<f32, 32, 8, 128>;
@@ -193,54 +195,69 @@ fn saved_bed_continues_bit_identically() -> Result<(), &'static str> {
     )
 }
 
-static TESTS: &[Test] = &[
-    Test {
-        name: "sqrt_is_correctly_rounded",
-        run: sqrt_is_correctly_rounded,
-    },
-    Test {
-        name: "vector_ops",
-        run: vector_ops,
-    },
-    Test {
-        name: "digest_known_value",
-        run: digest_known_value,
-    },
-    Test {
-        name: "particle_capacity_is_a_typed_error",
-        run: particle_capacity_is_a_typed_error,
-    },
-    Test {
-        name: "cell_capacity_is_a_typed_error",
-        run: cell_capacity_is_a_typed_error,
-    },
-    Test {
-        name: "unstable_time_step_is_refused",
-        run: unstable_time_step_is_refused,
-    },
-    Test {
-        name: "free_fall_matches_kinematics",
-        run: free_fall_matches_kinematics,
-    },
-    Test {
-        name: "head_on_collision_rebounds_and_separates",
-        run: head_on_collision_rebounds_and_separates,
-    },
-    Test {
-        name: "bed_is_deterministic",
-        run: bed_is_deterministic,
-    },
-    Test {
-        name: "saved_bed_continues_bit_identically",
-        run: saved_bed_continues_bit_identically,
-    },
-];
+/// `Err(msg)` unless `cond`: a test body's `assert!` that reports instead of panicking.
+fn check(cond: bool, msg: &'static str) -> Result<(), &'static str> {
+    if cond { Ok(()) } else { Err(msg) }
+}
 
-#[cortex_m_rt::entry]
-fn main() -> ! {
-    // The instruction budget of the command line bounds the whole run (the counter is
-    // kept alive for it).
-    let _counter =
-        cortex_m::Peripherals::take().map(|cp| hop_firmware::icount::Counter::start(cp.SYST));
-    run(TESTS)
+#[defmt_test::tests]
+mod tests {
+    use hop_firmware::icount::Counter;
+
+    /// Starts the instruction counter: the budget of the semihosting command line
+    /// (`insns_max=N`) bounds the whole run while the counter lives.
+    #[init]
+    fn init() -> Option<Counter> {
+        cortex_m::Peripherals::take().map(|cp| Counter::start(cp.SYST))
+    }
+
+    #[test]
+    fn sqrt_is_correctly_rounded() -> Result<(), &'static str> {
+        super::sqrt_is_correctly_rounded()
+    }
+
+    #[test]
+    fn vector_ops() -> Result<(), &'static str> {
+        super::vector_ops()
+    }
+
+    #[test]
+    fn digest_known_value() -> Result<(), &'static str> {
+        super::digest_known_value()
+    }
+
+    #[test]
+    fn particle_capacity_is_a_typed_error() -> Result<(), &'static str> {
+        super::particle_capacity_is_a_typed_error()
+    }
+
+    #[test]
+    fn cell_capacity_is_a_typed_error() -> Result<(), &'static str> {
+        super::cell_capacity_is_a_typed_error()
+    }
+
+    #[test]
+    fn unstable_time_step_is_refused() -> Result<(), &'static str> {
+        super::unstable_time_step_is_refused()
+    }
+
+    #[test]
+    fn free_fall_matches_kinematics() -> Result<(), &'static str> {
+        super::free_fall_matches_kinematics()
+    }
+
+    #[test]
+    fn head_on_collision_rebounds_and_separates() -> Result<(), &'static str> {
+        super::head_on_collision_rebounds_and_separates()
+    }
+
+    #[test]
+    fn bed_is_deterministic() -> Result<(), &'static str> {
+        super::bed_is_deterministic()
+    }
+
+    #[test]
+    fn saved_bed_continues_bit_identically() -> Result<(), &'static str> {
+        super::saved_bed_continues_bit_identically()
+    }
 }
