@@ -146,6 +146,11 @@ pub fn graded_segment(
     graded_hop(world, Some(GRADED_SEGMENT_S))
 }
 
+/// The full bed's quick table (`tables/paper_quick_4seeds`: 16 081 spheres, ω 500/1000/2000
+/// × μ 0.1/0.3/0.5/0.7, 4 seeds, f64): the table of the graded rover cycle, whose ground is
+/// [`GRADED_BED`] (hidden μ [`GRADED_MU`]).
+pub static FULL_BED_TABLE: &[u8] = include_bytes!("../../../tables/paper_quick_4seeds/table.bin");
+
 /// Cell capacity of the decoded tables.
 pub const TABLE_CELLS: usize = 64;
 /// A decoded table.

@@ -178,3 +178,47 @@ fn qemu_graded_firmware_fits_the_memory_budget() {
     }
     check_memory_budget(graded_firmware(), &["graded"], "qemu_onboard");
 }
+
+/// The rover cycle of `rover_cycle.rs` on the graded patch (hidden μ [`scenario::GRADED_MU`])
+/// against the full bed's table, on the host in f32 (the same bits as the target, as the
+/// graded segment test shows). A recorder, not a check: it prints each hop's plan,
+/// observation and estimate for docs/NOTES.md ("Learning μ on the graded patch"), ≈ 50 s.
+/// `cargo test -p hop-tests --test qemu_onboard graded_cycle -- --ignored --nocapture`
+#[test]
+#[ignore = "recorder: the graded rover cycle against the full-bed table, ≈ 50 s; run with --ignored"]
+fn graded_cycle_on_the_full_bed_table() {
+    use hop_core::onboard::{HopCycle, PatchRover};
+    use hop_core::planner::{Direction, Planner};
+    let table = scenario::OnboardTable::decode(scenario::FULL_BED_TABLE).expect("table decodes");
+    let planner = Planner::from_table(
+        &table,
+        scenario::rigid().expect("rigid model"),
+        scenario::limits().expect("limits"),
+    );
+    let mut cycle =
+        HopCycle::<{ scenario::CYCLE_HISTORY }>::new(planner, scenario::PRIOR, scenario::CYCLE)
+            .expect("cycle");
+    let mut world: Box<GradedPatchWorld> = bytemuck::zeroed_box();
+    *world = GradedPatchWorld::new();
+    let mut rover = PatchRover::new(&mut *world, scenario::GRADED_BED, f64::from(scenario::G));
+    eprintln!("hidden μ {}", scenario::GRADED_MU);
+    for &d in &scenario::CYCLE_DISTANCES {
+        let r = cycle
+            .hop(d, Direction::Positive, &mut rover)
+            .unwrap_or_else(|e| panic!("graded cycle hop failed: {e:?}"));
+        eprintln!(
+            "| {d} | {:.1} | {:.2}°, {:.4} m/s | {:.2}°, {:.4} m/s | {:.3} ± {:.3} | {:.3} ± {:.3} → {:.3} ± {:.3} |",
+            r.plan.omega_rad_s,
+            r.plan.theta_deg,
+            r.plan.speed_m_s,
+            r.observed.theta_deg,
+            r.observed.speed_m_s,
+            r.learned.mu,
+            r.learned.sigma,
+            r.estimate_before.mu,
+            r.estimate_before.sigma,
+            r.estimate.mu,
+            r.estimate.sigma
+        );
+    }
+}
