@@ -512,7 +512,7 @@ mod tests {
             BedPreset::Onboard,
             BedPreset::Graded,
         ];
-        for name in crate::cmd::patch_study::DEFAULT_CANDIDATES {
+        for name in crate::study::plan::DEFAULT_CANDIDATES {
             beds.push(name.parse().unwrap());
         }
         for preset in [Preset::Quick, Preset::Paper] {

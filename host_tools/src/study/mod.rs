@@ -8,7 +8,9 @@
 //! states the reference's own scatter next to the errors.
 
 pub mod figure;
+pub mod plan;
 pub mod report;
+pub mod run;
 pub mod runs;
 
 use crate::bed_preset::BedPreset;
