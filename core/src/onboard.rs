@@ -110,10 +110,10 @@ pub const PATCH_CELLS: usize = 2440;
 /// the patch's hops hold ≈ 1 contact per sphere at most (985 pool entries in use at ω 1000,
 /// μ 0.5, seed 0; docs/NOTES.md "Memory"). More would stop a hop with
 /// `Capacity::Contacts`; the host fails such a hop as the target would.
-pub const PATCH_CONTACT_SLOTS: usize = 2;
+pub const PATCH_POOL_PER_SPHERE: usize = 2;
 
 /// The world type of the onboard patch, in the target's precision.
-pub type PatchWorld = World<f32, PATCH_CAPACITY, PATCH_CONTACT_SLOTS, PATCH_CELLS>;
+pub type PatchWorld = World<f32, PATCH_CAPACITY, PATCH_POOL_PER_SPHERE, PATCH_CELLS>;
 
 /// The reduced patch preset (see the module doc) for sand of friction `mu`, rolling
 /// friction `mu_r`, lattice seed `seed`.
@@ -154,7 +154,7 @@ pub const GRADED_LAYOUT: Graded = Graded::new(GRADED_SUBSTRATE_GRAIN, GRADED_SUR
 /// sphere may hold 5 or 6 (docs/NOTES.md "Memory"). A hop that needs more stops with
 /// `Capacity::Contacts`; the host fails it as the target would
 /// (`World::contact_pool_peak`).
-pub const GRADED_CONTACT_SLOTS: usize = 2;
+pub const GRADED_POOL_PER_SPHERE: usize = 2;
 
 /// Static RAM a firmware world may take: 224 KiB of the target's 256 KiB, leaving 32 KiB
 /// for the stack and the rest of the flight software. Both onboard worlds are checked
@@ -167,7 +167,7 @@ const _: () = assert!(core::mem::size_of::<GradedPatchWorld>() <= TARGET_WORLD_B
 pub const GRADED_CELLS: usize = 4320;
 /// The world type of the graded patch, in the target's precision.
 pub type GradedPatchWorld =
-    World<f32, { GRADED_SPHERES as usize }, GRADED_CONTACT_SLOTS, GRADED_CELLS>;
+    World<f32, { GRADED_SPHERES as usize }, GRADED_POOL_PER_SPHERE, GRADED_CELLS>;
 
 /// The graded patch, the patch of the study that agrees with the full bed and fits the
 /// target (docs/PATCH_STUDY.md, "Eight seeds of a 3 × substrate"): **1 220 spheres of the

@@ -58,20 +58,20 @@ pub struct BedSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TargetWorld {
     /// Contact pool entries per sphere (K of `World<f32, N, K, C>`, whose pool holds N · K
-    /// contacts); the host runs with [`crate::scenario::HOST_CONTACT_SLOTS`] and fails a hop
+    /// contacts); the host runs with [`crate::scenario::HOST_POOL_PER_SPHERE`] and fails a hop
     /// whose contacts needed more than K times the bed's spheres
     /// (`World::contact_pool_peak`).
-    pub contact_slots: usize,
+    pub pool_per_sphere: usize,
 }
 
 /// Contact pool entries per sphere of a target world unless a bed says otherwise
 /// (`slots=`).
-pub const DEFAULT_TARGET_SLOTS: usize = 8;
+pub const DEFAULT_TARGET_POOL_PER_SPHERE: usize = 8;
 
 impl TargetWorld {
-    /// A target world of [`DEFAULT_TARGET_SLOTS`].
+    /// A target world of [`DEFAULT_TARGET_POOL_PER_SPHERE`].
     pub const DEFAULT: TargetWorld = TargetWorld {
-        contact_slots: DEFAULT_TARGET_SLOTS,
+        pool_per_sphere: DEFAULT_TARGET_POOL_PER_SPHERE,
     };
 }
 
@@ -193,13 +193,13 @@ impl BedPreset {
 
     /// The target world that would hold the bed.
     pub fn target(self) -> TargetWorld {
-        let contact_slots = match self {
+        let pool_per_sphere = match self {
             BedPreset::Custom(_, t) => return t,
-            BedPreset::Graded => hop_core::onboard::GRADED_CONTACT_SLOTS,
-            BedPreset::Onboard => hop_core::onboard::PATCH_CONTACT_SLOTS,
-            BedPreset::Patch | BedPreset::Paper => DEFAULT_TARGET_SLOTS,
+            BedPreset::Graded => hop_core::onboard::GRADED_POOL_PER_SPHERE,
+            BedPreset::Onboard => hop_core::onboard::PATCH_POOL_PER_SPHERE,
+            BedPreset::Patch | BedPreset::Paper => DEFAULT_TARGET_POOL_PER_SPHERE,
         };
-        TargetWorld { contact_slots }
+        TargetWorld { pool_per_sphere }
     }
 }
 
@@ -240,7 +240,7 @@ impl fmt::Display for BedPreset {
         };
         s.fmt(f)?;
         if *t != TargetWorld::DEFAULT {
-            write!(f, ",slots={}", t.contact_slots)?;
+            write!(f, ",slots={}", t.pool_per_sphere)?;
         }
         Ok(())
     }
@@ -289,10 +289,14 @@ impl FromStr for BedPreset {
                 "inlay" => layout.surface_inlaid = flag()?,
                 "level" => layout.surface_level = flag()?,
                 "slots" => {
-                    let host = crate::scenario::HOST_CONTACT_SLOTS;
-                    target.contact_slots = match v.parse::<usize>() {
+                    let host = crate::scenario::HOST_POOL_PER_SPHERE;
+                    target.pool_per_sphere = match v.parse::<usize>() {
                         Ok(k) if (1..=host).contains(&k) => k,
-                        _ => return Err(bad(&format!("1 to {host} (the host world's slots)"))),
+                        _ => {
+                            return Err(bad(&format!(
+                                "1 to {host} (the host world's pool entries per sphere)"
+                            )));
+                        }
                     };
                 }
                 other => return Err(format!("bed `{s}`: unknown key `{other}` ({usage})")),
@@ -427,12 +431,12 @@ mod tests {
         );
         assert_eq!(custom.spec(), s);
         assert_eq!(
-            BedPreset::Graded.target().contact_slots,
-            hop_core::onboard::GRADED_CONTACT_SLOTS
+            BedPreset::Graded.target().pool_per_sphere,
+            hop_core::onboard::GRADED_POOL_PER_SPHERE
         );
         assert_eq!(
-            BedPreset::Onboard.target().contact_slots,
-            hop_core::onboard::PATCH_CONTACT_SLOTS
+            BedPreset::Onboard.target().pool_per_sphere,
+            hop_core::onboard::PATCH_POOL_PER_SPHERE
         );
     }
 

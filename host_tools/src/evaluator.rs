@@ -233,7 +233,7 @@ pub fn make_evaluator(
 /// Entries of the contact pool of the target world that would hold `bed`: its `slots=`
 /// per sphere of the bed.
 pub fn target_pool(bed: crate::bed_preset::BedPreset) -> usize {
-    bed.target().contact_slots * bed.spec().spheres as usize
+    bed.target().pool_per_sphere * bed.spec().spheres as usize
 }
 
 /// Why a hop whose contacts needed `pool_peak` pool entries (`World::contact_pool_peak`)
@@ -244,7 +244,7 @@ pub fn pool_overflow(pool_peak: usize, bed: crate::bed_preset::BedPreset) -> Opt
         format!(
             "the contacts needed {pool_peak} pool entries; the target world holds {holds} ({} \
              per sphere)",
-            bed.target().contact_slots
+            bed.target().pool_per_sphere
         )
     })
 }

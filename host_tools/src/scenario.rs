@@ -19,13 +19,13 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 /// The host's world: room for the study's 16 081-sphere bed (f64 reference precision).
-pub type HostWorld = World<f64, HOST_SPHERES, HOST_CONTACT_SLOTS, HOST_CELLS>;
+pub type HostWorld = World<f64, HOST_SPHERES, HOST_POOL_PER_SPHERE, HOST_CELLS>;
 /// Spheres the host's world holds.
 pub const HOST_SPHERES: usize = 16384;
 /// Grid cells the host's world holds.
 pub const HOST_CELLS: usize = 65536;
-/// Contact history slots per sphere of the host's worlds.
-pub const HOST_CONTACT_SLOTS: usize = 8;
+/// Contact pool entries per sphere of the host's worlds.
+pub const HOST_POOL_PER_SPHERE: usize = 8;
 
 /// A zeroed host world on the heap (never built on the stack: it is ≈5 MB).
 pub fn new_world() -> Box<HostWorld> {
@@ -480,7 +480,7 @@ pub fn simulate_hop(
         Ground::Sand => {
             let (mut world, report) = cache.get(bed, bed_progress)?;
             world.set_gravity(g).map_err(|e| anyhow!("{e}"))?;
-            // Count the contact slots the hop needs from the bed as it is now, not those
+            // Count the contact pool entries the hop needs from the bed as it is now, not those
             // its settling needed (a firmware loads the settled bed).
             world.reset_contact_peaks();
             let mut stepper = crate::threads::Threaded::new(threads)?;

@@ -163,7 +163,7 @@ struct SphereRecord<R: Real> {
 /// A live contact: its place among the sphere's, its partner and its history.
 #[derive(serde::Serialize, serde::Deserialize)]
 #[serde(bound = "")]
-struct SlotRecord<R: Real> {
+struct ContactRecord<R: Real> {
     slot: u8,
     partner: u32,
     spring: R,
@@ -255,7 +255,7 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
             if slot.partner == 0 {
                 continue;
             }
-            let rec = SlotRecord {
+            let rec = ContactRecord {
                 slot: s as u8,
                 partner: slot.partner,
                 spring: slot.history.tangential.spring,
@@ -286,7 +286,7 @@ pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
 ///
 /// # Errors
 /// As [`load`]; [`BedError::Decode`] also when the bytes are not of precision `S`, or when
-/// a sphere's contacts need more slots than `world` has.
+/// a sphere's contacts need more pool entries than `world` has.
 pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C: usize>(
     world: &mut World<R, N, K, C>,
     bytes: &[u8],
@@ -342,7 +342,7 @@ pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C:
             *act = rec.active;
         }
         for _ in 0..rec.contacts {
-            let s: SlotRecord<S> = take(&mut rest)?;
+            let s: ContactRecord<S> = take(&mut rest)?;
             if Partner::from_code(s.partner).is_none() {
                 return Err(BedError::Decode);
             }

@@ -1,7 +1,7 @@
 //! Per-contact history in fixed memory: one pool of N · K entries in owner order.
 //!
-//! A contact between spheres i < j lives in i's slots; contacts with walls and the
-//! rover live in the sphere's slots. A slot lives from first touch to separation.
+//! A contact between spheres i < j lives in i's pool entries; contacts with walls and the
+//! rover live in the sphere's entries. An entry lives from first touch to separation.
 
 pub use super::law::ContactHistory;
 use crate::error::{Capacity, CapacityError, SweepError};

@@ -344,8 +344,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     )?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    // Exact: the most slots any sphere needed from placing the rover to the end.
-    let max_slots = world.one_sphere_contact_peak();
+    // Exact: the most pool entries any sphere needed from placing the rover to the end.
+    let max_contacts = world.one_sphere_contact_peak();
     let end = Snapshot::capture(
         &world,
         if report.outcome.hop().is_some() {
@@ -373,7 +373,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         "wall_time_s": wall,
         "surface_m": report.surface,
         "ejected_spheres": report.ejected,
-        "max_contacts_of_one_sphere": max_slots,
+        "max_contacts_of_one_sphere": max_contacts,
         "contact_pool_peak": world.contact_pool_peak(),
         "live_contacts": { "at_torquer_start": rec.contacts_start, "peak": rec.contacts_peak, "spheres": world.grains().len() },
         "surface_under_rover": relief.map(|r| serde_json::json!({
@@ -461,7 +461,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
     text += &format!(
         "  {} steps, {:.4} s simulated in {:.1} s wall; at most {} contacts held by one sphere during the hop\n",
-        report.steps, report.simulated_time, wall, max_slots,
+        report.steps, report.simulated_time, wall, max_contacts,
     );
     if s.ground == Ground::Sand {
         let n = world.grains().len().max(1) as f64;
@@ -474,7 +474,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             world.contact_pool_peak(),
             s.bed,
             crate::evaluator::target_pool(s.bed),
-            s.bed.target().contact_slots
+            s.bed.target().pool_per_sphere
         );
     }
     crate::outfile::write_file(

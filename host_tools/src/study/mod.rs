@@ -23,17 +23,17 @@ use std::mem::size_of;
 
 /// Contact pool entries per sphere of the world types [`target_world_bytes`] measures its
 /// formula from (any K gives the same formula).
-pub const MEASURED_SLOTS: usize = 8;
+pub const MEASURED_POOL_PER_SPHERE: usize = 8;
 
-/// Static RAM (bytes) of a target world `World<f32, spheres, slots, cells>`, from the sizes
+/// Static RAM (bytes) of a target world `World<f32, spheres, per_sphere, cells>`, from the sizes
 /// of concrete instantiations: the world is fixed-size arrays, so its size is linear in
 /// its three capacities up to alignment padding of its byte-sized arrays, which this bound
 /// covers (tested: never below the true size, at most [`PADDING_BOUND`] bytes above it).
-pub fn target_world_bytes(spheres: usize, slots: usize, cells: usize) -> usize {
-    let slot = hop_core::contact::entry_bytes::<f32>();
+pub fn target_world_bytes(spheres: usize, per_sphere: usize, cells: usize) -> usize {
+    let entry = hop_core::contact::entry_bytes::<f32>();
     let measured = target_world_bytes_measured(spheres, cells);
-    let fewer = MEASURED_SLOTS.saturating_sub(slots) * slot * spheres;
-    let more = slots.saturating_sub(MEASURED_SLOTS) * slot * spheres;
+    let fewer = MEASURED_POOL_PER_SPHERE.saturating_sub(per_sphere) * entry * spheres;
+    let more = per_sphere.saturating_sub(MEASURED_POOL_PER_SPHERE) * entry * spheres;
     measured - fewer + more + ALIGNMENT_SLACK
 }
 
@@ -44,9 +44,9 @@ pub fn target_world_bytes(spheres: usize, slots: usize, cells: usize) -> usize {
 const ALIGNMENT_SLACK: usize = 16;
 
 fn target_world_bytes_measured(spheres: usize, cells: usize) -> usize {
-    type W1 = World<f32, 1, MEASURED_SLOTS, 1>;
-    type WN = World<f32, 1025, MEASURED_SLOTS, 1>;
-    type WC = World<f32, 1, MEASURED_SLOTS, 1025>;
+    type W1 = World<f32, 1, MEASURED_POOL_PER_SPHERE, 1>;
+    type WN = World<f32, 1025, MEASURED_POOL_PER_SPHERE, 1>;
+    type WC = World<f32, 1, MEASURED_POOL_PER_SPHERE, 1025>;
     let base = size_of::<W1>();
     let per_sphere = (size_of::<WN>() - base).div_ceil(1024);
     let per_cell = (size_of::<WC>() - base).div_ceil(1024);
@@ -78,9 +78,9 @@ pub struct BedFootprint {
     pub lattice_depth_m: f64,
     /// Grid cells of the domain (width × (depth + headroom) in cells of one diameter).
     pub cells: usize,
-    /// Contact slots per sphere of the target world (`slots=`, default 8).
-    pub contact_slots: usize,
-    /// `World<f32, spheres, contact_slots, cells>` in bytes.
+    /// Contact pool entries per sphere of the target world (`slots=`, default 8).
+    pub pool_per_sphere: usize,
+    /// `World<f32, spheres, pool_per_sphere, cells>` in bytes.
     pub target_world_bytes: usize,
 }
 
@@ -118,8 +118,8 @@ pub fn footprint(bed: BedPreset) -> anyhow::Result<BedFootprint> {
         mean_radius_m: p.mean_radius,
         lattice_depth_m: cfg.height - p.headroom,
         cells,
-        contact_slots: target.contact_slots,
-        target_world_bytes: target_world_bytes(p.count as usize, target.contact_slots, cells),
+        pool_per_sphere: target.pool_per_sphere,
+        target_world_bytes: target_world_bytes(p.count as usize, target.pool_per_sphere, cells),
     })
 }
 
@@ -420,11 +420,11 @@ mod tests {
     #[test]
     fn world_bytes_formula_matches_the_firmware_world() {
         use hop_core::onboard::{
-            GRADED_CELLS, GRADED_CONTACT_SLOTS, GRADED_SPHERES, PATCH_CAPACITY, PATCH_CELLS,
+            GRADED_CELLS, GRADED_POOL_PER_SPHERE, GRADED_SPHERES, PATCH_CAPACITY, PATCH_CELLS,
         };
         assert!(formula_bounds::<PATCH_CAPACITY, 8, PATCH_CELLS>());
         const GRADED: usize = GRADED_SPHERES as usize;
-        assert!(formula_bounds::<GRADED, GRADED_CONTACT_SLOTS, GRADED_CELLS>());
+        assert!(formula_bounds::<GRADED, GRADED_POOL_PER_SPHERE, GRADED_CELLS>());
         assert!(formula_bounds::<1000, 8, 3000>());
         assert!(formula_bounds::<7, 8, 3>());
         assert!(formula_bounds::<1680, 6, 20000>());

@@ -199,8 +199,8 @@ fn a_target_world_with_one_pool_entry_per_sphere_runs_the_same_hop(out: &Path) {
     let c = json["candidates"].as_array().unwrap();
     let full = c.iter().find(|c| c["bed"] == REFERENCE).unwrap();
     let lean = c.iter().find(|c| c["bed"] == one_slot.as_str()).unwrap();
-    assert_eq!(lean["footprint"]["contact_slots"], 1);
-    assert_eq!(full["footprint"]["contact_slots"], 8);
+    assert_eq!(lean["footprint"]["pool_per_sphere"], 1);
+    assert_eq!(full["footprint"]["pool_per_sphere"], 8);
     let bytes = |c: &serde_json::Value| c["footprint"]["target_world_bytes"].as_u64().unwrap();
     assert_eq!(bytes(full) - bytes(lean), 200 * 7 * 10);
     assert_eq!(lean["valid_cells"], 1, "{lean:#}");

@@ -12,7 +12,7 @@ use hop_core::world::TimeStep;
 use hop_core::{Capacity, CapacityError, ParamError, SetupError, World, WorldConfig};
 use hop_firmware as _;
 
-/// A small world: 32 spheres, 8 contact slots each, 128 cells (≈ 6 KiB, on the stack).
+/// A small world: 32 spheres, 8 contact pool entries each, 128 cells (≈ 6 KiB, on the stack).
 type Small = World<f32, 32, 8, 128>;
 
 /// A 2 cm box of 1 mm spheres (no spread) of the study's sand.

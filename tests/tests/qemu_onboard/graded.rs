@@ -55,7 +55,7 @@ fn make_bed() -> Vec<u8> {
         f64,
         _,
         { onboard::GRADED_SPHERES as usize },
-        { onboard::GRADED_CONTACT_SLOTS },
+        { onboard::GRADED_POOL_PER_SPHERE },
         { onboard::GRADED_CELLS },
     >(&mut *world, buf.get(..n).unwrap())
     .expect("the f64 bed fits the f32 world");
@@ -69,7 +69,7 @@ fn make_bed() -> Vec<u8> {
         rep.settle_energy,
         rep.energy_threshold,
         world.contact_pool_peak(),
-        onboard::GRADED_CONTACT_SLOTS * onboard::GRADED_SPHERES as usize,
+        onboard::GRADED_POOL_PER_SPHERE * onboard::GRADED_SPHERES as usize,
         world.one_sphere_contact_peak(),
     );
     let n = bed::save(&*world, &cfg, &mut buf).expect("save bed");

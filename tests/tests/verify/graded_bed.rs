@@ -12,7 +12,7 @@
 //! * **Species from radius.** A radius in the fine range is fine, in F × that range coarse,
 //!   anything else is refused.
 //! * **Bed.** A small graded bed with a surface layer narrower than the box settles with
-//!   every sphere kept, without exhausting the contact slots; its fine spheres stay near
+//!   every sphere kept, without exhausting the contact pool; its fine spheres stay near
 //!   their place, on the substrate (none deeper than the dips between its top spheres), and
 //!   fine sand is what the rover would meet in the middle; the coarse spheres weigh ρ/F · 4/3 π r³, and it saves (format version 2)
 //!   and loads back to a world that continues bit-identically.

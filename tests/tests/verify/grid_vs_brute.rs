@@ -3,7 +3,7 @@
 //! Random configurations (positions, radii in [r_min, r_max], box size), no dynamics: the
 //! spheres are added at rest, one `step()` with zero gravity builds the grid and the
 //! contact histories. Checked: the overlaps `for_each_overlap` reports, and the partners of
-//! the live contact slots, both equal the brute-force set {(i, j) : i < j, |x_i − x_j| <
+//! the live contact pool entries, both equal the brute-force set {(i, j) : i < j, |x_i − x_j| <
 //! r_i + r_j} ∪ {(i, wall) : the sphere crosses the wall}. Exact equality, no tolerance
 //! (one step moves nothing: the forces before the first step are zero).
 
@@ -79,7 +79,7 @@ fn config(width: f64, height: f64, r_min: f64, r_max: f64) -> WorldConfig {
 }
 
 /// Keep only spheres whose overlaps stay below 0.3 R* (the engine refuses > 0.5 R*) and
-/// with at most 6 contacts (K = 8 slots), so that one step always succeeds.
+/// with at most 6 contacts (K = 8 entries per sphere), so that one step always succeeds.
 fn admissible(cands: &[(f64, f64, f64)]) -> (Vec<(f64, f64)>, Vec<f64>) {
     let mut pos: Vec<(f64, f64)> = Vec::new();
     let mut rad: Vec<f64> = Vec::new();
@@ -146,7 +146,7 @@ fn check<Rl: Real>(
             }
         }
     }
-    assert_eq!(slots, expected, "contact slots vs brute force");
+    assert_eq!(slots, expected, "contact pool vs brute force");
     assert_eq!(w.contact_count(), expected.len());
     (pos.len(), expected.len())
 }
