@@ -120,26 +120,31 @@ fn host_cycle() -> (Vec<Rec>, Vec<MuEstimate>) {
         let r = cycle
             .hop(d, Direction::Positive, &mut rover)
             .unwrap_or_else(|e| panic!("host cycle hop failed: {e:?}"));
-        eprintln!(
-            "host hop {d} m: ω {:.1} rad/s, predicted θ {:.2}° v {:.4} m/s, observed θ {:.2}° v {:.4} m/s, \
-             learned μ {:.3} ± {:.3} (χ² {:.2}), estimate {:.3} ± {:.3} → {:.3} ± {:.3}",
-            r.plan.omega_rad_s,
-            r.plan.theta_deg,
-            r.plan.speed_m_s,
-            r.observed.theta_deg,
-            r.observed.speed_m_s,
-            r.learned.mu,
-            r.learned.sigma,
-            r.learned.chi2,
-            r.estimate_before.mu,
-            r.estimate_before.sigma,
-            r.estimate.mu,
-            r.estimate.sigma
-        );
+        eprintln!("host hop {}", cycle_row(d, &r));
         recs.push(("cycle".to_string(), scenario::cycle_words(&r).to_vec()));
         mus.push(r.estimate);
     }
     (recs, mus)
+}
+
+/// One hop of a cycle as a table row: distance, ω, predicted and observed θ and v, the
+/// hop's learned μ (with its χ²) and the estimate before → after.
+fn cycle_row(distance_m: f32, r: &onboard::CycleReport) -> String {
+    format!(
+        "| {distance_m} | {:.1} | {:.2}°, {:.4} m/s | {:.2}°, {:.4} m/s | {:.3} ± {:.3} (χ² {:.2}) | {:.3} ± {:.3} → {:.3} ± {:.3} |",
+        r.plan.omega_rad_s,
+        r.plan.theta_deg,
+        r.plan.speed_m_s,
+        r.observed.theta_deg,
+        r.observed.speed_m_s,
+        r.learned.mu,
+        r.learned.sigma,
+        r.learned.chi2,
+        r.estimate_before.mu,
+        r.estimate_before.sigma,
+        r.estimate.mu,
+        r.estimate.sigma
+    )
 }
 
 /// The patch fixtures as the presets make them: (hidden bed, patch table) bytes.

@@ -206,19 +206,6 @@ fn graded_cycle_on_the_full_bed_table() {
         let r = cycle
             .hop(d, Direction::Positive, &mut rover)
             .unwrap_or_else(|e| panic!("graded cycle hop failed: {e:?}"));
-        eprintln!(
-            "| {d} | {:.1} | {:.2}°, {:.4} m/s | {:.2}°, {:.4} m/s | {:.3} ± {:.3} | {:.3} ± {:.3} → {:.3} ± {:.3} |",
-            r.plan.omega_rad_s,
-            r.plan.theta_deg,
-            r.plan.speed_m_s,
-            r.observed.theta_deg,
-            r.observed.speed_m_s,
-            r.learned.mu,
-            r.learned.sigma,
-            r.estimate_before.mu,
-            r.estimate_before.sigma,
-            r.estimate.mu,
-            r.estimate.sigma
-        );
+        eprintln!("{}", super::cycle_row(d, &r));
     }
 }
