@@ -4,9 +4,10 @@
 use crate::scenario::{
     BedCache, Ground, RunSetup, bed_params, engine_version, hop_params, simulate_hop,
 };
-use crate::sweep::{Evaluator, FailKind, LaunchVelocity, RunResult, RunSpec, SweepParams};
-use hop_core::hop::ReleaseRule;
-use hop_core::hop::{self, NoHop};
+use crate::sweep::{
+    Evaluator, FailKind, LaunchVelocity, NoHopReason, RunOutcome, RunSpec, SweepParams,
+};
+use hop_core::hop::{HopOutcome, NoHop, ReleaseRule};
 use hop_core::material::LawChoice;
 use hop_core::rover::RoverShape;
 use std::path::PathBuf;
@@ -82,7 +83,7 @@ impl DemEvaluator {
 }
 
 impl Evaluator for DemEvaluator {
-    fn evaluate(&self, spec: &RunSpec) -> RunResult {
+    fn evaluate(&self, spec: &RunSpec) -> RunOutcome {
         let setup = RunSetup {
             law: self.law,
             rover: self.rover,
@@ -92,7 +93,7 @@ impl Evaluator for DemEvaluator {
         };
         let (bed, hop) = match setup.build() {
             Ok(run) => run,
-            Err(e) => return RunResult::failed(FailKind::Other, format!("{e:#}")),
+            Err(e) => return RunOutcome::failed(FailKind::Other, format!("{e:#}")),
         };
         match simulate_hop(
             &self.cache,
@@ -104,33 +105,17 @@ impl Evaluator for DemEvaluator {
             &mut |_| {},
             &mut |_, _| {},
         ) {
-            Err(e) => RunResult::failed(FailKind::Other, format!("{e:#}")),
+            Err(e) => RunOutcome::failed(FailKind::Other, format!("{e:#}")),
             // The host world's contact pool is larger than the bed's target world's (K
             // entries per sphere of the bed): a hop that needed more than the target holds
             // would have stopped there with a capacity error.
             Ok((_, _, world)) if pool_overflow(world.contact_pool_peak(), spec.bed).is_some() => {
-                RunResult::failed(
-                    FailKind::Capacity,
+                RunOutcome::failed(
+                    NoHopReason::Capacity,
                     pool_overflow(world.contact_pool_peak(), spec.bed).unwrap_or_default(),
                 )
             }
-            Ok((report, _, _)) => match report.outcome {
-                hop::HopOutcome::Hop(h) => {
-                    RunResult::Hop(LaunchVelocity::from_velocity(h.vx, h.vy))
-                }
-                hop::HopOutcome::NoHop(NoHop::Stuck) => RunResult::failed(FailKind::Stuck, ""),
-                hop::HopOutcome::NoHop(NoHop::Timeout) => RunResult::failed(
-                    FailKind::Timeout,
-                    format!("not released within {} s", hop.max_time),
-                ),
-                hop::HopOutcome::NoHop(NoHop::Numerical(e)) => {
-                    RunResult::failed(FailKind::Numerical, e.to_string())
-                }
-                hop::HopOutcome::NoHop(NoHop::SideWall) => RunResult::failed(
-                    FailKind::Other,
-                    "the rover struck a side wall before release (bed too narrow)",
-                ),
-            },
+            Ok((report, _, _)) => run_outcome(&report.outcome, hop.max_time),
         }
     }
 
@@ -228,6 +213,26 @@ pub fn make_evaluator(
             .with_release(params.release)
             .with_hop_time_step(params.hop_time_step),
     ))
+}
+
+/// The sweep's outcome of a hop: its launch velocity, or its [`NoHop`]'s reason
+/// ([`NoHop::reason`]) with a line of detail (the engine's error for a failed step).
+/// `max_time` is the hop's time limit, for a timeout's detail.
+pub fn run_outcome(outcome: &HopOutcome, max_time: f64) -> RunOutcome {
+    match outcome {
+        HopOutcome::Hop(h) => RunOutcome::Hop(LaunchVelocity::from_velocity(h.vx, h.vy)),
+        HopOutcome::NoHop(n) => RunOutcome::failed(
+            n.reason(),
+            match n {
+                NoHop::Stuck => String::new(),
+                NoHop::Timeout => format!("not released within {max_time} s"),
+                NoHop::SideWall => {
+                    "the rover struck a side wall before release (bed too narrow)".into()
+                }
+                NoHop::Numerical(e) => e.to_string(),
+            },
+        ),
+    }
 }
 
 /// Entries of the contact pool of the target world that would hold `bed`: its `slots=`

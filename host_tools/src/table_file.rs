@@ -14,7 +14,9 @@ use hop_core::table::{
     Axes, Cell, HopValues, Provenance, TableError, TableHeader, TableView, Validity,
 };
 
-/// hop-core's cell for aggregated statistics.
+/// hop-core's cell for aggregated statistics. A failed cell's reason becomes its
+/// validity by [`Validity::of_no_hop`]: `stuck` and `timeout` by name, every other reason
+/// [`Validity::NumericalFailure`].
 pub fn core_cell(c: &CellStats) -> Cell {
     let seeds_used = u8::try_from(c.hops).unwrap_or(u8::MAX);
     let with_values = |validity| {
@@ -35,31 +37,21 @@ pub fn core_cell(c: &CellStats) -> Cell {
     match c.validity {
         CellValidity::Hop => with_values(Validity::Hop),
         CellValidity::Mixed => with_values(Validity::Mixed),
-        CellValidity::Failed(k) => Cell::no_hop(
-            match k {
-                FailKind::Stuck => Validity::Stuck,
-                FailKind::Timeout => Validity::Timeout,
-                FailKind::Numerical | FailKind::Capacity | FailKind::Other => {
-                    Validity::NumericalFailure
-                }
-            },
-            0,
-        ),
+        CellValidity::Failed(k) => Cell::no_hop(Validity::of_no_hop(k.reason()), 0),
     }
 }
 
 /// Aggregated statistics back from hop-core's cell (the inverse of [`core_cell`], in f32
 /// precision) for a table of `seeds` seeds per cell. The spreads of v_x and v_y are not in
-/// the format and read NaN; a numerical, capacity or other failure reads `Numerical`.
-/// `None` for a cell that was not computed.
+/// the format and read NaN; a failed cell's reason is [`Validity::no_hop_reason`]'s, so a
+/// numerical, capacity, side-wall or other failure reads `numerical`. `None` for a cell
+/// that was not computed.
 pub fn cell_stats(c: &Cell, seeds: u32) -> Option<CellStats> {
     let validity = match c.validity {
         Validity::Hop => CellValidity::Hop,
         Validity::Mixed => CellValidity::Mixed,
-        Validity::Stuck => CellValidity::Failed(FailKind::Stuck),
-        Validity::Timeout => CellValidity::Failed(FailKind::Timeout),
-        Validity::NumericalFailure => CellValidity::Failed(FailKind::Numerical),
         Validity::NotComputed => return None,
+        v => CellValidity::Failed(v.no_hop_reason().map_or(FailKind::Other, FailKind::NoHop)),
     };
     let f = f64::from;
     Some(CellStats {

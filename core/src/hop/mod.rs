@@ -6,7 +6,7 @@ pub mod release;
 pub mod rigid;
 pub mod run;
 
-pub use outcome::{HopOutcome, HopReport, HopResult, HopSample, NoHop};
+pub use outcome::{HopOutcome, HopReport, HopResult, HopSample, NoHop, NoHopReason};
 pub use release::{HORIZON, ReleaseRule};
 pub use rigid::{RigidGround, run_rigid_hop};
 pub use run::{

@@ -63,7 +63,60 @@ pub struct HopResult {
     pub slab_factor: f64,
 }
 
-/// Why there is no hop.
+/// Why a run gave no hop: the one vocabulary of no-hop reasons (DESIGN §2.5). The hop
+/// reports its reason as a [`NoHop`] ([`NoHop::reason`]); the host's sweep journal and
+/// cell aggregate record it by [`NoHopReason::name`]; a table cell stores it as its
+/// [`crate::table::Validity`] ([`crate::table::Validity::of_no_hop`]).
+///
+/// The variants are in [`NoHopReason::ALL`]'s order, the order in which the host's cell
+/// aggregate breaks ties between reasons (earlier wins).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum NoHopReason {
+    /// The torquer finished and the rover came to rest in contact (`stuck`).
+    Stuck,
+    /// Not released within the maximum time (`timeout`).
+    Timeout,
+    /// The simulation failed numerically: a non-finite value, a runaway speed, an
+    /// overlap beyond the engine's validity (`numerical`).
+    Numerical,
+    /// A fixed capacity of the engine ran out (`capacity`): the world is too small for
+    /// this hop.
+    Capacity,
+    /// The rover touched a side wall of the box before release (`side_wall`): the bed is
+    /// too narrow for this hop, and what follows is not a hop on open sand.
+    SideWall,
+}
+
+impl NoHopReason {
+    /// Every reason, in tie-break order.
+    pub const ALL: [NoHopReason; 5] = [
+        NoHopReason::Stuck,
+        NoHopReason::Timeout,
+        NoHopReason::Numerical,
+        NoHopReason::Capacity,
+        NoHopReason::SideWall,
+    ];
+
+    /// Short name: `"stuck"`, `"timeout"`, `"numerical"`, `"capacity"`, `"side_wall"`.
+    /// The host's journal stores a reason by this name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            NoHopReason::Stuck => "stuck",
+            NoHopReason::Timeout => "timeout",
+            NoHopReason::Numerical => "numerical",
+            NoHopReason::Capacity => "capacity",
+            NoHopReason::SideWall => "side_wall",
+        }
+    }
+
+    /// The reason of a [`NoHopReason::name`], if it is one.
+    pub fn from_name(name: &str) -> Option<NoHopReason> {
+        NoHopReason::ALL.iter().copied().find(|r| r.name() == name)
+    }
+}
+
+/// Why there is no hop: the [`NoHopReason`], with the engine's error for a failed step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum NoHop {
@@ -74,19 +127,27 @@ pub enum NoHop {
     /// The rover touched a side wall of the box before release: the bed is too narrow
     /// for this hop, and what follows is not a hop on open sand.
     SideWall,
-    /// The simulation failed numerically.
+    /// A step failed: numerically, or because a fixed capacity ran out
+    /// ([`StepError::Capacity`], reason [`NoHopReason::Capacity`]).
     Numerical(StepError),
 }
 
 impl NoHop {
-    /// Short name (`"stuck"`, `"timeout"`, `"numerical"`).
-    pub fn name(&self) -> &'static str {
+    /// The reason: a step that ran out of a capacity is [`NoHopReason::Capacity`], any
+    /// other failed step [`NoHopReason::Numerical`].
+    pub const fn reason(&self) -> NoHopReason {
         match self {
-            NoHop::Stuck => "stuck",
-            NoHop::Timeout => "timeout",
-            NoHop::SideWall => "side_wall",
-            NoHop::Numerical(_) => "numerical",
+            NoHop::Stuck => NoHopReason::Stuck,
+            NoHop::Timeout => NoHopReason::Timeout,
+            NoHop::SideWall => NoHopReason::SideWall,
+            NoHop::Numerical(StepError::Capacity(_)) => NoHopReason::Capacity,
+            NoHop::Numerical(_) => NoHopReason::Numerical,
         }
+    }
+
+    /// The reason's short name ([`NoHopReason::name`]).
+    pub const fn name(&self) -> &'static str {
+        self.reason().name()
     }
 }
 
@@ -101,7 +162,7 @@ pub enum HopOutcome {
 }
 
 impl HopOutcome {
-    /// `"hop"` or the reason's name.
+    /// `"hop"` or the reason's name ([`NoHopReason::name`]).
     pub fn name(&self) -> &'static str {
         match self {
             HopOutcome::Hop(_) => "hop",
@@ -133,4 +194,50 @@ pub struct HopReport {
     pub ejected: u32,
     /// Slab factor d / a.
     pub slab_factor: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::{Body, Capacity, CapacityError};
+
+    #[test]
+    fn every_no_hop_has_its_reason_and_name() {
+        let capacity = StepError::Capacity(CapacityError {
+            what: Capacity::Contacts,
+            limit: 8,
+        });
+        let overlap = StepError::Penetration { body: Body::Rover };
+        for (no_hop, reason, name) in [
+            (NoHop::Stuck, NoHopReason::Stuck, "stuck"),
+            (NoHop::Timeout, NoHopReason::Timeout, "timeout"),
+            (NoHop::SideWall, NoHopReason::SideWall, "side_wall"),
+            (
+                NoHop::Numerical(overlap),
+                NoHopReason::Numerical,
+                "numerical",
+            ),
+            (
+                NoHop::Numerical(capacity),
+                NoHopReason::Capacity,
+                "capacity",
+            ),
+        ] {
+            assert_eq!(no_hop.reason(), reason, "{no_hop:?}");
+            assert_eq!(no_hop.name(), name);
+            assert_eq!(HopOutcome::NoHop(no_hop).name(), name);
+            assert_eq!(NoHopReason::from_name(name), Some(reason));
+        }
+    }
+
+    #[test]
+    fn the_names_are_distinct_and_read_back() {
+        for (i, r) in NoHopReason::ALL.iter().enumerate() {
+            assert_eq!(NoHopReason::from_name(r.name()), Some(*r));
+            assert!(NoHopReason::ALL[..i].iter().all(|o| o.name() != r.name()));
+        }
+        for other in ["hop", "other", "Stuck", "side wall", ""] {
+            assert_eq!(NoHopReason::from_name(other), None, "{other}");
+        }
+    }
 }

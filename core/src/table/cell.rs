@@ -1,9 +1,17 @@
 //! One table cell: the seed-averaged hop outcome at one grid point.
 
+use crate::hop::NoHopReason;
 use serde::{Deserialize, Serialize};
 
 /// What the seeds of a cell produced. Encoded as its variant index (postcard varint);
 /// new variants are appended only, with a format version bump.
+///
+/// A cell in which no seed hopped stores its reason ([`NoHopReason`]) through
+/// [`Validity::of_no_hop`], the one mapping from reasons to validities: the physical
+/// outcomes `stuck` and `timeout` have their own validity, and every way in which the
+/// simulation gave no answer (numerical, capacity, side wall, a run the host could not
+/// prepare) is [`Validity::NumericalFailure`]. The planner uses neither; the host's
+/// `provenance.json` and sweep journal name each cell's exact reason.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Validity {
@@ -16,7 +24,10 @@ pub enum Validity {
     Stuck,
     /// No seed released within the run's time limit (`timeout`).
     Timeout,
-    /// The simulation failed numerically (NaN, runaway speed).
+    /// No seed hopped and the simulation gave no answer: it failed numerically (NaN,
+    /// runaway speed, penetration), ran out of a fixed capacity, the rover touched a side
+    /// wall (the bed is too narrow for the hop), or the host could not prepare the run.
+    /// These are limits of the simulation, not outcomes of the ground.
     NumericalFailure,
     /// The cell was not computed (for example a partial sweep).
     NotComputed,
@@ -27,6 +38,34 @@ impl Validity {
     /// [`Validity::Mixed`]).
     pub const fn has_values(self) -> bool {
         matches!(self, Validity::Hop | Validity::Mixed)
+    }
+
+    /// The validity of a cell in which no seed hopped, for the prevailing reason; `None`
+    /// for a run that did not reach the hop (the host could not prepare its bed or
+    /// setup). `stuck` and `timeout` keep their name; `numerical`, `capacity`,
+    /// `side_wall` and `None` are [`Validity::NumericalFailure`] (the format's set of
+    /// validities is fixed by its version; the planner treats every no-hop cell alike).
+    pub const fn of_no_hop(reason: Option<NoHopReason>) -> Validity {
+        match reason {
+            Some(NoHopReason::Stuck) => Validity::Stuck,
+            Some(NoHopReason::Timeout) => Validity::Timeout,
+            Some(NoHopReason::Numerical | NoHopReason::Capacity | NoHopReason::SideWall) | None => {
+                Validity::NumericalFailure
+            }
+        }
+    }
+
+    /// The reason a no-hop validity reads back as: [`Validity::of_no_hop`]'s inverse,
+    /// which takes [`Validity::NumericalFailure`] to [`NoHopReason::Numerical`] (the
+    /// table does not say which of its reasons it was). `None` for a cell with values or
+    /// not computed.
+    pub const fn no_hop_reason(self) -> Option<NoHopReason> {
+        match self {
+            Validity::Stuck => Some(NoHopReason::Stuck),
+            Validity::Timeout => Some(NoHopReason::Timeout),
+            Validity::NumericalFailure => Some(NoHopReason::Numerical),
+            Validity::Hop | Validity::Mixed | Validity::NotComputed => None,
+        }
     }
 }
 
@@ -169,5 +208,25 @@ mod tests {
         bad.validity = Validity::Timeout;
         assert!(bad.is_well_formed(), "values of a no-hop cell are not read");
         assert!(!Cell::hop(v, 1.0, 0.01, 0).is_well_formed());
+    }
+
+    #[test]
+    fn every_no_hop_reason_has_one_validity_that_reads_back_as_its_class() {
+        for (reason, validity) in [
+            (Some(NoHopReason::Stuck), Validity::Stuck),
+            (Some(NoHopReason::Timeout), Validity::Timeout),
+            (Some(NoHopReason::Numerical), Validity::NumericalFailure),
+            (Some(NoHopReason::Capacity), Validity::NumericalFailure),
+            (Some(NoHopReason::SideWall), Validity::NumericalFailure),
+            (None, Validity::NumericalFailure),
+        ] {
+            assert_eq!(Validity::of_no_hop(reason), validity, "{reason:?}");
+            assert!(!validity.has_values());
+            let back = validity.no_hop_reason().expect("a no-hop validity");
+            assert_eq!(Validity::of_no_hop(Some(back)), validity);
+        }
+        for v in [Validity::Hop, Validity::Mixed, Validity::NotComputed] {
+            assert_eq!(v.no_hop_reason(), None);
+        }
     }
 }

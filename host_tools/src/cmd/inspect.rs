@@ -85,6 +85,13 @@ pub fn render(name: &str, t: &LoadedTable, info: &crate::table_file::FileInfo) -
             .collect::<Vec<_>>()
             .join(", ")
     );
+    if counts.iter().any(|(n, _)| n == NO_RESULT) {
+        let _ = writeln!(
+            s,
+            "           {NO_RESULT}: numerical, capacity, side-wall or setup failures (the \
+             table's `NumericalFailure`; provenance.json names each cell's reason)"
+        );
+    }
     let [_, nm, _, _] = t.dims();
     for (l, g) in vals[3].iter().enumerate() {
         for (k, mu_r) in vals[2].iter().enumerate() {
@@ -110,6 +117,10 @@ pub fn render(name: &str, t: &LoadedTable, info: &crate::table_file::FileInfo) -
     s
 }
 
+/// `inspect`'s name of [`Validity::NumericalFailure`]: the simulation gave no answer
+/// (numerical failure, capacity, side wall or a run not prepared).
+pub const NO_RESULT: &str = "no result";
+
 /// Lower-case name of a validity.
 pub fn validity_name(v: Validity) -> String {
     match v {
@@ -117,7 +128,7 @@ pub fn validity_name(v: Validity) -> String {
         Validity::Mixed => "mixed",
         Validity::Stuck => "stuck",
         Validity::Timeout => "timeout",
-        Validity::NumericalFailure => "numerical failure",
+        Validity::NumericalFailure => NO_RESULT,
         Validity::NotComputed => "not computed",
     }
     .to_string()

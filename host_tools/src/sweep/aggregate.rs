@@ -8,12 +8,16 @@
 //! * **mixed** when some seeds hopped and some did not: its means over the hopping seeds
 //!   are kept for study, but the planner does not use the cell;
 //! * **failed** when no seed hopped, with the most frequent failure reason (ties go to the
-//!   earlier of stuck, timeout, numerical, capacity, other).
+//!   earlier of stuck, timeout, numerical, capacity, side_wall, other:
+//!   [`FailKind::ALL`]).
+//!
+//! The table stores a failed cell's reason as its validity through
+//! [`hop_core::table::Validity::of_no_hop`].
 //!
 //! Sums run in seed order, so the result does not depend on the order in which runs
 //! finished.
 
-use super::run::{FailKind, LaunchVelocity, RunResult};
+use super::run::{FailKind, LaunchVelocity, RunOutcome};
 use serde::{Deserialize, Serialize};
 
 /// Aggregated values of one cell.
@@ -77,12 +81,12 @@ impl CellStats {
 }
 
 /// Aggregates the results of one cell's seeds, given in seed order.
-pub fn aggregate(results: &[&RunResult]) -> CellStats {
+pub fn aggregate(results: &[&RunOutcome]) -> CellStats {
     let hops: Vec<&LaunchVelocity> = results
         .iter()
         .filter_map(|r| match r {
-            RunResult::Hop(h) => Some(h),
-            RunResult::Failed { .. } => None,
+            RunOutcome::Hop(h) => Some(h),
+            RunOutcome::Failed { .. } => None,
         })
         .collect();
     let seeds = results.len() as u32;
@@ -96,7 +100,8 @@ pub fn aggregate(results: &[&RunResult]) -> CellStats {
     let validity = validity(n_hops, seeds, || {
         let mut counts = [0u32; FailKind::ALL.len()];
         for r in results {
-            if let RunResult::Failed { kind, .. } = r {
+            if let RunOutcome::Failed { kind, .. } = r {
+                // Every kind is in ALL.
                 counts[FailKind::ALL.iter().position(|k| k == kind).unwrap_or(0)] += 1;
             }
         }
@@ -215,9 +220,10 @@ fn mean_sd(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sweep::run::NoHopReason;
 
-    fn hop(vx: f64, vy: f64) -> RunResult {
-        RunResult::Hop(LaunchVelocity::from_velocity(vx, vy))
+    fn hop(vx: f64, vy: f64) -> RunOutcome {
+        RunOutcome::Hop(LaunchVelocity::from_velocity(vx, vy))
     }
 
     #[test]
@@ -233,8 +239,8 @@ mod tests {
     #[test]
     fn mixed_and_failed() {
         let a = hop(1.0, 1.0);
-        let st = RunResult::failed(FailKind::Stuck, "");
-        let to = RunResult::failed(FailKind::Timeout, "");
+        let st = RunOutcome::failed(NoHopReason::Stuck, "");
+        let to = RunOutcome::failed(NoHopReason::Timeout, "");
         // 1 of 2 hopped: mixed, values over the hopping seed.
         let s = aggregate(&[&a, &st]);
         assert_eq!(s.validity, CellValidity::Mixed);
@@ -242,10 +248,16 @@ mod tests {
         assert_eq!(s.vx_m_s, 1.0);
         // None hopped: most frequent reason.
         let s = aggregate(&[&st, &to, &to]);
-        assert_eq!(s.validity, CellValidity::Failed(FailKind::Timeout));
+        assert_eq!(
+            s.validity,
+            CellValidity::Failed(FailKind::NoHop(NoHopReason::Timeout))
+        );
         // tie: earlier kind wins.
         let s = aggregate(&[&to, &st]);
-        assert_eq!(s.validity, CellValidity::Failed(FailKind::Stuck));
+        assert_eq!(
+            s.validity,
+            CellValidity::Failed(FailKind::NoHop(NoHopReason::Stuck))
+        );
         assert!(s.theta_rad.is_nan());
     }
 
@@ -258,7 +270,7 @@ mod tests {
             hop(0.02, 0.08),
             hop(0.06, 0.05),
         ];
-        let all: Vec<&RunResult> = runs.iter().collect();
+        let all: Vec<&RunOutcome> = runs.iter().collect();
         let whole = aggregate(&all);
         for split in 1..runs.len() {
             let (a, b) = all.split_at(split);
@@ -281,8 +293,8 @@ mod tests {
     fn pooling_keeps_the_validity_rule() {
         let a = hop(1.0, 1.0);
         let b = hop(3.0, 1.0);
-        let st = RunResult::failed(FailKind::Stuck, "");
-        let to = RunResult::failed(FailKind::Timeout, "");
+        let st = RunOutcome::failed(NoHopReason::Stuck, "");
+        let to = RunOutcome::failed(NoHopReason::Timeout, "");
         // A failed half makes the pool mixed, with the values of the hopping half.
         let p = pool(&[aggregate(&[&a, &b]), aggregate(&[&st])]).unwrap();
         assert_eq!((p.validity, p.hops, p.seeds), (CellValidity::Mixed, 2, 3));
@@ -295,8 +307,41 @@ mod tests {
         );
         // Nothing hopped: failed, NaN values.
         let p = pool(&[aggregate(&[&to]), aggregate(&[&st])]).unwrap();
-        assert_eq!(p.validity, CellValidity::Failed(FailKind::Timeout));
+        assert_eq!(
+            p.validity,
+            CellValidity::Failed(FailKind::NoHop(NoHopReason::Timeout))
+        );
         assert!(p.theta_rad.is_nan());
         assert!(pool(&[]).is_none());
+    }
+
+    #[test]
+    fn side_wall_and_capacity_keep_their_reason() {
+        let a = hop(1.0, 1.0);
+        let wall = RunOutcome::failed(NoHopReason::SideWall, "the rover struck a side wall");
+        let full = RunOutcome::failed(NoHopReason::Capacity, "the contacts needed 201");
+        let other = RunOutcome::failed(FailKind::Other, "no bed");
+        let side_wall = CellValidity::Failed(FailKind::NoHop(NoHopReason::SideWall));
+        let capacity = CellValidity::Failed(FailKind::NoHop(NoHopReason::Capacity));
+        let s = aggregate(&[&wall, &wall]);
+        assert_eq!(
+            (s.validity, s.validity_name().as_str()),
+            (side_wall, "side_wall")
+        );
+        let s = aggregate(&[&full, &wall, &full]);
+        assert_eq!(
+            (s.validity, s.validity_name().as_str()),
+            (capacity, "capacity")
+        );
+        // Ties: capacity before side_wall, side_wall before other.
+        assert_eq!(aggregate(&[&wall, &full]).validity, capacity);
+        assert_eq!(aggregate(&[&other, &wall]).validity, side_wall);
+        // A side wall among hops is mixed, like any other failure.
+        assert_eq!(aggregate(&[&a, &wall]).validity, CellValidity::Mixed);
+        // Pooling keeps the first failed part's reason.
+        let p = pool(&[aggregate(&[&wall]), aggregate(&[&full])]).unwrap();
+        assert_eq!(p.validity, side_wall);
+        let p = pool(&[aggregate(&[&full]), aggregate(&[&wall])]).unwrap();
+        assert_eq!(p.validity, capacity);
     }
 }

@@ -3,7 +3,7 @@
 use super::aggregate::{CellStats, aggregate};
 use super::journal::{JOURNAL_FILE, JournalHeader, JournalWriter, read_journal};
 use super::params::{Shard, SweepParams};
-use super::run::{Evaluator, Grid, RunResult};
+use super::run::{Evaluator, Grid, RunOutcome};
 use super::table::SweepTable;
 use crate::outfile::{OutLock, check_out_not_input, check_out_sweep};
 use crate::output::{self, RunFacts};
@@ -126,7 +126,7 @@ pub fn run_sweep(
             opts.shard.n
         );
     }
-    let mut results: BTreeMap<usize, RunResult> = loaded
+    let mut results: BTreeMap<usize, RunOutcome> = loaded
         .results
         .into_iter()
         .filter(|(r, _)| grid.bed_group(*r) % opts.shard.n as usize == (opts.shard.k - 1) as usize)
@@ -165,7 +165,7 @@ pub fn run_sweep(
                 bar.inc(1);
                 Some(result)
             })
-            .collect::<Vec<Option<RunResult>>>()
+            .collect::<Vec<Option<RunOutcome>>>()
     };
     let computed_now = match opts.threads {
         Some(t) => rayon::ThreadPoolBuilder::new()
@@ -222,7 +222,7 @@ pub fn run_sweep(
 /// Builds the table from a complete set of run results.
 pub fn assemble(
     header: &JournalHeader,
-    results: &BTreeMap<usize, RunResult>,
+    results: &BTreeMap<usize, RunOutcome>,
 ) -> anyhow::Result<SweepTable> {
     let params = &header.params;
     let grid = Grid::new(params);
@@ -269,7 +269,7 @@ pub fn merge_with(
         bail!("merge needs at least one shard folder");
     }
     let mut header: Option<JournalHeader> = None;
-    let mut results: BTreeMap<usize, RunResult> = BTreeMap::new();
+    let mut results: BTreeMap<usize, RunOutcome> = BTreeMap::new();
     let mut warnings = Vec::new();
     let mut shards_seen: BTreeMap<u32, PathBuf> = BTreeMap::new();
     let mut shard_n: Option<u32> = None;

@@ -19,7 +19,7 @@
 //!   their lines without a checksum are accepted, but a line that has one must verify.
 
 use super::params::{Shard, SweepParams};
-use super::run::{Grid, Provenance, RunResult, RunSpec};
+use super::run::{Grid, Provenance, RunOutcome, RunSpec};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
@@ -81,7 +81,7 @@ impl JournalHeader {
 struct RunLine {
     run: usize,
     spec: RunSpec,
-    result: RunResult,
+    result: RunOutcome,
 }
 
 /// Sets `provenance.scenario_hash` to the parameter hash of `params`, `provenance` (with
@@ -278,7 +278,7 @@ pub struct LoadedJournal {
     /// Its header, if the file was not empty.
     pub header: Option<JournalHeader>,
     /// Valid run results, by run index.
-    pub results: BTreeMap<usize, RunResult>,
+    pub results: BTreeMap<usize, RunOutcome>,
     /// One message per line that was ignored (the run will be recomputed).
     pub warnings: Vec<String>,
     /// Whether the file's last byte is not a newline (a half-written line).
@@ -491,7 +491,7 @@ impl JournalWriter {
     }
 
     /// Appends one finished run as a single write.
-    pub fn append(&self, spec: &RunSpec, result: &RunResult) -> Result<(), JournalError> {
+    pub fn append(&self, spec: &RunSpec, result: &RunOutcome) -> Result<(), JournalError> {
         let line = RunLine {
             run: spec.run,
             spec: spec.clone(),

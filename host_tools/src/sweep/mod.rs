@@ -16,4 +16,4 @@ pub mod table;
 pub use axis::{Axis, AxisError, AxisKind};
 pub use exec::{Progress, RunOptions, SweepReport, SweepStatus, merge, merge_with, run_sweep};
 pub use params::{BedPreset, Preset, Shard, SweepParams};
-pub use run::{Evaluator, FailKind, LaunchVelocity, RunResult, RunSpec};
+pub use run::{Evaluator, FailKind, LaunchVelocity, NoHopReason, RunOutcome, RunSpec};

@@ -100,69 +100,114 @@ impl LaunchVelocity {
     }
 }
 
-/// Why a run gave no hop. The order of the variants breaks ties when a cell's seeds
-/// failed for different reasons in equal numbers (earlier wins).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+pub use hop_core::hop::NoHopReason;
+
+/// Why a run gave no hop: the hop's own [`NoHopReason`], or [`FailKind::Other`] for a run
+/// that did not reach the hop. Stored in the journal by name ([`FailKind::name`]):
+/// `stuck`, `timeout`, `numerical`, `capacity`, `side_wall` or `other`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FailKind {
-    /// The rover did not leave the ground (it spun or sank in place).
-    Stuck,
-    /// No release within the run's time limit.
-    Timeout,
-    /// The engine refused the parameters or detected a blow-up.
-    Numerical,
-    /// A fixed capacity of the engine was exceeded.
-    Capacity,
-    /// Anything else the evaluator reports.
+    /// The hop ran and gave no hop, for this reason.
+    NoHop(NoHopReason),
+    /// The run did not reach the hop: the host could not prepare its setup or bed (the
+    /// parameters refused, the bed not built or not read from the cache).
     Other,
 }
 
 impl FailKind {
-    /// All kinds, in tie-break order.
-    pub const ALL: [FailKind; 5] = [
-        FailKind::Stuck,
-        FailKind::Timeout,
-        FailKind::Numerical,
-        FailKind::Capacity,
-        FailKind::Other,
-    ];
+    /// All kinds, in tie-break order: the hop's reasons in [`NoHopReason::ALL`]'s order,
+    /// then [`FailKind::Other`].
+    pub const ALL: [FailKind; NoHopReason::ALL.len() + 1] = {
+        let mut all = [FailKind::Other; NoHopReason::ALL.len() + 1];
+        let mut i = 0;
+        while i < NoHopReason::ALL.len() {
+            all[i] = FailKind::NoHop(NoHopReason::ALL[i]);
+            i += 1;
+        }
+        all
+    };
+
+    /// The name the journal stores: the hop's reason's ([`NoHopReason::name`]) or
+    /// `"other"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            FailKind::NoHop(r) => r.name(),
+            FailKind::Other => "other",
+        }
+    }
+
+    /// The kind of a [`FailKind::name`], if it is one.
+    pub fn from_name(name: &str) -> Option<FailKind> {
+        FailKind::ALL.iter().copied().find(|k| k.name() == name)
+    }
+
+    /// The hop's reason; `None` for [`FailKind::Other`].
+    pub const fn reason(self) -> Option<NoHopReason> {
+        match self {
+            FailKind::NoHop(r) => Some(r),
+            FailKind::Other => None,
+        }
+    }
+}
+
+impl From<NoHopReason> for FailKind {
+    fn from(r: NoHopReason) -> Self {
+        FailKind::NoHop(r)
+    }
 }
 
 impl fmt::Display for FailKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            FailKind::Stuck => "stuck",
-            FailKind::Timeout => "timeout",
-            FailKind::Numerical => "numerical",
-            FailKind::Capacity => "capacity",
-            FailKind::Other => "other",
-        })
+        f.write_str(self.name())
     }
 }
 
-/// The result of one run: a hop, or the reason there was none.
+impl Serialize for FailKind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for FailKind {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        const NAMES: [&str; FailKind::ALL.len()] = {
+            let mut names = [""; FailKind::ALL.len()];
+            let mut i = 0;
+            while i < names.len() {
+                names[i] = FailKind::ALL[i].name();
+                i += 1;
+            }
+            names
+        };
+        let name = String::deserialize(d)?;
+        FailKind::from_name(&name).ok_or_else(|| serde::de::Error::unknown_variant(&name, &NAMES))
+    }
+}
+
+/// The outcome of one run of a sweep: the launch velocity, or why there was none (the
+/// sweep's counterpart of [`hop_core::hop::HopOutcome`], as the journal stores it).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 // Externally tagged on purpose: an internally tagged enum buffers its fields, and with
 // serde_json's `arbitrary_precision` (enabled in the workspace by defmt-decoder) buffered
 // numbers no longer read back as f64 — every journal line would look corrupted.
 #[serde(rename_all = "snake_case")]
-pub enum RunResult {
+pub enum RunOutcome {
     /// The rover was released.
     Hop(LaunchVelocity),
     /// No hop.
     Failed {
-        /// The reason's class.
+        /// Why.
         kind: FailKind,
         /// Human-readable detail (engine error text), may be empty.
         detail: String,
     },
 }
 
-impl RunResult {
+impl RunOutcome {
     /// A failure with detail text.
-    pub fn failed(kind: FailKind, detail: impl Into<String>) -> Self {
-        RunResult::Failed {
-            kind,
+    pub fn failed(kind: impl Into<FailKind>, detail: impl Into<String>) -> Self {
+        RunOutcome::Failed {
+            kind: kind.into(),
             detail: detail.into(),
         }
     }
@@ -171,9 +216,10 @@ impl RunResult {
     /// non-finite reaches the journal or the table.
     pub fn sanitized(self) -> Self {
         match self {
-            RunResult::Hop(h) if !h.is_finite() => {
-                RunResult::failed(FailKind::Numerical, "evaluator returned non-finite values")
-            }
+            RunOutcome::Hop(h) if !h.is_finite() => RunOutcome::failed(
+                NoHopReason::Numerical,
+                "evaluator returned non-finite values",
+            ),
             r => r,
         }
     }
@@ -183,7 +229,7 @@ impl RunResult {
 /// call from several threads at once.
 pub trait Evaluator: Sync {
     /// Runs one hop.
-    fn evaluate(&self, spec: &RunSpec) -> RunResult;
+    fn evaluate(&self, spec: &RunSpec) -> RunOutcome;
 
     /// The scenario for the table header: rover, torquer, materials, bed size, slab
     /// factor, engine version. `seeds_per_cell` and `scenario_hash` are filled in by the
@@ -288,5 +334,73 @@ impl<'a> Grid<'a> {
             .collect();
         runs.sort_by_key(|&r| (self.bed_group(r), r));
         runs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_kind_is_stored_by_its_name_and_read_back() {
+        let names: Vec<&str> = FailKind::ALL.iter().map(|k| k.name()).collect();
+        assert_eq!(
+            names,
+            [
+                "stuck",
+                "timeout",
+                "numerical",
+                "capacity",
+                "side_wall",
+                "other"
+            ]
+        );
+        for kind in FailKind::ALL {
+            let json = serde_json::to_string(&kind).unwrap();
+            assert_eq!(json, format!("\"{kind}\""));
+            assert_eq!(serde_json::from_str::<FailKind>(&json).unwrap(), kind);
+            assert_eq!(FailKind::from_name(kind.name()), Some(kind));
+        }
+        for r in NoHopReason::ALL {
+            assert_eq!(FailKind::from(r).reason(), Some(r));
+            assert_eq!(FailKind::from(r).name(), r.name());
+        }
+        assert_eq!(FailKind::Other.reason(), None);
+        let e = serde_json::from_str::<FailKind>("\"sidewall\"").unwrap_err();
+        assert!(e.to_string().contains("side_wall"), "{e}");
+    }
+
+    #[test]
+    fn the_journals_results_read_as_they_were_written() {
+        // Results as journals in docs/study hold them.
+        for (line, kind) in [
+            (
+                r#"{"failed":{"kind":"other","detail":"the rover struck a side wall before release (bed too narrow)"}}"#,
+                FailKind::Other,
+            ),
+            (
+                r#"{"failed":{"kind":"numerical","detail":"excessive overlap (sphere 552)"}}"#,
+                FailKind::NoHop(NoHopReason::Numerical),
+            ),
+            (
+                r#"{"failed":{"kind":"stuck","detail":""}}"#,
+                FailKind::NoHop(NoHopReason::Stuck),
+            ),
+            (
+                r#"{"failed":{"kind":"side_wall","detail":""}}"#,
+                FailKind::NoHop(NoHopReason::SideWall),
+            ),
+            (
+                r#"{"failed":{"kind":"capacity","detail":""}}"#,
+                FailKind::NoHop(NoHopReason::Capacity),
+            ),
+        ] {
+            let r: RunOutcome = serde_json::from_str(line).unwrap();
+            let RunOutcome::Failed { kind: k, .. } = &r else {
+                panic!("{line}")
+            };
+            assert_eq!(*k, kind);
+            assert_eq!(serde_json::to_string(&r).unwrap(), line);
+        }
     }
 }

@@ -3,7 +3,7 @@
 
 use host_tools::sweep::params::{ParamOverrides, resolve_params};
 use host_tools::sweep::run::Provenance;
-use host_tools::sweep::{Evaluator, FailKind, LaunchVelocity, RunResult, RunSpec, SweepParams};
+use host_tools::sweep::{Evaluator, LaunchVelocity, NoHopReason, RunOutcome, RunSpec, SweepParams};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -43,7 +43,7 @@ fn noise(spec: &RunSpec, salt: u64) -> f64 {
 }
 
 impl Evaluator for Synthetic {
-    fn evaluate(&self, spec: &RunSpec) -> RunResult {
+    fn evaluate(&self, spec: &RunSpec) -> RunOutcome {
         let n = self.calls.fetch_add(1, Ordering::SeqCst) + 1;
         if let Some((k, flag)) = &self.stop_after
             && n >= *k
@@ -53,12 +53,12 @@ impl Evaluator for Synthetic {
         // Low ω on high μ: always stuck on stiff rolling friction, sometimes otherwise
         // (mixed cells).
         if spec.omega_rad_s < 600.0 && spec.mu > 0.6 && (spec.mu_r > 0.2 || noise(spec, 7) > 0.0) {
-            return RunResult::failed(FailKind::Stuck, "synthetic: spun in place");
+            return RunOutcome::failed(NoHopReason::Stuck, "synthetic: spun in place");
         }
         let theta = spec.mu.atan() * (0.7 - 0.3 * spec.mu_r) * (1.0 + 0.05 * noise(spec, 1))
             + 0.002 * spec.g_m_s2.log10();
         let speed = 1e-4 * spec.omega_rad_s * (1.0 + 0.1 * noise(spec, 2));
-        RunResult::Hop(LaunchVelocity::from_velocity(
+        RunOutcome::Hop(LaunchVelocity::from_velocity(
             speed * theta.sin(),
             speed * theta.cos(),
         ))

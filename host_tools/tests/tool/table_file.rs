@@ -54,6 +54,8 @@ fn round_trip_and_damage() {
 #[test]
 fn cell_stats_inverts_core_cell() {
     use hop_core::table::{Cell, HopValues, Validity};
+    use host_tools::sweep::FailKind;
+    use host_tools::sweep::aggregate::{CellStats, CellValidity};
     use host_tools::table_file::{cell_stats, core_cell};
     let hop = |validity| {
         let mut c = Cell::hop(
@@ -83,6 +85,22 @@ fn cell_stats_inverts_core_cell() {
         assert_eq!(core_cell(&s), c, "{s:?}");
     }
     assert!(cell_stats(&Cell::no_hop(Validity::NotComputed, 0), 2).is_none());
+    // Every failure without its own validity is stored as `NumericalFailure` and reads
+    // back as `numerical`.
+    let numerical = cell_stats(&Cell::no_hop(Validity::NumericalFailure, 0), 2).unwrap();
+    for kind in FailKind::ALL {
+        let failed = CellStats {
+            validity: CellValidity::Failed(kind),
+            ..numerical.clone()
+        };
+        let c = core_cell(&failed);
+        assert_eq!(c.validity, Validity::of_no_hop(kind.reason()), "{kind}");
+        let back = cell_stats(&c, 2).unwrap().validity;
+        match kind.name() {
+            "stuck" | "timeout" => assert_eq!(back, failed.validity),
+            _ => assert_eq!(back, numerical.validity, "{kind}"),
+        }
+    }
 }
 
 /// `compare-tables` of a table with itself finds no difference; tables of other axes are
