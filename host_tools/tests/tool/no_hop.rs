@@ -196,3 +196,71 @@ fn side_wall_and_capacity_keep_their_reason_from_run_to_table() {
         assert_eq!(listed(d), expected, "{}", d.display());
     }
 }
+
+/// Real DEM runs: on a 0.08 m bed of coarse spheres the rover strikes a side wall before
+/// release (`side_wall`); the same bed with a target world of one contact entry per
+/// sphere cannot hold the hop's contacts (`capacity`). `build-table` writes the reason
+/// into the journal and `provenance.json`, the table's validity into `table.bin`, and
+/// `inspect` shows the cell as having no result.
+#[test]
+fn a_real_side_wall_and_capacity_run_keep_their_reason() {
+    use std::process::Command;
+    let dir = tmp("no-hop-dem");
+    for (bed, reason, detail) in [
+        (
+            "spheres=300,width=0.08,coarse=2",
+            "side_wall",
+            "struck a side wall",
+        ),
+        (
+            "spheres=300,width=0.08,coarse=2,slots=1",
+            "capacity",
+            "the target world holds 300 (1 per sphere)",
+        ),
+    ] {
+        let out = dir.join(reason);
+        let args = [
+            "build-table",
+            "-q",
+            "--omega",
+            "1000",
+            "--mu",
+            "0.5",
+            "--mu-r",
+            "0.2",
+            "--g",
+            "1e-4",
+            "--seeds",
+            "1",
+            "--bed",
+            bed,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let o = Command::new(crate::common::bin())
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let journal = String::from_utf8(read(&out.join(JOURNAL_FILE))).unwrap();
+        let run = journal.lines().nth(1).unwrap();
+        assert!(
+            run.contains(&format!(r#""kind":"{reason}""#)) && run.contains(detail),
+            "{run}"
+        );
+        let prov: serde_json::Value =
+            serde_json::from_slice(&read(&out.join("provenance.json"))).unwrap();
+        assert_eq!(prov["not_valid_cells"][0]["validity"], reason, "{prov}");
+        let (t, _) = host_tools::table_file::read_table(&out.join("table.bin")).unwrap();
+        assert_eq!(t.cells[0].validity, Validity::NumericalFailure);
+        let o = Command::new(crate::common::bin())
+            .args(["inspect", out.join("table.bin").to_str().unwrap()])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            text.contains("1 no result") && text.contains("[no result]"),
+            "{text}"
+        );
+    }
+}
