@@ -103,3 +103,23 @@ fn the_rover_hops_on_a_small_bed() {
     assert_eq!(h.slab_factor, 2.0 * p.mean_radius / 0.05);
     eprintln!("total {:?}", t0.elapsed());
 }
+
+/// A box too narrow for the hop: on 300 coarse spheres (2 × the study's radius) in a
+/// 0.08 m box the rover strikes a side wall before release. The outcome is `side_wall`
+/// (`NoHop::SideWall`, reason `NoHopReason::SideWall`), not a hop and not a failed step.
+#[test]
+fn a_box_too_narrow_gives_side_wall() {
+    use hop_core::hop::{NoHop, NoHopReason};
+    let p = BedParams::new(300, 0.08, 0.5, 0.2, 0).with_coarse_grain(2.0);
+    let mut w: Box<W> = bytemuck::zeroed_box();
+    build_bed(&mut *w, &p).expect("bed settles");
+    let hop = HopParams::study(RoverParams::study(Material::sand(0.5, 0.2)), 1000.0);
+    let r = run_hop(&mut *w, &hop, p.mean_radius, &mut |_, _| {}).expect("valid hop");
+    let hop_core::hop::HopOutcome::NoHop(n) = r.outcome else {
+        panic!("released in a 0.08 m box: {r:?}")
+    };
+    assert_eq!(
+        (n, n.reason(), n.name()),
+        (NoHop::SideWall, NoHopReason::SideWall, "side_wall")
+    );
+}
