@@ -177,7 +177,7 @@ fn impact(
 /// tangential form `model`.
 ///
 /// # Errors
-/// As [`impact`].
+/// A failed step of the impact, or no rebound within 10⁶ steps.
 pub fn test5_spin(model: TangentialModel, x: f64) -> anyhow::Result<f64> {
     let mat = test5_material(model);
     let (r, vn) = (2.5e-3, 5.0);
@@ -191,7 +191,7 @@ pub fn test5_spin(model: TangentialModel, x: f64) -> anyhow::Result<f64> {
 /// e = 0.5, the e in x).
 ///
 /// # Errors
-/// As [`impact`].
+/// A failed step of the impact, or no rebound within 10⁶ steps.
 pub fn test6_beta(model: TangentialModel, x: f64) -> anyhow::Result<f64> {
     let mat = test6_material(model);
     let rigid = Material {

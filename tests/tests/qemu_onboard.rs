@@ -194,7 +194,7 @@ fn make_fixtures() -> (Vec<u8>, Vec<u8>) {
                     0.0,
                     1,
                 ),
-                HopOutcome::NoHop(_) => Cell::no_hop(Validity::Stuck, 1),
+                HopOutcome::NoHop(n) => Cell::no_hop(Validity::of_no_hop(Some(n.reason())), 1),
             };
         }
     }
