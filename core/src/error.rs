@@ -3,115 +3,75 @@
 
 use core::fmt;
 
-pub use crate::bed::LayoutError;
+pub use crate::bed::{BedParamError, LayoutError};
+pub use crate::hop::HopParamError;
 pub use crate::material::MaterialError;
 use crate::range::RangeError;
 pub use crate::rover::RoverError;
+pub use crate::world::WorldParamError;
 
-/// An invalid physical or numerical parameter (one variant per rule).
+/// An invalid physical or numerical parameter: the rule broken, in the enum of the module
+/// whose rule it is, or a quantity outside its physical range.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[non_exhaustive]
 pub enum ParamError {
-    /// A material's constant ([`crate::material::Material::validate`]).
-    Material(MaterialError),
-    /// The rover, its torquer or its placement ([`crate::rover`]).
-    Rover(RoverError),
+    /// The world's configuration, its spheres or a placement ([`crate::world`]).
+    World(WorldParamError),
+    /// A bed's parameters ([`crate::bed::BedParams`]).
+    Bed(BedParamError),
     /// A bed's layout ([`crate::bed::BedLayout`]).
     Layout(LayoutError),
-    /// Sphere radius must be finite and > 0.
-    Radius,
-    /// Radius spread must lie in [0, 0.5).
-    RadiusSpread,
-    /// Time step must be finite and > 0.
-    TimeStep,
-    /// Time step above the Rayleigh time of the smallest sphere: cannot be stable.
-    TimeStepUnstable,
-    /// Gravity must be finite and ≥ 0.
-    Gravity,
-    /// Box width must be finite and > 0, and hold at least a few spheres.
-    BoxWidth,
-    /// A sphere placed outside the box.
-    OutsideBox,
-    /// Domain height must be finite and above the bed.
-    DomainHeight,
-    /// Sphere count must be ≥ 1 and fit the capacity.
-    SphereCount,
-    /// A threshold, duration or factor must be finite and > 0.
-    Threshold,
-    /// A NaN or infinite value where a finite one is required.
-    NotFinite,
-    /// A world's coarse-grain factor must be 1, or finite with F · r_min > r_max
-    /// (disjoint species).
-    CoarseGrain,
+    /// A hop's run limits ([`crate::hop::HopParams`]).
+    Hop(HopParamError),
+    /// The rover, its torquer or its placement ([`crate::rover`]).
+    Rover(RoverError),
+    /// A material's constant ([`crate::material::Material::validate`]).
+    Material(MaterialError),
     /// A value outside its quantity's physical range ([`crate::range`]): which quantity,
     /// its range and the value.
     OutOfRange(RangeError),
 }
 
-impl From<MaterialError> for ParamError {
-    fn from(e: MaterialError) -> Self {
-        ParamError::Material(e)
-    }
+/// `From` each rule's enum into [`ParamError`], and through it into [`SetupError`], so
+/// that `?` lifts a module's error to either.
+macro_rules! param_from {
+    ($($variant:ident($inner:ty)),* $(,)?) => {$(
+        impl From<$inner> for ParamError {
+            fn from(e: $inner) -> Self {
+                ParamError::$variant(e)
+            }
+        }
+
+        impl From<$inner> for SetupError {
+            fn from(e: $inner) -> Self {
+                SetupError::Param(ParamError::$variant(e))
+            }
+        }
+    )*};
 }
 
-impl From<LayoutError> for ParamError {
-    fn from(e: LayoutError) -> Self {
-        ParamError::Layout(e)
-    }
-}
-
-impl From<RoverError> for ParamError {
-    fn from(e: RoverError) -> Self {
-        ParamError::Rover(e)
-    }
-}
-
-impl From<MaterialError> for SetupError {
-    fn from(e: MaterialError) -> Self {
-        SetupError::Param(ParamError::Material(e))
-    }
-}
-
-impl From<RangeError> for ParamError {
-    fn from(e: RangeError) -> Self {
-        ParamError::OutOfRange(e)
-    }
-}
-
-impl From<RangeError> for SetupError {
-    fn from(e: RangeError) -> Self {
-        SetupError::Param(ParamError::OutOfRange(e))
-    }
-}
+param_from!(
+    World(WorldParamError),
+    Bed(BedParamError),
+    Layout(LayoutError),
+    Hop(HopParamError),
+    Rover(RoverError),
+    Material(MaterialError),
+    OutOfRange(RangeError),
+);
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let s = match self {
-            ParamError::OutOfRange(e) => return e.fmt(f),
-            ParamError::Material(e) => return e.fmt(f),
-            ParamError::Rover(e) => return e.fmt(f),
-            ParamError::Layout(e) => return e.fmt(f),
-            ParamError::Radius => "sphere radius must be finite and positive",
-            ParamError::RadiusSpread => "radius spread must lie in [0, 0.5)",
-            ParamError::TimeStep => "time step must be finite and positive",
-            ParamError::TimeStepUnstable => {
-                "time step exceeds the Rayleigh time of the smallest sphere (unstable)"
-            }
-            ParamError::Gravity => "gravity must be finite and >= 0",
-            ParamError::BoxWidth => "box width must be finite and hold several spheres",
-            ParamError::OutsideBox => "a sphere must be placed inside the box",
-            ParamError::DomainHeight => "domain height must be finite and above the bed",
-            ParamError::SphereCount => "sphere count must be >= 1 and fit the capacity",
-            ParamError::Threshold => {
-                "thresholds, durations and factors must be finite and positive"
-            }
-            ParamError::NotFinite => "a parameter is NaN or infinite",
-            ParamError::CoarseGrain => {
-                "coarse-grain factor must be 1 or separate the species (F r_min > r_max)"
-            }
-        };
-        f.write_str(s)
+        match self {
+            ParamError::World(e) => e.fmt(f),
+            ParamError::Bed(e) => e.fmt(f),
+            ParamError::Layout(e) => e.fmt(f),
+            ParamError::Hop(e) => e.fmt(f),
+            ParamError::Rover(e) => e.fmt(f),
+            ParamError::Material(e) => e.fmt(f),
+            ParamError::OutOfRange(e) => e.fmt(f),
+        }
     }
 }
 

@@ -3,9 +3,10 @@
 //! Spheres move in the x–y plane and rotate about z; masses and inertias are those of
 //! spheres (m = 4/3 π r³ ρ, I = 2/5 m r²).
 
-use crate::error::{Capacity, CapacityError, ParamError};
+use crate::error::{Capacity, CapacityError};
 use crate::math::{Real, Vec2};
 use crate::world::Species;
+use crate::world::WorldParamError;
 
 /// The spheres of a bed.
 #[derive(Debug, Clone, Copy, bytemuck::Zeroable)]
@@ -233,10 +234,10 @@ pub(crate) fn moment_of_inertia<R: Real>(mass: R, radius: R) -> R {
 }
 
 /// Validate a radius.
-pub(crate) fn check_radius<R: Real>(r: R) -> Result<(), ParamError> {
+pub(crate) fn check_radius<R: Real>(r: R) -> Result<(), WorldParamError> {
     if r.is_finite() && r > R::ZERO {
         Ok(())
     } else {
-        Err(ParamError::Radius)
+        Err(WorldParamError::Radius)
     }
 }

@@ -53,6 +53,8 @@ pub enum RoverError {
     /// The torquer's parameters are invalid (zero or NaN ω, non-positive inertia or
     /// spin-up time).
     Torquer,
+    /// The radius of the sand the rover is built for must be finite and > 0.
+    SandRadius,
     /// The rover does not fit in the bed's box.
     WiderThanBed,
     /// The call needs a placed rover and none is (e.g. starting the torquer).
@@ -73,6 +75,7 @@ impl core::fmt::Display for RoverError {
             RoverError::Torquer => {
                 "torquer speed must be finite and non-zero, inertia and spin-up time positive"
             }
+            RoverError::SandRadius => "sphere radius must be finite and positive",
             RoverError::WiderThanBed => "the rover is wider than the bed",
             RoverError::NotPlaced => "no rover is placed",
             RoverError::Placed => "a rover is placed (mirror the bed before placing it)",
@@ -421,7 +424,7 @@ pub fn rover_slab<R: Real>(
 ) -> Result<RoverBody<R>, ParamError> {
     rover.validate()?;
     if !(mean_radius.is_finite() && mean_radius > 0.0) {
-        return Err(ParamError::Radius);
+        return Err(RoverError::SandRadius.into());
     }
     let slab = 2.0 * mean_radius / rover.side;
     let mass = rover.mass * slab;

@@ -23,6 +23,8 @@ use crate::contact::damping::DampingModel;
 use crate::contact::geometry::{Wall, corner_wall};
 use crate::contact::store::ContactStore;
 use crate::contact::{ContactHistory, PairLaw, Partner};
+use core::fmt;
+
 use crate::error::{Body, ParamError, SetupError, StepError};
 use crate::grains::{Grains, check_radius};
 use crate::grid::Grid;
@@ -31,6 +33,64 @@ use crate::math::{Digest, Real, Vec2, lit};
 use crate::neighbours::{NeighbourList, SKIN_FRACTION};
 use crate::range::{Range, RangeError};
 use crate::rover::{RoverBody, TorquerParams};
+
+/// A rule of the world's configuration, its spheres or a placement broken (one variant
+/// per rule).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum WorldParamError {
+    /// A sphere radius must be finite and > 0: the configured radii (the largest not below
+    /// the smallest), and an added sphere's, which must also lie in a species' range.
+    Radius,
+    /// The time step must be finite and > 0.
+    TimeStep,
+    /// A time step above the Rayleigh time of the smallest sphere: it cannot be stable.
+    TimeStepUnstable,
+    /// Gravity must be finite and ≥ 0.
+    Gravity,
+    /// The box width must be finite and hold at least a few spheres.
+    BoxWidth,
+    /// The domain height must be finite and hold at least a few spheres.
+    DomainHeight,
+    /// The blow-up speed ([`WorldConfig::max_speed`]) must be finite and > 0.
+    MaxSpeed,
+    /// The coarse-grain factor must be 1, or finite with F · r_min > r_max (disjoint
+    /// species).
+    CoarseGrain,
+    /// A sphere placed outside the box.
+    OutsideBox,
+    /// A sphere's or the rover's position, or the rover's angle, is NaN or infinite.
+    PlacementNotFinite,
+    /// The call needs a configured world ([`World::configure`]).
+    NotConfigured,
+}
+
+impl fmt::Display for WorldParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            WorldParamError::Radius => "sphere radius must be finite and positive",
+            WorldParamError::TimeStep => "time step must be finite and positive",
+            WorldParamError::TimeStepUnstable => {
+                "time step exceeds the Rayleigh time of the smallest sphere (unstable)"
+            }
+            WorldParamError::Gravity => "gravity must be finite and >= 0",
+            WorldParamError::BoxWidth => "box width must be finite and hold several spheres",
+            WorldParamError::DomainHeight => "domain height must be finite and above the bed",
+            WorldParamError::MaxSpeed => {
+                "thresholds, durations and factors must be finite and positive"
+            }
+            WorldParamError::CoarseGrain => {
+                "coarse-grain factor must be 1 or separate the species (F r_min > r_max)"
+            }
+            WorldParamError::OutsideBox => "a sphere must be placed inside the box",
+            WorldParamError::PlacementNotFinite => "a parameter is NaN or infinite",
+            WorldParamError::NotConfigured => "the world is not configured",
+        })
+    }
+}
+
+impl core::error::Error for WorldParamError {}
 
 /// Gravity g of a scenario, and of a bed's preparation: from a kilometre-sized asteroid
 /// (10⁻⁶ m/s²) to the Earth (9.81) (DESIGN §2.8).
@@ -187,13 +247,13 @@ impl WorldConfig {
     /// Check the coarse-grain factor: 1, or finite with F · r_min > r_max.
     ///
     /// # Errors
-    /// [`ParamError::CoarseGrain`].
+    /// [`WorldParamError::CoarseGrain`].
     pub fn validate_coarse_grain(&self) -> Result<(), ParamError> {
         let f = self.coarse_grain;
         if f == 1.0 || (f.is_finite() && f * self.min_radius > self.max_radius) {
             Ok(())
         } else {
-            Err(ParamError::CoarseGrain)
+            Err(WorldParamError::CoarseGrain.into())
         }
     }
 
@@ -214,7 +274,7 @@ impl WorldConfig {
     /// Invalid radii or time step, or a step above the Rayleigh time.
     pub fn dt(&self) -> Result<f64, ParamError> {
         if !(self.min_radius.is_finite() && self.min_radius > 0.0) {
-            return Err(ParamError::Radius);
+            return Err(WorldParamError::Radius.into());
         }
         self.validate_coarse_grain()?;
         let t_r = rayleigh_limit(
@@ -247,17 +307,17 @@ impl TimeStep {
         let dt = match *self {
             TimeStep::RayleighFraction(f) => {
                 if !(f.is_finite() && f > 0.0) {
-                    return Err(ParamError::TimeStep);
+                    return Err(WorldParamError::TimeStep.into());
                 }
                 f * t_r
             }
             TimeStep::Fixed(dt) => dt,
         };
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(ParamError::TimeStep);
+            return Err(WorldParamError::TimeStep.into());
         }
         if dt > t_r {
-            return Err(ParamError::TimeStepUnstable);
+            return Err(WorldParamError::TimeStepUnstable.into());
         }
         Ok(dt)
     }
@@ -381,19 +441,19 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let dt = cfg.dt()?;
         check_radius(cfg.max_radius)?;
         if cfg.max_radius < cfg.min_radius {
-            return Err(ParamError::Radius.into());
+            return Err(WorldParamError::Radius.into());
         }
         if !(cfg.width.is_finite() && cfg.width >= 4.0 * cfg.max_radius) {
-            return Err(ParamError::BoxWidth.into());
+            return Err(WorldParamError::BoxWidth.into());
         }
         if !(cfg.height.is_finite() && cfg.height >= 4.0 * cfg.max_radius) {
-            return Err(ParamError::DomainHeight.into());
+            return Err(WorldParamError::DomainHeight.into());
         }
         if !(cfg.gravity.is_finite() && cfg.gravity >= 0.0) {
-            return Err(ParamError::Gravity.into());
+            return Err(WorldParamError::Gravity.into());
         }
         if !(cfg.max_speed.is_finite() && cfg.max_speed > 0.0) {
-            return Err(ParamError::Threshold.into());
+            return Err(WorldParamError::MaxSpeed.into());
         }
         let (fine, coarse) = (cfg.sand, cfg.coarse_sand());
         let sand_laws = [
@@ -444,11 +504,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// another step than its bed was prepared at.
     ///
     /// # Errors
-    /// The rule's step is invalid or above the Rayleigh time; [`ParamError::TimeStep`] on
-    /// an unconfigured world.
+    /// The rule's step is invalid or above the Rayleigh time;
+    /// [`WorldParamError::NotConfigured`] on an unconfigured world.
     pub fn set_time_step(&mut self, rule: TimeStep) -> Result<(), ParamError> {
         if !self.configured {
-            return Err(ParamError::TimeStep);
+            return Err(WorldParamError::NotConfigured.into());
         }
         let min_radius = self.p.min_radius.to_f64();
         let t_r = rayleigh_limit(
@@ -466,7 +526,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     ///
     /// # Errors
     /// [`crate::rover::RoverError::WiderThanBed`] if it does not fit between the walls,
-    /// [`ParamError::NotFinite`] for a NaN position.
+    /// [`WorldParamError::PlacementNotFinite`] for a NaN position or angle.
     pub fn place_rover(
         &mut self,
         body: RoverBody<R>,
@@ -474,10 +534,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         angle: R,
     ) -> Result<(), ParamError> {
         if !(pos.x.is_finite() && pos.y.is_finite() && angle.is_finite()) {
-            return Err(ParamError::NotFinite);
+            return Err(WorldParamError::PlacementNotFinite.into());
         }
         if pos.x - body.bound_radius < R::ZERO || pos.x + body.bound_radius > self.p.width {
-            return Err(ParamError::Rover(crate::rover::RoverError::WiderThanBed));
+            return Err(crate::rover::RoverError::WiderThanBed.into());
         }
         self.rover = RoverBody {
             enabled: true,
@@ -567,7 +627,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// box, or N exceeded.
     pub fn add_sphere(&mut self, pos: Vec2<R>, radius: R) -> Result<u32, SetupError> {
         if !self.configured {
-            return Err(ParamError::NotFinite.into());
+            return Err(WorldParamError::NotConfigured.into());
         }
         check_radius(radius)?;
         let in_range = |scale: R| {
@@ -579,13 +639,13 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         } else if self.p.coarse_grain > R::ONE && in_range(self.p.coarse_grain) {
             Species::Coarse
         } else {
-            return Err(ParamError::Radius.into());
+            return Err(WorldParamError::Radius.into());
         };
         if !(pos.x.is_finite() && pos.y.is_finite()) {
-            return Err(ParamError::NotFinite.into());
+            return Err(WorldParamError::PlacementNotFinite.into());
         }
         if pos.x < R::ZERO || pos.x > self.p.width || pos.y < R::ZERO || pos.y > self.p.height {
-            return Err(ParamError::OutsideBox.into());
+            return Err(WorldParamError::OutsideBox.into());
         }
         let i = self.grains.push(pos, radius, species)?;
         self.contacts.clear_owner(i as usize);
@@ -596,10 +656,10 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// Switch gravity (e.g. from preparation to scenario gravity).
     ///
     /// # Errors
-    /// [`ParamError::Gravity`] for a negative or non-finite value.
+    /// [`WorldParamError::Gravity`] for a negative or non-finite value.
     pub fn set_gravity(&mut self, g: R) -> Result<(), ParamError> {
         if !(g.is_finite() && g >= R::ZERO) {
-            return Err(ParamError::Gravity);
+            return Err(WorldParamError::Gravity.into());
         }
         self.p.gravity = g;
         Ok(())

@@ -7,7 +7,7 @@ use core::num::NonZeroU32;
 use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-use super::{BedError, BedParams, LayoutError, SurfaceSpan};
+use super::{BedError, BedParamError, BedParams, LayoutError, SurfaceSpan};
 use crate::error::{Capacity, CapacityError, ParamError, SetupError};
 use crate::math::{Real, Vec2, lit};
 use crate::world::World;
@@ -16,20 +16,20 @@ impl BedParams {
     /// The bed's starting lattice, every parameter it depends on checked.
     pub(super) fn lattice(&self) -> Result<Lattice, ParamError> {
         if !(self.mean_radius.is_finite() && self.mean_radius > 0.0) {
-            return Err(ParamError::Radius);
+            return Err(BedParamError::MeanRadius.into());
         }
         if !(self.radius_spread.is_finite() && (0.0..0.5).contains(&self.radius_spread)) {
-            return Err(ParamError::RadiusSpread);
+            return Err(BedParamError::RadiusSpread.into());
         }
         if self.count == 0 {
-            return Err(ParamError::SphereCount);
+            return Err(BedParamError::SphereCount.into());
         }
         if !(self.headroom.is_finite() && self.headroom >= 0.0) {
-            return Err(ParamError::DomainHeight);
+            return Err(BedParamError::Headroom.into());
         }
         for t in [self.prep_gravity, self.gravity] {
             if !(t.is_finite() && t >= 0.0) {
-                return Err(ParamError::Gravity);
+                return Err(BedParamError::Gravity.into());
             }
         }
         for t in [
@@ -39,16 +39,17 @@ impl BedParams {
             self.relax_time,
         ] {
             if !(t.is_finite() && t >= 0.0) {
-                return Err(ParamError::Threshold);
+                return Err(BedParamError::Settling.into());
             }
         }
         if !(self.prep_gravity > 0.0 && self.settle_energy_ratio > 0.0) {
-            return Err(ParamError::Threshold);
+            return Err(BedParamError::Settling.into());
         }
         self.layout
             .check(self.count, self.width, self.radius_spread)?;
         let Some(graded) = self.layout.graded() else {
-            let fine = Layer::new(0.0, self.width, self.mean_radius, self.radius_spread)?;
+            let fine = Layer::new(0.0, self.width, self.mean_radius, self.radius_spread)
+                .ok_or(BedParamError::Width)?;
             let surface = fine.with_rows(self.count, 0.0);
             let top = surface.top() + surface.pitch_y;
             return Ok(Lattice {
@@ -65,7 +66,8 @@ impl BedParams {
             self.width,
             graded.substrate_grain * self.mean_radius,
             self.radius_spread,
-        )?;
+        )
+        .ok_or(BedParamError::Width)?;
         // The substrate fills whole rows from the floor; the fine layer lies on top of it,
         // centred, as wide as its span. It is placed on the lattice's top and lowered onto
         // the settled substrate before it settles itself (`build_bed`).
@@ -73,7 +75,13 @@ impl BedParams {
             None => (0.0, self.width),
             Some(w) => (0.5 * (self.width - w), w),
         };
-        let fine = Layer::new(x0, w, self.mean_radius, self.radius_spread)?;
+        let fine = Layer::new(x0, w, self.mean_radius, self.radius_spread).ok_or(
+            if graded.span.width().is_some() {
+                ParamError::Layout(LayoutError::NarrowSurface)
+            } else {
+                ParamError::Bed(BedParamError::Width)
+            },
+        )?;
         let fine_rows = surface_count.div_ceil(fine.columns.get());
         // An inlaid layer: the substrate's columns clear of the pocket (whole lattice
         // cells outside it) carry shoulder rows, as many as make the layer's height.
@@ -169,20 +177,14 @@ pub(super) struct Layer {
 }
 
 impl Layer {
-    pub(super) fn new(
-        x0: f64,
-        width: f64,
-        mean_radius: f64,
-        spread: f64,
-    ) -> Result<Self, ParamError> {
+    pub(super) fn new(x0: f64, width: f64, mean_radius: f64, spread: f64) -> Option<Self> {
         let r_max = mean_radius * (1.0 + spread);
         let pitch = 2.0 * r_max * 1.02;
         if !(width.is_finite() && width >= 2.0 * pitch) {
-            return Err(ParamError::BoxWidth);
+            return None;
         }
-        let columns =
-            NonZeroU32::new(libm::floor(width / pitch) as u32).ok_or(ParamError::BoxWidth)?;
-        Ok(Layer {
+        let columns = NonZeroU32::new(libm::floor(width / pitch) as u32)?;
+        Some(Layer {
             count: 0,
             mean_radius,
             x0,

@@ -79,6 +79,9 @@ pub enum LayoutError {
     /// A surface layer narrower than the box must be finite, above 0 and below the box's
     /// width.
     SurfaceWidth,
+    /// A surface layer narrower than the box must be at least two lattice columns of its
+    /// spheres wide.
+    NarrowSurface,
     /// An inlaid surface layer needs a width below the box's: a wall-to-wall layer has no
     /// shoulders.
     InlaidWallToWall,
@@ -103,6 +106,9 @@ impl fmt::Display for LayoutError {
             }
             LayoutError::SurfaceWidth => {
                 "the surface layer's width must be finite, positive and below the box's"
+            }
+            LayoutError::NarrowSurface => {
+                "the surface layer's width must hold at least two lattice columns of its spheres"
             }
             LayoutError::InlaidWallToWall => {
                 "an inlaid surface layer needs a width below the box's (a pocket)"

@@ -11,6 +11,8 @@
 //!
 //! Generation is a pure function of the parameters and the seed.
 
+use core::fmt;
+
 use crate::contact::damping::DampingModel;
 use crate::error::ParamError;
 use crate::material::Material;
@@ -68,6 +70,49 @@ pub use lattice::place_lattice;
 pub use layout::{BedLayout, Graded, LayoutError, LayoutFields, SurfaceSpan};
 pub use settle::{BedError, BedReport, build_bed, build_bed_with_progress};
 pub use stats::{BedStats, SURFACE_COLUMNS, SurfaceRelief, bed_stats, surface_relief};
+
+/// A rule of a bed's parameters ([`BedParams`]) broken (one variant per rule; the
+/// layout's are [`LayoutError`]'s).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum BedParamError {
+    /// The mean sphere radius must be finite and > 0.
+    MeanRadius,
+    /// The radius spread must lie in [0, 0.5).
+    RadiusSpread,
+    /// The bed must hold at least one sphere.
+    SphereCount,
+    /// The box must be finite and at least two lattice columns wide, for the fine spheres
+    /// and for a substrate's.
+    Width,
+    /// The headroom must be finite and ≥ 0, and the domain must stand above a level-filled
+    /// layer's top.
+    Headroom,
+    /// The preparation and scenario gravities must be finite and ≥ 0.
+    Gravity,
+    /// The settling's energy ratio, times and relaxation time must be finite and ≥ 0, the
+    /// energy ratio and the preparation gravity > 0.
+    Settling,
+}
+
+impl fmt::Display for BedParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BedParamError::MeanRadius => "sphere radius must be finite and positive",
+            BedParamError::RadiusSpread => "radius spread must lie in [0, 0.5)",
+            BedParamError::SphereCount => "sphere count must be >= 1 and fit the capacity",
+            BedParamError::Width => "box width must be finite and hold several spheres",
+            BedParamError::Headroom => "domain height must be finite and above the bed",
+            BedParamError::Gravity => "gravity must be finite and >= 0",
+            BedParamError::Settling => {
+                "thresholds, durations and factors must be finite and positive"
+            }
+        })
+    }
+}
+
+impl core::error::Error for BedParamError {}
 
 /// Parameters of a bed.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

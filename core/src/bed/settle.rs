@@ -8,7 +8,7 @@ use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 use super::lattice::{Layer, uniform};
-use super::{BedParams, BedStats, SurfaceSpan, bed_stats, place_lattice};
+use super::{BedParamError, BedParams, BedStats, SurfaceSpan, bed_stats, place_lattice};
 use crate::error::{ParamError, SetupError, StepError};
 use crate::math::{Real, Vec2, lit};
 use crate::world::World;
@@ -263,7 +263,7 @@ fn sites_below(base: f64, pitch: f64, level: f64) -> u64 {
 /// substrate.
 ///
 /// # Errors
-/// [`ParamError::DomainHeight`] if the level would reach the domain's top.
+/// [`BedParamError::Headroom`] if the level would reach the domain's top.
 fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
     world: &mut World<R, N, K, C>,
     layer: &Layer,
@@ -290,7 +290,7 @@ fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
     let mut lo = -pitch;
     let mut hi = world.height().to_f64();
     if count_at(world, hi) < fine as u64 {
-        return Err(ParamError::DomainHeight.into());
+        return Err(ParamError::Bed(BedParamError::Headroom).into());
     }
     for _ in 0..80 {
         let mid = 0.5 * (lo + hi);
@@ -304,7 +304,7 @@ fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
         }
     }
     if hi + r_max >= world.height().to_f64() {
-        return Err(ParamError::DomainHeight.into());
+        return Err(ParamError::Bed(BedParamError::Headroom).into());
     }
     let mut at_level = (fine as u64).saturating_sub(count_at(world, lo));
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed ^ LEVEL_FILL_STREAM);

@@ -10,8 +10,8 @@ pub use outcome::{HopOutcome, HopReport, HopResult, HopSample, NoHop, NoHopReaso
 pub use release::{HORIZON, ReleaseRule};
 pub use rigid::{RigidGround, run_rigid_hop};
 pub use run::{
-    HOP_STEPS, HopParams, MAX_TIME, REST_TIME, STUCK_SPEED, place_rover_on_bed, run_hop,
-    run_hop_with, run_placed_hop_with,
+    HOP_STEPS, HopParamError, HopParams, MAX_TIME, REST_TIME, STUCK_SPEED, place_rover_on_bed,
+    run_hop, run_hop_with, run_placed_hop_with,
 };
 
 use crate::bed::BedParams;

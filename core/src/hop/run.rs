@@ -8,6 +8,29 @@ use crate::range::{Range, RangeError};
 use crate::rover::{RoverBody, RoverParams, TorquerParams};
 use crate::world::{Serial, Stepper, TimeStep, World};
 
+/// A rule of a hop's parameters ([`HopParams`]) broken; the rover's and torquer's are
+/// [`crate::rover::RoverError`]'s.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum HopParamError {
+    /// The run limits (rest time, maximum time, horizon, stuck speed) must be finite and
+    /// ≥ 0, the maximum time > 0.
+    RunLimits,
+}
+
+impl core::fmt::Display for HopParamError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            HopParamError::RunLimits => {
+                "thresholds, durations and factors must be finite and positive"
+            }
+        })
+    }
+}
+
+impl core::error::Error for HopParamError {}
+
 /// Rest on the bed before the torquer starts ([`HopParams::rest_time`]): none to 1 s
 /// (the study's 5 ms settles the rover's weight; DESIGN §2.8).
 pub static REST_TIME: Range = Range::closed("rest time", "s", 0.0, 1.0);
@@ -79,11 +102,11 @@ impl HopParams {
             self.stuck_speed,
         ] {
             if !(t.is_finite() && t >= 0.0) {
-                return Err(ParamError::Threshold);
+                return Err(HopParamError::RunLimits.into());
             }
         }
         if self.max_time <= 0.0 {
-            return Err(ParamError::Threshold);
+            return Err(HopParamError::RunLimits.into());
         }
         if let Some(t) = self.time_step {
             t.check_range()?;

@@ -85,7 +85,7 @@ impl ClumpLayout {
     /// The layout of `rover` on sand of mean radius `radius`, or `None` for a smooth rover.
     ///
     /// # Errors
-    /// [`ParamError::Radius`] for a bad radius; [`crate::rover::RoverError::ClumpSpheres`] for a count
+    /// [`crate::rover::RoverError::SandRadius`] for a bad radius; [`crate::rover::RoverError::ClumpSpheres`] for a count
     /// that is not a positive multiple of 4, above [`MAX_ROVER_SPHERES`], or spacing the
     /// spheres outside [`CLUMP_SPACING`] radii, or spheres too large for the rover
     /// (r ≥ a/2); the rover's own errors first.
@@ -95,7 +95,7 @@ impl ClumpLayout {
             return Ok(None);
         };
         if !(radius.is_finite() && radius > 0.0) {
-            return Err(ParamError::Radius);
+            return Err(super::RoverError::SandRadius.into());
         }
         let (h, rho, p) = Self::path(rover, radius);
         if !(h > 0.0 && p.is_finite()) {
@@ -393,7 +393,7 @@ mod tests {
         }
         assert_eq!(
             ClumpLayout::new(&study_clump(None), f64::NAN),
-            Err(ParamError::Radius)
+            Err(ParamError::Rover(crate::rover::RoverError::SandRadius))
         );
         assert_eq!(
             ClumpLayout::new(&study_clump(None), 0.03),
