@@ -405,6 +405,25 @@ mod tests {
     }
 
     #[test]
+    fn a_layer_narrower_than_two_columns_breaks_its_own_rule() {
+        // A surface layer of 2 mm holds one column of its 1.41 mm pitch: its width's rule.
+        let mut p = graded();
+        p.layout = Graded::new(3.0, 126).plateau(2.0e-3).into();
+        assert_eq!(
+            p.world_config().err(),
+            Some(ParamError::Layout(LayoutError::NarrowSurface))
+        );
+        // A 2 mm box, the spheres wall to wall: the box's.
+        let mut q = graded();
+        q.layout = crate::bed::BedLayout::Uniform;
+        q.width = 2.0e-3;
+        assert_eq!(
+            q.world_config().err(),
+            Some(ParamError::Bed(BedParamError::Width))
+        );
+    }
+
+    #[test]
     fn a_partial_row_is_balanced_only_in_graded_layers() {
         let mut l = Layer::new(0.0, 0.1, 1e-3, 0.1).unwrap().with_rows(5, 0.0);
         let cols = |l: &Layer| {

@@ -9,6 +9,7 @@
 use hop_core::bed::{self, BedParams};
 use hop_core::math::{Digest, Real, Vec2, cross, norm};
 use hop_core::world::TimeStep;
+use hop_core::world::WorldParamError;
 use hop_core::{Capacity, CapacityError, ParamError, SetupError, World, WorldConfig};
 use hop_firmware as _;
 
@@ -109,7 +110,9 @@ mod tests {
         let mut w: Small = World::new();
         let err = w.configure(&cfg);
         check(
-            err == Err(SetupError::Param(ParamError::TimeStepUnstable)),
+            err == Err(SetupError::Param(ParamError::World(
+                WorldParamError::TimeStepUnstable
+            ))),
             "Δt above the Rayleigh time",
         )
     }

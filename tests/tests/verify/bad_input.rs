@@ -8,6 +8,7 @@ use hop_core::bed::{BedError, BedParams, build_bed};
 use hop_core::contact::damping::DampingModel;
 use hop_core::error::MaterialError;
 use hop_core::error::RoverError;
+use hop_core::error::WorldParamError;
 use hop_core::material::Material;
 use hop_core::world::{TimeStep, WorldConfig};
 use hop_core::{Body, Capacity, CapacityError, ParamError, SetupError, StepError, Vec2, World};
@@ -23,7 +24,8 @@ fn configure(cfg: &WorldConfig) -> Result<(), SetupError> {
     w.configure(cfg)
 }
 
-fn expect(label: &str, cfg: WorldConfig, e: ParamError) {
+fn expect(label: &str, cfg: WorldConfig, e: impl Into<ParamError>) {
+    let e = e.into();
     let got = configure(&cfg);
     eprintln!("{label}: {got:?} (expected {e:?})");
     assert_eq!(got, Err(SetupError::Param(e)), "{label}");
@@ -159,21 +161,21 @@ fn non_positive_radius() {
     for r in [0.0, -1e-4, f64::NAN] {
         let mut c = valid();
         c.min_radius = r;
-        expect(&format!("min radius {r}"), c, ParamError::Radius);
+        expect(&format!("min radius {r}"), c, WorldParamError::Radius);
         let mut c = valid();
         c.max_radius = r;
-        expect(&format!("max radius {r}"), c, ParamError::Radius);
+        expect(&format!("max radius {r}"), c, WorldParamError::Radius);
     }
     let mut c = valid();
     c.max_radius = 0.5 * c.min_radius;
-    expect("max < min radius", c, ParamError::Radius);
+    expect("max < min radius", c, WorldParamError::Radius);
     // add_sphere: non-positive or out-of-range radius
     let mut w: Box<W> = bytemuck::zeroed_box();
     w.configure(&valid()).unwrap();
     for r in [0.0, -6e-4, 1e-3, 1e-4, f64::NAN] {
         assert_eq!(
             w.add_sphere(Vec2::new(0.005, 0.005), r),
-            Err(SetupError::Param(ParamError::Radius)),
+            Err(WorldParamError::Radius.into()),
             "add_sphere radius {r}"
         );
     }
@@ -190,7 +192,7 @@ fn time_step_above_the_stable_limit() {
     ] {
         let mut c = valid();
         c.time_step = ts;
-        expect(&format!("{ts:?}"), c, ParamError::TimeStepUnstable);
+        expect(&format!("{ts:?}"), c, WorldParamError::TimeStepUnstable);
     }
     let mut ok = valid();
     ok.time_step = TimeStep::Fixed(0.99 * t_r);
@@ -203,7 +205,7 @@ fn time_step_above_the_stable_limit() {
     ] {
         let mut c = valid();
         c.time_step = ts;
-        expect(&format!("{ts:?}"), c, ParamError::TimeStep);
+        expect(&format!("{ts:?}"), c, WorldParamError::TimeStep);
     }
 }
 
@@ -211,16 +213,16 @@ fn time_step_above_the_stable_limit() {
 fn other_world_parameters() {
     let mut c = valid();
     c.gravity = -1.0;
-    expect("gravity < 0", c, ParamError::Gravity);
+    expect("gravity < 0", c, WorldParamError::Gravity);
     let mut c = valid();
     c.width = 1e-3;
-    expect("box too narrow", c, ParamError::BoxWidth);
+    expect("box too narrow", c, WorldParamError::BoxWidth);
     let mut c = valid();
     c.height = 1e-3;
-    expect("domain too low", c, ParamError::DomainHeight);
+    expect("domain too low", c, WorldParamError::DomainHeight);
     let mut c = valid();
     c.max_speed = 0.0;
-    expect("max speed 0", c, ParamError::Threshold);
+    expect("max speed 0", c, WorldParamError::MaxSpeed);
 }
 
 #[test]
@@ -335,7 +337,7 @@ fn misused_calls_have_their_own_errors() {
     for p in [(-1.0e-3, 5.0e-3), (0.011, 5.0e-3), (5.0e-3, -1.0e-3)] {
         assert_eq!(
             w.add_sphere(Vec2::new(p.0, p.1), 6.3e-4),
-            Err(SetupError::Param(ParamError::OutsideBox)),
+            Err(WorldParamError::OutsideBox.into()),
             "{p:?}"
         );
     }
@@ -362,8 +364,19 @@ fn misused_calls_have_their_own_errors() {
     w.place_rover(body, Vec2::new(5.0e-3, 5.0e-3), 0.0)
         .expect("place");
     assert_eq!(w.mirror_x(), Err(ParamError::Rover(RoverError::Placed)));
+    // A world used before it is configured.
+    let mut fresh: Box<W> = bytemuck::zeroed_box();
+    assert_eq!(
+        fresh.add_sphere(Vec2::new(5.0e-3, 5.0e-3), 6.3e-4),
+        Err(WorldParamError::NotConfigured.into())
+    );
+    assert_eq!(
+        fresh.set_time_step(TimeStep::RayleighFraction(0.15)),
+        Err(WorldParamError::NotConfigured.into())
+    );
     for e in [
-        ParamError::OutsideBox,
+        ParamError::World(WorldParamError::OutsideBox),
+        ParamError::World(WorldParamError::NotConfigured),
         ParamError::Rover(RoverError::NotPlaced),
         ParamError::Rover(RoverError::Placed),
     ] {

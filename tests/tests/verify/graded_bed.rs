@@ -32,7 +32,7 @@ use hop_core::bed::{
     load, save, surface_relief,
 };
 use hop_core::contact::damping::DampingModel;
-use hop_core::error::{ParamError, SetupError};
+use hop_core::error::{ParamError, SetupError, WorldParamError};
 use hop_core::material::Material;
 use hop_core::math::Vec2;
 use hop_core::world::{Species, TimeStep};
@@ -118,7 +118,9 @@ fn species_follow_the_radius() {
     for r in [7.0e-4, 1.2e-3, 4.0e-4] {
         assert_eq!(
             w.add_sphere(Vec2::new(0.02, 0.02), r),
-            Err(SetupError::Param(ParamError::Radius)),
+            Err(SetupError::Param(ParamError::World(
+                WorldParamError::Radius
+            ))),
             "radius {r} between or outside the species"
         );
     }

@@ -1,13 +1,14 @@
 //! Bad scenarios give clear, typed errors (issue 3), from `hop_core::error`:
 //! rover wider than the bed → `ParamError::Rover(RoverError::WiderThanBed)`; ω = 0 or NaN →
 //! `ParamError::Rover(RoverError::Torquer)`; negative mass → `ParamError::Rover(RoverError::Dimensions)`; NaN in friction → the
-//! material's `ParamError::Material(MaterialError::Friction)`, in g → `ParamError::Gravity`, in the side →
+//! material's `ParamError::Material(MaterialError::Friction)`, in g → `ParamError::World(WorldParamError::Gravity)`, in the side →
 //! `ParamError::Rover(RoverError::Dimensions)`. Every error must also have a non-empty message.
 
-use hop_core::bed::{BedError, BedParams, build_bed};
+use hop_core::bed::{BedError, BedParamError, BedParams, build_bed};
 use hop_core::error::MaterialError;
 use hop_core::error::RoverError;
-use hop_core::hop::{HopParams, RigidGround, run_hop, run_rigid_hop};
+use hop_core::error::WorldParamError;
+use hop_core::hop::{HopParamError, HopParams, RigidGround, run_hop, run_rigid_hop};
 use hop_core::rover::RoverParams;
 use hop_core::{Material, ParamError, SetupError, World};
 
@@ -117,9 +118,9 @@ fn nan_anywhere_is_refused() {
         &study(0.5, 1000.0),
         &RigidGround::study(0.5, f64::NAN),
     ));
-    assert_eq!(e, ParamError::Gravity);
+    assert_eq!(e, ParamError::World(WorldParamError::Gravity));
     let e = param(rigid(&study(0.5, 1000.0), &RigidGround::study(0.5, -1.0)));
-    assert_eq!(e, ParamError::Gravity);
+    assert_eq!(e, ParamError::World(WorldParamError::Gravity));
     // Rest of the rover's material.
     let mut h = study(0.5, 1000.0);
     h.rover.material.young = f64::NAN;
@@ -149,7 +150,10 @@ fn nan_anywhere_is_refused() {
     ] {
         let mut h = study(0.5, 1000.0);
         f(&mut h);
-        assert_eq!(param(rigid(&h, &g)), ParamError::Threshold);
+        assert_eq!(
+            param(rigid(&h, &g)),
+            ParamError::Hop(HopParamError::RunLimits)
+        );
     }
     // Mean radius of the sand (sets the slab): NaN.
     let mut gr = g;
@@ -173,7 +177,9 @@ fn nan_anywhere_is_refused() {
     p.gravity = f64::NAN;
     assert_eq!(
         build_bed(&mut *w, &p).map(|_| ()),
-        Err(BedError::Setup(SetupError::Param(ParamError::Gravity)))
+        Err(BedError::Setup(SetupError::Param(ParamError::Bed(
+            BedParamError::Gravity
+        ))))
     );
     // A NaN hop parameter on a settled bed: refused, and the bed is not stepped.
     let (mut w, p) = tiny_bed();
