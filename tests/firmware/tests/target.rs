@@ -111,7 +111,7 @@ mod tests {
         let err = w.configure(&cfg);
         check(
             err == Err(SetupError::Param(ParamError::World(
-                WorldParamError::TimeStepUnstable
+                WorldParamError::TimeStepUnstable,
             ))),
             "Δt above the Rayleigh time",
         )
