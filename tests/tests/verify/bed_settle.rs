@@ -74,8 +74,10 @@ fn settled_beds_across_friction() {
 /// After the switch from the preparation gravity (9.81 m/s²) to the scenario gravity
 /// (10⁻⁴ m/s²) and the relaxation, the bed should still be at rest: kinetic energy per
 /// sphere below the same settle threshold (issue 2: "kinetic energy below the threshold").
-/// FAILS (FINDINGS.md §1): the elastic energy stored under 9.81 m/s² is released when
-/// gravity drops and the bed is left moving at ≈ 1 cm/s per sphere, ~100× the threshold.
+/// A one-step switch would release the elastic energy stored under 9.81 m/s² and leave the
+/// bed moving at ≈ 1 cm/s per sphere, ~100× the threshold; the preparation ramps gravity
+/// down geometrically and relaxes for 8 s per metre of lattice depth
+/// (`BedParams::default_relax_time`, docs/NOTES.md "Bed preparation").
 #[test]
 fn bed_is_at_rest_after_switch_to_scenario_gravity() {
     let mut p = BedParams::new(500, 0.035, 0.5, 0.1, 42);

@@ -8,7 +8,7 @@
 //! * `DampingModel::Seed`: within 1 % of `achieved_restitution(seed_beta(e))`, the
 //!   integral of the universal equation (what the DEM must reproduce);
 //! * issue 2 also asks the default (seed) mapping to be within 10 % of e: asserted where
-//!   it holds, reported where it does not (see FINDINGS.md).
+//!   it holds (e = 0.9), its measured deviation pinned where it does not (e = 0.3, 0.5).
 //!
 //! Δt is fixed at t_c(10 m/s)/200 for all speeds, so the slow impacts are resolved more
 //! finely than the fast ones: a speed dependence of the numerical error would show.
@@ -204,7 +204,7 @@ fn seed_mapping_gives_its_universal_ratio_at_every_speed() {
 /// the universal equation (checked against the DEM above): 0.3 → 0.3972 (+32.4 %),
 /// 0.5 → 0.5503 (+10.06 %), 0.9 → 0.9022 (+0.2 %). Asserted where it holds (e = 0.9);
 /// where it does not (e = 0.3, and just barely e = 0.5) the measured deviation is pinned
-/// to its band so that a change shows (see FINDINGS.md).
+/// to its band so that a change shows.
 #[test]
 fn seed_mapping_versus_e() {
     let mut w: Box<W> = bytemuck::zeroed_box();
