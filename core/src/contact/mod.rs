@@ -8,8 +8,11 @@
 //! * [`damping`]: restitution e → damping ratio β;
 //! * [`law`]: [`resolve`], the sub-laws chained for one contact, and the per-contact
 //!   [`ContactHistory`];
+//! * [`batch`]: the same law over a batch of contacts in structure-of-arrays form
+//!   ([`LawBatch`]), lane for lane the bits of [`resolve`];
 //! * [`store`]: the histories of a world's contacts in fixed memory.
 
+pub mod batch;
 pub mod damping;
 pub mod geometry;
 pub mod law;
@@ -19,6 +22,7 @@ pub mod rolling;
 pub mod store;
 pub mod tangential;
 
+pub use batch::{LANES_F32, LANES_F64, LawBatch};
 pub use geometry::{ContactGeometry, Wall};
 pub use law::{ContactHistory, ContactOutput, Kinematics, resolve};
 pub use mix::PairLaw;

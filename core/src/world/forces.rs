@@ -12,7 +12,7 @@ use crate::contact::geometry::{
 };
 use crate::contact::rolling::pair_rolling_inertia;
 use crate::contact::store::MAX_PER_OWNER;
-use crate::contact::{ContactHistory, ContactOutput, Kinematics, Partner, resolve};
+use crate::contact::{ContactHistory, ContactOutput, Kinematics, PairLaw, Partner, resolve};
 use crate::error::{Body, Capacity, CapacityError, StepError};
 use crate::grains::{species_mass, sphere_rolling_inertia};
 use crate::grid::Grid;
@@ -268,16 +268,12 @@ impl<R: Real, const N: usize, const C: usize> Scene<'_, R, N, C> {
         Ok(())
     }
 
-    /// Resolve contact `f` of sphere `i` for this step with its history `hist` (the law
-    /// of the pair's species or of the wall or rover, the pair's effective mass, and its
-    /// rolling inertia when the law damps rolling).
+    /// What contact `f` of sphere `i` needs of the law beside its geometry and history:
+    /// the law of the pair's species or of the wall or rover, the pair's effective mass,
+    /// its rolling inertia when the law damps rolling (else 0) and the bodies' velocities.
     #[allow(clippy::indexing_slicing, reason = "i and j are below N (`listed`)")]
-    pub fn resolve(
-        &self,
-        i: usize,
-        f: &Found<R>,
-        hist: &mut ContactHistory<R>,
-    ) -> Result<ContactOutput<R>, StepError> {
+    #[inline]
+    pub fn prepare(&self, i: usize, f: &Found<R>) -> Result<Prepared<'_, R>, StepError> {
         let i = listed::<N>(i)?;
         let species_i = self.species[i];
         let mi = self.mass(i);
@@ -327,19 +323,64 @@ impl<R: Real, const N: usize, const C: usize> Scene<'_, R, N, C> {
                 )
             }
         };
-        let i_r = if law.rolling.is_damped() {
+        let rolling_inertia = if law.rolling.is_damped() {
             pair_rolling_inertia(self.rolling_inertia(i), j_inertia)
         } else {
             R::ZERO
         };
-        let kin = Kinematics {
-            v_i: self.vel[i],
-            omega_i: self.omega[i],
-            v_j,
-            omega_j,
-        };
-        Ok(resolve(&f.geom, m_star, i_r, &kin, law, hist, self.p.dt))
+        Ok(Prepared {
+            law,
+            m_star,
+            rolling_inertia,
+            kin: Kinematics {
+                v_i: self.vel[i],
+                omega_i: self.omega[i],
+                v_j,
+                omega_j,
+            },
+        })
     }
+
+    /// Resolve contact `f` of sphere `i` for this step with its history `hist`
+    /// ([`Self::prepare`], then the law).
+    #[inline]
+    pub fn resolve(
+        &self,
+        i: usize,
+        f: &Found<R>,
+        hist: &mut ContactHistory<R>,
+    ) -> Result<ContactOutput<R>, StepError> {
+        let p = self.prepare(i, f)?;
+        Ok(resolve(
+            &f.geom,
+            p.m_star,
+            p.rolling_inertia,
+            &p.kin,
+            p.law,
+            hist,
+            self.p.dt,
+        ))
+    }
+
+    /// The step's length Δt.
+    #[inline]
+    pub fn dt(&self) -> R {
+        self.p.dt
+    }
+}
+
+/// A contact's arguments of the law beside its geometry and history
+/// ([`Scene::prepare`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Prepared<'a, R: Real> {
+    /// The pair's constants.
+    pub law: &'a PairLaw<R>,
+    /// Effective mass m*.
+    pub m_star: R,
+    /// The pair's rolling inertia (0 unless the law damps rolling).
+    pub rolling_inertia: R,
+    /// The bodies' velocities.
+    pub kin: Kinematics<R>,
 }
 
 /// Sort the list by rank (insertion sort: a handful, nearly always in order).

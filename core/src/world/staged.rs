@@ -26,9 +26,9 @@
 
 use core::ops::Range;
 
-use crate::contact::ContactOutput;
 use crate::contact::Partner;
 use crate::contact::store::{ContactStore, EnterContacts, EnterOwner};
+use crate::contact::{ContactHistory, ContactOutput, LANES_F32, LANES_F64, LawBatch};
 use crate::error::{Capacity, CapacityError, StepError};
 use crate::math::{Real, Vec2};
 
@@ -242,27 +242,88 @@ impl<B> Chunk<B> {
     }
 
     /// Stage 3: resolve this chunk's contacts; `histories` are the pool entries from
-    /// `first` on.
+    /// `first` on. The law runs over batches of [`LANES_F32`] or [`LANES_F64`] contacts
+    /// ([`LawBatch`]), each lane the bits of the scalar law.
     fn resolve<R: Real, const N: usize, const C: usize>(
         &mut self,
         scene: &Scene<'_, R, N, C>,
-        histories: &mut [crate::contact::ContactHistory<R>],
+        histories: &mut [ContactHistory<R>],
         first: usize,
     ) -> Result<(), StepError>
     where
         B: ChunkBuffer<R>,
     {
-        for c in self.buf.contacts_mut() {
-            let Some(h) = (c.entry as usize)
-                .checked_sub(first)
-                .and_then(|k| histories.get_mut(k))
-            else {
-                return Err(buffer_full(c.entry as usize));
-            };
-            c.out = scene.resolve(c.owner as usize, &c.found, h)?;
+        if core::mem::size_of::<R>() == core::mem::size_of::<f32>() {
+            self.resolve_batched::<R, N, C, LANES_F32>(scene, histories, first)
+        } else {
+            self.resolve_batched::<R, N, C, LANES_F64>(scene, histories, first)
+        }
+    }
+
+    /// [`Self::resolve`] in batches of L contacts: each batch gathered, resolved, and its
+    /// outputs and histories written back. A contact that fails ends the stage after the
+    /// contacts before it are resolved, as in a contact-by-contact pass.
+    fn resolve_batched<R: Real, const N: usize, const C: usize, const L: usize>(
+        &mut self,
+        scene: &Scene<'_, R, N, C>,
+        histories: &mut [ContactHistory<R>],
+        first: usize,
+    ) -> Result<(), StepError>
+    where
+        B: ChunkBuffer<R>,
+    {
+        let dt = scene.dt();
+        let mut batch = LawBatch::<R, L>::new();
+        for group in self.buf.contacts_mut().chunks_mut(L.max(1)) {
+            batch.clear();
+            let mut failure = None;
+            for c in group.iter() {
+                let Some(h) = history_index(c.entry, first, histories.len()) else {
+                    failure = Some(buffer_full(c.entry as usize));
+                    break;
+                };
+                let p = match scene.prepare(c.owner as usize, &c.found) {
+                    Ok(p) => p,
+                    Err(e) => {
+                        failure = Some(e);
+                        break;
+                    }
+                };
+                let hist = histories.get(h).copied().unwrap_or(ContactHistory::NEW);
+                batch.push(
+                    &c.found.geom,
+                    p.m_star,
+                    p.rolling_inertia,
+                    &p.kin,
+                    p.law,
+                    &hist,
+                );
+            }
+            batch.resolve(dt);
+            for (lane, c) in group.iter_mut().enumerate().take(batch.len()) {
+                let (Some(out), Some(new)) = (batch.output(lane), batch.history(lane)) else {
+                    break;
+                };
+                c.out = out;
+                if let Some(h) = history_index(c.entry, first, histories.len())
+                    .and_then(|h| histories.get_mut(h))
+                {
+                    *h = new;
+                }
+            }
+            if let Some(e) = failure {
+                return Err(e);
+            }
         }
         Ok(())
     }
+}
+
+/// Where pool entry `entry` lies in a slice of `len` histories that starts at entry
+/// `first`.
+#[inline]
+fn history_index(entry: u32, first: usize, len: usize) -> Option<usize> {
+    (entry as usize).checked_sub(first).filter(|&k| k < len)
 }
 
 /// Stage 4 for chunk `c` of `chunks`: the forces and torques of its spheres, which start

@@ -16,6 +16,7 @@ mod hop_mirror;
 mod hop_release;
 mod hop_rigid;
 mod hop_sand;
+mod law_batch;
 mod neighbour_list;
 mod staged_forces;
 mod theory_energy;
