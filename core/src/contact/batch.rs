@@ -145,6 +145,7 @@ impl<R: Real, const L: usize> LawBatch<R, L> {
 
     /// Add a contact with [`super::resolve`]'s arguments (but `dt`, which
     /// [`Self::resolve`] takes); false, and nothing added, if the batch is full.
+    #[inline(always)]
     pub fn push(
         &mut self,
         g: &ContactGeometry<R>,
@@ -201,6 +202,7 @@ impl<R: Real, const L: usize> LawBatch<R, L> {
 
     /// The output of contact `lane` (as [`super::resolve`] returns it), after
     /// [`Self::resolve`]; `None` beyond [`Self::len`].
+    #[inline(always)]
     pub fn output(&self, lane: usize) -> Option<ContactOutput<R>> {
         if lane >= self.len {
             return None;
@@ -217,6 +219,7 @@ impl<R: Real, const L: usize> LawBatch<R, L> {
 
     /// The history of contact `lane`: as pushed, or as [`Self::resolve`] leaves it;
     /// `None` beyond [`Self::len`].
+    #[inline(always)]
     pub fn history(&self, lane: usize) -> Option<ContactHistory<R>> {
         if lane >= self.len {
             return None;
