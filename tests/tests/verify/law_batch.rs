@@ -528,3 +528,67 @@ fn a_one_ulp_change_shows_in_its_lane_only() {
     run::<f64, LANES_F64>(7, |x| f64::from_bits(x.to_bits() + 1));
     run::<f32, LANES_F32>(8, |x| f32::from_bits(x.to_bits() + 1));
 }
+
+/// Records the law's own speed, scalar against batched, on 12 400 contacts (the paper
+/// bed's count) of the sticking regime under the default law (`history`, seed damping, no
+/// rolling damping), as the staged resolve stage runs them: gathered into batches, resolved,
+/// written back. Run with `cargo test --release -p hop-tests --test verify -- --ignored
+/// record_batch_speed --nocapture` (BENCHMARKS.md, "Batched contact law").
+#[test]
+#[ignore = "speed recorder"]
+fn record_batch_speed() {
+    fn time<R: Real, const L: usize>(name: &str) {
+        let mut rng = SplitMix::new(9);
+        let choice = Choice {
+            model: TangentialModel::History,
+            damping: DampingModel::Seed,
+            rolling_damping: 0.0,
+        };
+        let cases: Vec<Case<R>> = (0..12_400)
+            .map(|_| draw(&mut rng, Regime::Sticking, choice))
+            .collect();
+        let dt = R::from_f64(3.0e-6);
+        let reps = 200;
+        let (mut best_scalar, mut best_batch) = (f64::MAX, f64::MAX);
+        let mut sink = R::ZERO;
+        for _ in 0..5 {
+            let mut hist: Vec<ContactHistory<R>> = cases.iter().map(|c| c.history).collect();
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                for (c, h) in cases.iter().zip(hist.iter_mut()) {
+                    let out = resolve(&c.g, c.m_star, c.rolling_inertia, &c.k, &c.law, h, dt);
+                    sink += out.torque_on_i;
+                }
+            }
+            best_scalar = best_scalar.min(t.elapsed().as_secs_f64());
+            let mut hist_b: Vec<ContactHistory<R>> = cases.iter().map(|c| c.history).collect();
+            let mut b = LawBatch::<R, L>::new();
+            let t = std::time::Instant::now();
+            for _ in 0..reps {
+                for (cs, hs) in cases.chunks(L).zip(hist_b.chunks_mut(L)) {
+                    b.clear();
+                    for (c, h) in cs.iter().zip(hs.iter()) {
+                        b.push(&c.g, c.m_star, c.rolling_inertia, &c.k, &c.law, h);
+                    }
+                    b.resolve(dt);
+                    for (l, h) in hs.iter_mut().enumerate() {
+                        if let (Some(out), Some(new)) = (b.output(l), b.history(l)) {
+                            sink += out.torque_on_i;
+                            *h = new;
+                        }
+                    }
+                }
+            }
+            best_batch = best_batch.min(t.elapsed().as_secs_f64());
+            assert_eq!(hist, hist_b);
+        }
+        let per = |s: f64| 1e9 * s / (reps * cases.len()) as f64;
+        println!(
+            "{name}: scalar {:.2} ns per contact, batch of {L} {:.2} ns (best of 5; {sink})",
+            per(best_scalar),
+            per(best_batch)
+        );
+    }
+    time::<f64, LANES_F64>("f64");
+    time::<f32, LANES_F32>("f32");
+}
