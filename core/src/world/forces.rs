@@ -343,6 +343,7 @@ impl<R: Real, const N: usize, const C: usize> Scene<'_, R, N, C> {
 
     /// Resolve contact `f` of sphere `i` for this step with its history `hist`
     /// ([`Self::prepare`], then the law).
+    #[inline]
     pub fn resolve(
         &self,
         i: usize,
