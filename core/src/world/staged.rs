@@ -8,7 +8,8 @@
 //! 2. *Enter* (serial): one sweep of the contact pool over the chunks in order gives
 //!    each contact its history's pool entry. The entries of chunk c follow those of
 //!    chunk c − 1, so the chunks' histories are disjoint slices of the pool.
-//! 3. *Resolve* (parallel): each chunk resolves its contacts against its slice.
+//! 3. *Resolve* (parallel): each chunk resolves its contacts against its slice, in
+//!    batches of the batched law ([`crate::contact::LawBatch`]).
 //! 4. *Gather* (parallel): each chunk writes the forces and torques of its own spheres:
 //!    first the crossing contacts of the earlier chunks (in chunk order, each in owner
 //!    order), then its own contacts in owner order. A sphere k thus receives, as in the
