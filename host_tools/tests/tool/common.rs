@@ -116,3 +116,26 @@ pub fn read(path: &Path) -> Vec<u8> {
 pub fn bin() -> &'static str {
     env!("CARGO_BIN_EXE_host-tools")
 }
+
+/// The arguments of a quiet `build-table` of one cell (ω 1000 rad/s, μ 0.5, μ_r 0.2,
+/// g 10⁻⁴ m/s², one seed) on `bed` into `out`.
+pub fn one_cell_table_args<'a>(bed: &'a str, out: &'a str) -> Vec<&'a str> {
+    vec![
+        "build-table",
+        "-q",
+        "--omega",
+        "1000",
+        "--mu",
+        "0.5",
+        "--mu-r",
+        "0.2",
+        "--g",
+        "1e-4",
+        "--seeds",
+        "1",
+        "--bed",
+        bed,
+        "--out",
+        out,
+    ]
+}

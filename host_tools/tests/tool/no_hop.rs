@@ -219,24 +219,7 @@ fn a_real_side_wall_and_capacity_run_keep_their_reason() {
         ),
     ] {
         let out = dir.join(reason);
-        let args = [
-            "build-table",
-            "-q",
-            "--omega",
-            "1000",
-            "--mu",
-            "0.5",
-            "--mu-r",
-            "0.2",
-            "--g",
-            "1e-4",
-            "--seeds",
-            "1",
-            "--bed",
-            bed,
-            "--out",
-            out.to_str().unwrap(),
-        ];
+        let args = crate::common::one_cell_table_args(bed, out.to_str().unwrap());
         let o = Command::new(crate::common::bin())
             .args(args)
             .output()

@@ -418,24 +418,7 @@ fn second_writer_is_refused_naming_the_lock_holder() {
         &["in use by process", &pid],
     );
     refused(
-        &[
-            "build-table",
-            "--omega",
-            "1000",
-            "--mu",
-            "0.5",
-            "--mu-r",
-            "0.2",
-            "--g",
-            "1e-4",
-            "--seeds",
-            "1",
-            "--bed",
-            "spheres=200,width=0.08",
-            "-q",
-            "--out",
-            s(&out),
-        ],
+        &crate::common::one_cell_table_args("spheres=200,width=0.08", s(&out)),
         &["in use by process", &pid],
     );
     assert!(!out.join("table.bin").exists());
@@ -1118,28 +1101,10 @@ fn merge_and_pool_tables_killed_at_any_moment_leave_no_half_table() {
 #[test]
 fn concurrent_build_tables_into_one_folder_second_is_refused() {
     let out = tmp("concurrent").join("out");
-    let args = [
-        "build-table",
-        "-q",
-        "--threads",
-        "1",
-        "--omega",
-        "1000",
-        "--mu",
-        "0.5",
-        "--mu-r",
-        "0.2",
-        "--g",
-        "1e-4",
-        "--seeds",
-        "1",
-        "--bed",
-        "spheres=200,width=0.08",
-        "--out",
-        s(&out),
-    ];
+    let mut args = crate::common::one_cell_table_args("spheres=200,width=0.08", s(&out));
+    args.extend(["--threads", "1"]);
     let mut first = Command::new(bin())
-        .args(args)
+        .args(&args)
         .stderr(std::process::Stdio::null())
         .spawn()
         .unwrap();
