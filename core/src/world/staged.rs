@@ -243,28 +243,12 @@ impl<B> Chunk<B> {
     }
 
     /// Stage 3: resolve this chunk's contacts; `histories` are the pool entries from
-    /// `first` on. The law runs over batches of [`LANES_F32`] or [`LANES_F64`] contacts
-    /// ([`LawBatch`]), each lane the bits of the scalar law.
-    fn resolve<R: Real, const N: usize, const C: usize>(
-        &mut self,
-        scene: &Scene<'_, R, N, C>,
-        histories: &mut [ContactHistory<R>],
-        first: usize,
-    ) -> Result<(), StepError>
-    where
-        B: ChunkBuffer<R>,
-    {
-        if core::mem::size_of::<R>() == core::mem::size_of::<f32>() {
-            self.resolve_batched::<R, N, C, LANES_F32>(scene, histories, first)
-        } else {
-            self.resolve_batched::<R, N, C, LANES_F64>(scene, histories, first)
-        }
-    }
-
-    /// [`Self::resolve`] in batches of L contacts: each batch gathered, resolved, and its
-    /// outputs and histories written back. A contact that fails ends the stage after the
-    /// contacts before it are resolved, as in a contact-by-contact pass.
-    fn resolve_batched<R: Real, const N: usize, const C: usize, const L: usize>(
+    /// `first` on. The law runs over batches of L contacts ([`LawBatch`], each lane the
+    /// bits of the scalar law; the caller takes [`LANES_F32`] or [`LANES_F64`]): each batch
+    /// gathered, resolved, and its outputs and histories written back. A contact that
+    /// fails ends the stage after the contacts before it are resolved, as in a
+    /// contact-by-contact pass.
+    fn resolve<R: Real, const N: usize, const C: usize, const L: usize>(
         &mut self,
         scene: &Scene<'_, R, N, C>,
         histories: &mut [ContactHistory<R>],
@@ -468,7 +452,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
                 first += len;
             }
             exec.run(&mut items, |_, (chunk, hist, first, result)| {
-                **result = chunk.resolve(&scene, hist, *first);
+                **result = if core::mem::size_of::<R>() == core::mem::size_of::<f32>() {
+                    chunk.resolve::<R, N, C, LANES_F32>(&scene, hist, *first)
+                } else {
+                    chunk.resolve::<R, N, C, LANES_F64>(&scene, hist, *first)
+                };
             });
         }
         for r in results.iter().take(t) {
