@@ -10,56 +10,55 @@ use crate::range::RangeError;
 pub use crate::rover::RoverError;
 pub use crate::world::WorldParamError;
 
-/// An invalid physical or numerical parameter: the rule broken, in the enum of the module
-/// whose rule it is, or a quantity outside its physical range.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-#[non_exhaustive]
-pub enum ParamError {
-    /// The world's configuration, its spheres or a placement ([`crate::world`]).
-    World(WorldParamError),
-    /// A bed's parameters ([`crate::bed::BedParams`]).
-    Bed(BedParamError),
-    /// A bed's layout ([`crate::bed::BedLayout`]).
-    Layout(LayoutError),
-    /// A hop's run limits ([`crate::hop::HopParams`]).
-    Hop(HopParamError),
-    /// The rover, its torquer or its placement ([`crate::rover`]).
-    Rover(RoverError),
-    /// A material's constant ([`crate::material::Material::validate`]).
-    Material(MaterialError),
-    /// A value outside its quantity's physical range ([`crate::range`]): which quantity,
-    /// its range and the value.
-    OutOfRange(RangeError),
-}
-
-/// `From` each rule's enum into [`ParamError`], and through it into [`SetupError`], so
-/// that `?` lifts a module's error to either.
-macro_rules! param_from {
-    ($($variant:ident($inner:ty)),* $(,)?) => {$(
-        impl From<$inner> for ParamError {
-            fn from(e: $inner) -> Self {
-                ParamError::$variant(e)
-            }
+/// `ParamError`, one variant per rule enum, with `From` each enum into [`ParamError`] and,
+/// through it, into [`SetupError`], so that `?` lifts a module's error to either.
+macro_rules! param_error {
+    ($(#[$doc:meta])* pub enum ParamError { $($(#[$vdoc:meta])* $variant:ident($inner:ty),)* }) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+        #[non_exhaustive]
+        pub enum ParamError {
+            $($(#[$vdoc])* $variant($inner),)*
         }
 
-        impl From<$inner> for SetupError {
-            fn from(e: $inner) -> Self {
-                SetupError::Param(ParamError::$variant(e))
+        $(
+            impl From<$inner> for ParamError {
+                fn from(e: $inner) -> Self {
+                    ParamError::$variant(e)
+                }
             }
-        }
-    )*};
+
+            impl From<$inner> for SetupError {
+                fn from(e: $inner) -> Self {
+                    SetupError::Param(ParamError::$variant(e))
+                }
+            }
+        )*
+    };
 }
 
-param_from!(
-    World(WorldParamError),
-    Bed(BedParamError),
-    Layout(LayoutError),
-    Hop(HopParamError),
-    Rover(RoverError),
-    Material(MaterialError),
-    OutOfRange(RangeError),
-);
+param_error! {
+    /// An invalid physical or numerical parameter: the rule broken, in the enum of the
+    /// module whose rule it is, or a quantity outside its physical range.
+    pub enum ParamError {
+        /// The world's configuration, its spheres or a placement ([`crate::world`]).
+        World(WorldParamError),
+        /// A bed's parameters ([`crate::bed::BedParams`]).
+        Bed(BedParamError),
+        /// A bed's layout ([`crate::bed::BedLayout`]).
+        Layout(LayoutError),
+        /// A hop's run limits ([`crate::hop::HopParams`]).
+        Hop(HopParamError),
+        /// The rover, its torquer or its placement ([`crate::rover`]).
+        Rover(RoverError),
+        /// A material's constant ([`crate::material::Material::validate`]).
+        Material(MaterialError),
+        /// A value outside its quantity's physical range ([`crate::range`]): which
+        /// quantity, its range and the value.
+        OutOfRange(RangeError),
+    }
+}
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
