@@ -8,66 +8,40 @@ bash scripts/setup.sh test
 export CARGO_TERM_COLOR=never
 step() { printf "\n== [%s s] %s\n" "$SECONDS" "$*"; }
 
-thumb_env=(env -u RUSTFLAGS -u CARGO_ENCODED_RUSTFLAGS -u CARGO_BUILD_RUSTFLAGS -u CARGO_TARGET_DIR
-    -u CARGO_BUILD_TARGET -u RUSTC_WRAPPER -u CARGO_MAKEFLAGS -u RUSTC_WORKSPACE_WRAPPER)
-
-step "cargo fmt --check (the workspace and the flight firmware crate)"
+step "cargo fmt --check"
 cargo fmt --all -- --check
-(cd tests/firmware-flight && cargo fmt -- --check)
-
-# Until the tests run, three streams share the two cores, since each spends long stretches
-# in one thread (a crate that the others wait for, the firmware's fat-LTO links):
-# * the host workspace: clippy, docs, the fuzz lock files, the test binaries;
-# * tests/firmware: clippy (hop-core with `defmt`, thumbv7em-none-eabihf), then the release
-#   ELFs the QEMU tests boot;
-# * tests/firmware-flight: clippy (hop-core without `defmt`: the panic-never proof's
-#   crate), then its release ELFs.
-# The no_std builds of hop-core for the thumb target are these firmware builds. The nested
-# builds that the QEMU tests start (tests/src/on_target.rs, `nested_thumb_build`) then find
-# the ELFs fresh: the same directory, profile and targets, with the same variables removed
-# from the environment (`thumb_env`). A firmware stream's output is shown when it ends.
-logs=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$logs"' EXIT
-stream() {
-    local name=$1
-    shift
-    local t0=$SECONDS
-    if "$@" >"$logs/$name.log" 2>&1; then
-        echo "ok" >"$logs/$name.status"
-    else
-        echo "FAILED (exit $?)" >"$logs/$name.status"
-    fi
-    echo "$((SECONDS - t0))" >"$logs/$name.seconds"
-}
-firmware_stream() {
-    (cd tests/firmware && "${thumb_env[@]}" cargo clippy --all-targets -- -D warnings \
-        && "${thumb_env[@]}" cargo build --release --bins --tests)
-}
-flight_stream() {
-    (cd tests/firmware-flight && "${thumb_env[@]}" cargo clippy --bins -- -D warnings \
-        && "${thumb_env[@]}" cargo build --release --bins)
-}
-stream firmware firmware_stream &
-stream flight flight_stream &
-
-step "host: cargo clippy (workspace, all targets)"
+step "cargo clippy (host workspace, all targets)"
 cargo clippy --workspace --all-targets -- -D warnings
-step "host: cargo doc (hop-core, warnings denied)"
+# The no_std builds of hop-core for thumbv7em-none-eabihf are the firmware crates' own:
+# clippy of tests/firmware checks hop-core with `defmt`, clippy of tests/firmware-flight
+# without it, and the on-target lane's release builds of both compile and link it.
+step "clippy of the firmware crate (thumbv7em-none-eabihf, hop-core with defmt)"
+(cd tests/firmware && env -u RUSTFLAGS cargo clippy --all-targets -- -D warnings)
+step "fmt and clippy of the flight firmware crate (the panic-never proof, thumbv7em-none-eabihf, hop-core without defmt)"
+(cd tests/firmware-flight && cargo fmt -- --check && env -u RUSTFLAGS cargo clippy --bins -- -D warnings)
+step "cargo doc (hop-core, warnings denied)"
 RUSTDOCFLAGS="-D warnings" cargo doc -p hop-core --no-deps -q
-step "host: the fuzz workspaces' Cargo.lock files are current (core/fuzz, host_tools/fuzz; no nightly needed)"
+step "the fuzz workspaces' Cargo.lock files are current (core/fuzz, host_tools/fuzz; no nightly needed)"
 cargo metadata --locked --format-version 1 --manifest-path core/fuzz/Cargo.toml >/dev/null
 cargo metadata --locked --format-version 1 --manifest-path host_tools/fuzz/Cargo.toml >/dev/null
-step "host: build the test binaries"
+step "build the tests and the firmware the QEMU tests boot"
+# Three builds at once, since each spends much of its time in one thread (the firmware's
+# fat-LTO links): the workspace's test binaries, and the release ELFs of the two firmware
+# workspaces. The nested builds that the QEMU tests start (tests/src/on_target.rs,
+# `nested_thumb_build`) then find them fresh: the same directory, profile and targets, with
+# the same variables removed from the environment.
+thumb_build() {
+    (cd "$1" && shift && env -u RUSTFLAGS -u CARGO_ENCODED_RUSTFLAGS -u CARGO_BUILD_RUSTFLAGS \
+        -u CARGO_TARGET_DIR -u CARGO_BUILD_TARGET -u RUSTC_WRAPPER -u CARGO_MAKEFLAGS \
+        -u RUSTC_WORKSPACE_WRAPPER cargo build --release --quiet "$@")
+}
+thumb_build tests/firmware --bins --tests &
+firmware=$!
+thumb_build tests/firmware-flight --bins &
+flight=$!
 HOP_REQUIRE_QEMU=1 cargo nextest run --workspace --no-run
-wait
-failed=0
-for name in firmware flight; do
-    step "stream $name (clippy -D warnings, release build): $(cat "$logs/$name.status") after $(cat "$logs/$name.seconds") s"
-    cat "$logs/$name.log"
-    grep -q '^ok$' "$logs/$name.status" || failed=1
-done
-[ "$failed" = 0 ] || exit 1
-
+wait "$firmware"
+wait "$flight"
 step "cargo nextest run --workspace (QEMU required)"
 # One scheduler for every test of the workspace, the QEMU ones included, two processes
 # at a time on two cores; the longest tests start first (.config/nextest.toml).
