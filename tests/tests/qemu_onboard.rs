@@ -102,7 +102,20 @@ fn host_onboard() -> Vec<Rec> {
 
 /// The `rover_cycle` computation on the host; also returns the estimates (prior first).
 fn host_cycle() -> (Vec<Rec>, Vec<MuEstimate>) {
-    let table = scenario::OnboardTable::decode(scenario::PATCH_TABLE).expect("patch table decodes");
+    let mut world: Box<PatchWorld> = bytemuck::zeroed_box();
+    *world = PatchWorld::new();
+    host_cycle_on(scenario::PATCH_TABLE, &mut *world, scenario::PATCH_BED)
+}
+
+/// The computation of `hop_firmware::cycle::run` on the host: the cycle of hops planned
+/// from the table `table_bytes`, each hop simulated in `world` on the saved bed `bed`.
+/// Returns the `REC cycle` records and the estimates (prior first).
+fn host_cycle_on<const N: usize, const K: usize, const C: usize>(
+    table_bytes: &[u8],
+    world: &mut hop_core::World<f32, N, K, C>,
+    bed: &[u8],
+) -> (Vec<Rec>, Vec<MuEstimate>) {
+    let table = scenario::OnboardTable::decode(table_bytes).expect("cycle table decodes");
     let planner = Planner::from_table(
         &table,
         scenario::rigid().unwrap(),
@@ -111,9 +124,7 @@ fn host_cycle() -> (Vec<Rec>, Vec<MuEstimate>) {
     let mut cycle =
         HopCycle::<{ scenario::CYCLE_HISTORY }>::new(planner, scenario::PRIOR, scenario::CYCLE)
             .unwrap();
-    let mut world: Box<PatchWorld> = bytemuck::zeroed_box();
-    *world = PatchWorld::new();
-    let mut rover = PatchRover::new(&mut *world, scenario::PATCH_BED, f64::from(scenario::G));
+    let mut rover = PatchRover::new(world, bed, f64::from(scenario::G));
     let mut recs = Vec::new();
     let mut mus = vec![cycle.estimate()];
     for &d in &scenario::CYCLE_DISTANCES {

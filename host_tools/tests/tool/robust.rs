@@ -1096,38 +1096,51 @@ fn merge_and_pool_tables_killed_at_any_moment_leave_no_half_table() {
 }
 
 /// Two `build-table`s into one folder at once: the second is refused with the first's
-/// pid while the first runs.
+/// pid while the first runs. The first is held inside its sweep by the folder's journal
+/// being a FIFO: having taken the lock, it blocks reading the journal until a writer
+/// opens the FIFO, so it is certainly running when the second starts, on any machine.
 #[cfg(unix)]
 #[test]
 fn concurrent_build_tables_into_one_folder_second_is_refused() {
     let out = tmp("concurrent").join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let journal = out.join(JOURNAL_FILE);
+    let made = Command::new("mkfifo").arg(&journal).status().unwrap();
+    assert!(made.success(), "mkfifo {}", journal.display());
     let mut args = crate::common::one_cell_table_args("spheres=200,width=0.08", s(&out));
     args.extend(["--threads", "1"]);
     let mut first = Command::new(bin())
         .args(&args)
-        .stderr(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     let lock = out.join(host_tools::outfile::LOCK_FILE);
-    let t = Instant::now();
     let pid = first.id().to_string();
+    // Only a guard against a hang: the first takes the lock within a second.
+    let t = Instant::now();
     while std::fs::read_to_string(&lock)
         .ok()
         .as_deref()
         .map(str::trim)
         != Some(pid.as_str())
     {
-        if t.elapsed() > Duration::from_secs(60) || first.try_wait().unwrap().is_some() {
-            break;
+        if let Some(status) = first.try_wait().unwrap() {
+            let mut e = String::new();
+            std::io::Read::read_to_string(&mut first.stderr.take().unwrap(), &mut e).unwrap();
+            panic!("the first build-table ended ({status}) before it held the lock:\n{e}");
         }
+        assert!(
+            t.elapsed() < Duration::from_secs(300),
+            "the first build-table did not take the lock"
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
-    if first.try_wait().unwrap().is_none() {
-        refused(&args, &["in use by process", &pid]);
-    } else {
-        eprintln!("the first build-table finished before the second started; nothing to check");
-    }
-    let _ = first.kill();
+    refused(&args, &["in use by process", &pid]);
+    assert!(
+        first.try_wait().unwrap().is_none(),
+        "the first build-table stopped waiting on its journal"
+    );
+    first.kill().unwrap();
     first.wait().unwrap();
 }
 

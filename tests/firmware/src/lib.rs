@@ -17,6 +17,7 @@
 use cortex_m as _;
 use defmt_semihosting as _;
 
+pub mod cycle;
 pub mod scenario;
 
 /// A `static` holding a `T` (e.g. a `World`, whose `new()` is a `const fn`) in `.bss`

@@ -179,33 +179,39 @@ fn qemu_graded_firmware_fits_the_memory_budget() {
     check_memory_budget(graded_firmware(), &["graded"], "qemu_onboard");
 }
 
-/// The rover cycle of `rover_cycle.rs` on the graded patch (hidden μ [`scenario::GRADED_MU`])
-/// against the full bed's table, on the host in f32 (the same bits as the target, as the
-/// graded segment test shows). A recorder, not a check: it prints each hop's plan,
-/// observation and estimate for docs/NOTES.md ("Learning μ on the graded patch"), ≈ 50 s.
+/// The rover cycle (`hop_firmware::cycle`) on the graded patch (hidden μ
+/// [`scenario::GRADED_MU`]) against the full bed's table: the `graded_cycle` firmware beside
+/// the host's f32 run, bit for bit, with each hop's plan, observation and estimate printed
+/// for docs/NOTES.md ("The onboard learner") and the instruction counts for BENCHMARKS.md.
+/// A benchmark: four graded hops, ≈ 4·10¹¹ instructions (a quarter of an hour of QEMU).
 /// `cargo test -p hop-tests --test qemu_onboard graded_cycle -- --ignored --nocapture`
 #[test]
-#[ignore = "recorder: the graded rover cycle against the full-bed table, ≈ 50 s; run with --ignored"]
-fn graded_cycle_on_the_full_bed_table() {
-    use hop_core::onboard::{HopCycle, PatchRover};
-    use hop_core::planner::{Direction, Planner};
-    let table = scenario::OnboardTable::decode(scenario::FULL_BED_TABLE).expect("table decodes");
-    let planner = Planner::from_table(
-        &table,
-        scenario::rigid().expect("rigid model"),
-        scenario::limits().expect("limits"),
-    );
-    let mut cycle =
-        HopCycle::<{ scenario::CYCLE_HISTORY }>::new(planner, scenario::PRIOR, scenario::CYCLE)
-            .expect("cycle");
-    let mut world: Box<GradedPatchWorld> = bytemuck::zeroed_box();
-    *world = GradedPatchWorld::new();
-    let mut rover = PatchRover::new(&mut *world, scenario::GRADED_BED, f64::from(scenario::G));
-    eprintln!("hidden μ {}", scenario::GRADED_MU);
-    for &d in &scenario::CYCLE_DISTANCES {
-        let r = cycle
-            .hop(d, Direction::Positive, &mut rover)
-            .unwrap_or_else(|e| panic!("graded cycle hop failed: {e:?}"));
-        eprintln!("{}", super::cycle_row(d, &r));
+#[ignore = "benchmark: four whole graded hops on target, ≈ 15 min of QEMU; run with --ignored"]
+fn qemu_graded_cycle_matches_host() {
+    if !have_qemu() {
+        return;
     }
+    let firmware = build_firmware(&["--bin", "graded_cycle"]);
+    let elf = firmware.elf("graded_cycle");
+    eprintln!("hidden μ {}", scenario::GRADED_MU);
+    let (run, (host, mus)) = std::thread::scope(|s| {
+        let h = s.spawn(|| {
+            let mut world: Box<GradedPatchWorld> = bytemuck::zeroed_box();
+            *world = GradedPatchWorld::new();
+            super::host_cycle_on(scenario::FULL_BED_TABLE, &mut *world, scenario::GRADED_BED)
+        });
+        // Measured: 4.6·10¹¹ instructions (BENCHMARKS.md); twice that.
+        (
+            run_qemu(elf, &[], 900_000_000_000),
+            h.join().expect("host thread"),
+        )
+    });
+    show("graded_cycle", &run);
+    assert_eq!(run.code, 0, "graded_cycle exit code (2 = engine error)");
+    assert_same_records("graded_cycle", &target_records(&run), &host);
+    eprintln!(
+        "graded cycle: μ estimates {mus:?}; instructions per hop {:?}",
+        counts(&run)
+    );
+    check_memory_budget(&firmware, &["graded_cycle"], "qemu_onboard");
 }
