@@ -27,7 +27,7 @@ use std::time::Instant;
 
 fn graded_firmware() -> &'static Firmware {
     static FW: OnceLock<Firmware> = OnceLock::new();
-    FW.get_or_init(|| build_firmware(&["--bin", "graded"]))
+    FW.get_or_init(|| build_firmware(&["--bin", "graded", "--bin", "graded_cycle"]))
 }
 
 /// The graded bed as the preset makes it: settled in f64 (as the host's study beds: the
@@ -176,7 +176,11 @@ fn qemu_graded_firmware_fits_the_memory_budget() {
     if !have_qemu() {
         return;
     }
-    check_memory_budget(graded_firmware(), &["graded"], "qemu_onboard");
+    check_memory_budget(
+        graded_firmware(),
+        &["graded", "graded_cycle"],
+        "qemu_onboard",
+    );
 }
 
 /// The rover cycle (`hop_firmware::cycle`) on the graded patch (hidden μ
@@ -191,8 +195,7 @@ fn qemu_graded_cycle_matches_host() {
     if !have_qemu() {
         return;
     }
-    let firmware = build_firmware(&["--bin", "graded_cycle"]);
-    let elf = firmware.elf("graded_cycle");
+    let elf = graded_firmware().elf("graded_cycle");
     eprintln!("hidden μ {}", scenario::GRADED_MU);
     let (run, (host, mus)) = std::thread::scope(|s| {
         let h = s.spawn(|| {
@@ -213,5 +216,4 @@ fn qemu_graded_cycle_matches_host() {
         "graded cycle: μ estimates {mus:?}; instructions per hop {:?}",
         counts(&run)
     );
-    check_memory_budget(&firmware, &["graded_cycle"], "qemu_onboard");
 }
