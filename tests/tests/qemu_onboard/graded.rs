@@ -187,10 +187,10 @@ fn qemu_graded_firmware_fits_the_memory_budget() {
 /// [`scenario::GRADED_MU`]) against the full bed's table: the `graded_cycle` firmware beside
 /// the host's f32 run, bit for bit, with each hop's plan, observation and estimate printed
 /// for docs/NOTES.md ("The onboard learner") and the instruction counts for BENCHMARKS.md.
-/// A benchmark: four graded hops, ≈ 4·10¹¹ instructions (a quarter of an hour of QEMU).
+/// A benchmark: four graded hops, 2.5·10¹¹ instructions (ten minutes of QEMU).
 /// `cargo test -p hop-tests --test qemu_onboard graded_cycle -- --ignored --nocapture`
 #[test]
-#[ignore = "benchmark: four whole graded hops on target, ≈ 15 min of QEMU; run with --ignored"]
+#[ignore = "benchmark: four whole graded hops on target, ≈ 10 min of QEMU; run with --ignored"]
 fn qemu_graded_cycle_matches_host() {
     if !have_qemu() {
         return;
@@ -203,9 +203,9 @@ fn qemu_graded_cycle_matches_host() {
             *world = GradedPatchWorld::new();
             super::host_cycle_on(scenario::FULL_BED_TABLE, &mut *world, scenario::GRADED_BED)
         });
-        // Measured: 4.6·10¹¹ instructions (BENCHMARKS.md); twice that.
+        // Measured: 2.5·10¹¹ instructions (BENCHMARKS.md); three times that.
         (
-            run_qemu(elf, &[], 900_000_000_000),
+            run_qemu(elf, &[], 750_000_000_000),
             h.join().expect("host thread"),
         )
     });

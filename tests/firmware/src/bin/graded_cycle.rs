@@ -2,7 +2,7 @@
 //! the full 16 081-sphere bed (`tables/paper_quick_4seeds`, `scenario::FULL_BED_TABLE`):
 //! the onboard learner as a rover would fly it. The ground is the graded bed fixture
 //! (sand μ 0.5, `scenario::GRADED_MU`, unknown to the planner, which starts from
-//! μ = 0.3 ± 0.2). Four graded hops are ≈ 4·10¹¹ instructions: a benchmark, not part of
+//! μ = 0.3 ± 0.2). Four graded hops are 2.5·10¹¹ instructions: a benchmark, not part of
 //! the test suite (`qemu_graded_cycle_matches_host`, ignored).
 #![no_std]
 #![no_main]
