@@ -27,11 +27,28 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// The command failed with exit code 1 or 2, printed exactly one `error:` line holding
-/// every needle, and no panic or backtrace.
+/// Limits of a command that must be refused at once, before any work: 20 s of CPU time
+/// (not of the clock: a loaded machine gives the same result) and 4 GiB of address space
+/// (an allocation sized by bad input aborts instead of swapping).
+const REFUSAL_LIMITS: &str = "ulimit -S -t 20 -v 4194304";
+
+/// `host-tools args` under [`REFUSAL_LIMITS`].
+fn host_tools_limited(args: &[&str]) -> Output {
+    Command::new("bash")
+        .arg("-c")
+        .arg(format!("{REFUSAL_LIMITS} && exec \"$0\" \"$@\""))
+        .arg(bin())
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("run host-tools under ulimit")
+}
+
+/// The command, run under [`REFUSAL_LIMITS`], failed with exit code 1 or 2, printed
+/// exactly one `error:` line holding every needle, and no panic or backtrace.
 #[track_caller]
 fn refused(args: &[&str], needles: &[&str]) -> String {
-    let o = host_tools(args);
+    let o = host_tools_limited(args);
     let e = stderr(&o);
     let code = o.status.code();
     assert!(
@@ -64,7 +81,6 @@ fn sweep_into(dir: &Path, p: &SweepParams) {
 fn range_count_checked_before_allocation_on_every_path() {
     let dir = tmp("range-count");
     let out = dir.join("out");
-    let t = Instant::now();
     for n in ["18446744073709551615", "1000000000"] {
         let omega = format!("1:2:{n}");
         refused(
@@ -98,8 +114,7 @@ fn range_count_checked_before_allocation_on_every_path() {
         &["patch-study", "--study", s(&study), "--out", s(&out)],
         &["mu axis", "more than the 32"],
     );
-    // Refused at once: no 15.6 GB, no minute of allocating.
-    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
+    // Refused at once: within REFUSAL_LIMITS, no 15.6 GB allocated.
     assert!(!out.exists());
 }
 
@@ -109,7 +124,6 @@ fn bed_cache_that_is_a_file_is_refused_before_building_a_bed() {
     let file = dir.join("cache");
     std::fs::write(&file, b"not a folder").unwrap();
     let out = dir.join("out");
-    let t = Instant::now();
     let bed = "spheres=200,width=0.06";
     refused(
         &[
@@ -149,7 +163,6 @@ fn bed_cache_that_is_a_file_is_refused_before_building_a_bed() {
         ],
         &["--bed-cache", "is a file"],
     );
-    assert!(t.elapsed() < Duration::from_secs(20), "{:?}", t.elapsed());
     assert!(!out.exists());
     assert_eq!(read(&file), b"not a folder");
 }
@@ -157,7 +170,6 @@ fn bed_cache_that_is_a_file_is_refused_before_building_a_bed() {
 #[test]
 fn patch_study_reference_seeds_zero_names_its_flag() {
     let out = tmp("ref-seeds-0").join("out");
-    let t = Instant::now();
     refused(
         &["patch-study", "--reference-seeds", "0", "--out", s(&out)],
         &["--reference-seeds", "at least 1"],
@@ -166,7 +178,6 @@ fn patch_study_reference_seeds_zero_names_its_flag() {
         &["patch-study", "--seeds", "0", "--out", s(&out)],
         &["--seeds", "at least 1"],
     );
-    assert!(t.elapsed() < Duration::from_secs(20));
     assert!(!out.exists());
 }
 
@@ -1025,15 +1036,13 @@ fn absurd_values_are_refused_with_their_range_on_every_path() {
             vec!["mu (study file)", mu],
         ),
     ];
-    let t = Instant::now();
     for (args, needles) in &cases {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         refused(&args, needles);
         assert!(!out.exists(), "{args:?} created {}", out.display());
         assert!(!beds.exists(), "{args:?} created {}", beds.display());
     }
-    // Refused at once: no bed built, no hop run.
-    assert!(t.elapsed() < Duration::from_secs(60), "{:?}", t.elapsed());
+    // Refused at once (within REFUSAL_LIMITS): no bed built, no hop run.
 }
 
 /// `kill -9` of `merge` or `pool-tables` at any moment leaves the output folder without
