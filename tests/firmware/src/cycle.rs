@@ -85,3 +85,32 @@ pub fn run<const N: usize, const K: usize, const C: usize>(
     );
     exit(0)
 }
+
+/// The statics and the entry point of a cycle firmware: `cycle_firmware!(name, World
+/// type, table bytes, bed bytes)` keeps the table, the cycle and the world in statics and
+/// runs [`run`].
+#[macro_export]
+macro_rules! cycle_firmware {
+    ($name:literal, $world:ty, $table:expr, $bed:expr) => {
+        static TABLE: $crate::ConstStaticCell<$crate::scenario::OnboardTable> =
+            $crate::ConstStaticCell::new($crate::scenario::OnboardTable::empty());
+        static CYCLE: $crate::ConstStaticCell<Option<$crate::cycle::Cycle>> =
+            $crate::ConstStaticCell::new(None);
+        static WORLD: $crate::ConstStaticCell<$world> =
+            $crate::ConstStaticCell::new(<$world>::new());
+
+        #[cortex_m_rt::entry]
+        fn main() -> ! {
+            let (Some(cp), Some(table), Some(slot), Some(world)) = (
+                cortex_m::Peripherals::take(),
+                TABLE.try_take(),
+                CYCLE.try_take(),
+                WORLD.try_take(),
+            ) else {
+                $crate::exit($crate::EXIT_PANIC)
+            };
+            let counter = $crate::icount::Counter::start(cp.SYST);
+            $crate::cycle::run($name, &counter, table, $table, slot, world, $bed)
+        }
+    };
+}

@@ -7,33 +7,11 @@
 #![no_std]
 #![no_main]
 
-use hop_core::onboard::GradedPatchWorld;
-use hop_firmware::cycle::{self, Cycle};
-use hop_firmware::scenario::{self, OnboardTable};
-use hop_firmware::{ConstStaticCell, EXIT_PANIC, exit, icount};
+use hop_firmware::scenario;
 
-static TABLE: ConstStaticCell<OnboardTable> = ConstStaticCell::new(OnboardTable::empty());
-static CYCLE: ConstStaticCell<Option<Cycle>> = ConstStaticCell::new(None);
-static WORLD: ConstStaticCell<GradedPatchWorld> = ConstStaticCell::new(GradedPatchWorld::new());
-
-#[cortex_m_rt::entry]
-fn main() -> ! {
-    let (Some(cp), Some(table), Some(slot), Some(world)) = (
-        cortex_m::Peripherals::take(),
-        TABLE.try_take(),
-        CYCLE.try_take(),
-        WORLD.try_take(),
-    ) else {
-        exit(EXIT_PANIC)
-    };
-    let counter = icount::Counter::start(cp.SYST);
-    cycle::run(
-        "graded_cycle",
-        &counter,
-        table,
-        scenario::FULL_BED_TABLE,
-        slot,
-        world,
-        scenario::GRADED_BED,
-    )
-}
+hop_firmware::cycle_firmware!(
+    "graded_cycle",
+    hop_core::onboard::GradedPatchWorld,
+    scenario::FULL_BED_TABLE,
+    scenario::GRADED_BED
+);

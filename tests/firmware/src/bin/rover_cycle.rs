@@ -9,33 +9,11 @@
 #![no_std]
 #![no_main]
 
-use hop_core::onboard::PatchWorld;
-use hop_firmware::cycle::{self, Cycle};
-use hop_firmware::scenario::{self, OnboardTable};
-use hop_firmware::{ConstStaticCell, EXIT_PANIC, exit, icount};
+use hop_firmware::scenario;
 
-static TABLE: ConstStaticCell<OnboardTable> = ConstStaticCell::new(OnboardTable::empty());
-static CYCLE: ConstStaticCell<Option<Cycle>> = ConstStaticCell::new(None);
-static WORLD: ConstStaticCell<PatchWorld> = ConstStaticCell::new(PatchWorld::new());
-
-#[cortex_m_rt::entry]
-fn main() -> ! {
-    let (Some(cp), Some(table), Some(slot), Some(world)) = (
-        cortex_m::Peripherals::take(),
-        TABLE.try_take(),
-        CYCLE.try_take(),
-        WORLD.try_take(),
-    ) else {
-        exit(EXIT_PANIC)
-    };
-    let counter = icount::Counter::start(cp.SYST);
-    cycle::run(
-        "rover_cycle",
-        &counter,
-        table,
-        scenario::PATCH_TABLE,
-        slot,
-        world,
-        scenario::PATCH_BED,
-    )
-}
+hop_firmware::cycle_firmware!(
+    "rover_cycle",
+    hop_core::onboard::PatchWorld,
+    scenario::PATCH_TABLE,
+    scenario::PATCH_BED
+);
