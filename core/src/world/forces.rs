@@ -146,17 +146,11 @@ impl<R: Real, const N: usize, const C: usize> Scene<'_, R, N, C> {
         let i = listed::<N>(i)?;
         let pi = self.pos[i];
         let ri = self.radius[i];
-        let (cx, cy) = self.grid.coords(&pi);
-        let mut ranks = [0u32; MAX_PER_OWNER];
         for &j in self.neighbours.partners(i) {
             let ju = listed::<N>(usize::from(j))?;
-            let pj = self.pos[ju];
-            let Some(geom) = sphere_sphere(&pi, ri, &pj, self.radius[ju]) else {
+            let Some(geom) = sphere_sphere(&pi, ri, &self.pos[ju], self.radius[ju]) else {
                 continue;
             };
-            let (jx, jy) = self.grid.coords(&pj);
-            let rank = ((scan_rank(jy, cy) * 3 + scan_rank(jx, cx)) << 16) | u32::from(j);
-            let k = list.len();
             let found = Found {
                 partner: Partner::Sphere(ju as u32),
                 geom,
@@ -167,11 +161,10 @@ impl<R: Real, const N: usize, const C: usize> Scene<'_, R, N, C> {
                 list.clear();
                 return Err(owner_full());
             }
-            if let Some(slot) = ranks.get_mut(k) {
-                *slot = rank;
-            }
         }
-        sort_by_rank(list, &mut ranks);
+        if list.len() > 1 {
+            self.sort_in_scan_order(&pi, list);
+        }
         for (q, f) in list.iter().enumerate() {
             if let Err(e) = check_penetration(&f.geom, f.geom.r_star, i) {
                 list.truncate(q);
@@ -213,6 +206,26 @@ impl<R: Real, const N: usize, const C: usize> Scene<'_, R, N, C> {
             )?;
         }
         Ok(())
+    }
+
+    /// Sort the sphere contacts of a sphere at `pi` into the order a scan of the current
+    /// cells would visit them: cells in row order around the sphere's, then partner index.
+    #[allow(
+        clippy::indexing_slicing,
+        reason = "the partners were checked below N by `listed` when they were found"
+    )]
+    fn sort_in_scan_order(&self, pi: &Vec2<R>, list: &mut OwnerContacts<R>) {
+        let (cx, cy) = self.grid.coords(pi);
+        let mut ranks = [0u32; MAX_PER_OWNER];
+        for (f, slot) in list.iter().zip(ranks.iter_mut()) {
+            if let Partner::Sphere(j) = f.partner
+                && let Some(pj) = self.pos.get(j as usize)
+            {
+                let (jx, jy) = self.grid.coords(pj);
+                *slot = ((scan_rank(jy, cy) * 3 + scan_rank(jx, cx)) << 16) | j;
+            }
+        }
+        sort_by_rank(list, &mut ranks);
     }
 
     /// The contacts of sphere `i` with the spheres of a clumped rover: a sphere within
