@@ -385,57 +385,64 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
 
     /// [`Sweep::visit`] on the open sweep.
     fn visit(&mut self, owner: usize) -> Result<(), SweepError> {
-        let sw = self.sweep;
-        if owner < sw.next_owner as usize {
+        let next = self.sweep.next_owner as usize;
+        if owner < next {
             return Err(SweepError::OwnerOrder {
                 owner: owner as u32,
-                next: sw.next_owner,
+                next: next as u32,
             });
         }
         if owner >= N {
             return Err(Self::beyond().into());
         }
-        self.skip_owners(sw.next_owner as usize, owner);
+        let write = self.sweep.write;
+        if owner > next {
+            self.skip_owners(next, owner);
+        }
         // The owner's old run, in the moved pool.
-        let (s, e) = if owner < sw.old_owners as usize {
+        let (old_owners, shift, limit) = (
+            self.sweep.old_owners as usize,
+            self.sweep.shift,
+            self.sweep.limit,
+        );
+        let (s, e) = if owner < old_owners {
             let s = self.start.get(owner).copied().unwrap_or(0);
-            let e = if owner + 1 < sw.old_owners as usize {
+            let e = if owner + 1 < old_owners {
                 self.start.get(owner + 1).copied().unwrap_or(0)
             } else {
-                sw.old_end
+                self.sweep.old_end
             };
-            (s + sw.shift, e.max(s) + sw.shift)
+            (s + shift, e.max(s) + shift)
         } else {
-            (sw.limit, sw.limit)
+            (limit, limit)
         };
         let mut n = 0;
-        let (s, e) = (s as usize, e as usize);
-        let codes = self.partners.as_flattened();
-        let hist = self.history.as_flattened();
-        for (c, h) in codes
-            .get(s..e)
-            .unwrap_or(&[])
-            .iter()
-            .zip(hist.get(s..e).unwrap_or(&[]))
-            .filter(|(c, _)| **c != EMPTY as StoredCode)
-        {
-            let (Some(oc), Some(oh)) = (self.old_codes.get_mut(n), self.old_history.get_mut(n))
-            else {
-                return Err(Self::owner_full().into());
-            };
-            *oc = *c;
-            *oh = *h;
-            n += 1;
+        if e > s {
+            let (s, e) = (s as usize, e as usize);
+            let codes = self.partners.as_flattened();
+            let hist = self.history.as_flattened();
+            for (c, h) in codes
+                .get(s..e)
+                .unwrap_or(&[])
+                .iter()
+                .zip(hist.get(s..e).unwrap_or(&[]))
+                .filter(|(c, _)| **c != EMPTY as StoredCode)
+            {
+                let (Some(oc), Some(oh)) = (self.old_codes.get_mut(n), self.old_history.get_mut(n))
+                else {
+                    return Err(Self::owner_full().into());
+                };
+                *oc = *c;
+                *oh = *h;
+                n += 1;
+            }
         }
         if let Some(st) = self.start.get_mut(owner) {
-            *st = sw.write;
+            *st = write;
         }
-        self.sweep = SweepState {
-            next_owner: owner as u32 + 1,
-            old_len: n as u32,
-            limit: (e as u32).max(sw.limit),
-            ..sw
-        };
+        self.sweep.next_owner = owner as u32 + 1;
+        self.sweep.old_len = n as u32;
+        self.sweep.limit = e.max(limit);
         Ok(())
     }
 
