@@ -210,10 +210,6 @@ impl<R: Real, const N: usize, const C: usize> Scene<'_, R, N, C> {
 
     /// Sort the sphere contacts of a sphere at `pi` into the order a scan of the current
     /// cells would visit them: cells in row order around the sphere's, then partner index.
-    #[allow(
-        clippy::indexing_slicing,
-        reason = "the partners were checked below N by `listed` when they were found"
-    )]
     fn sort_in_scan_order(&self, pi: &Vec2<R>, list: &mut OwnerContacts<R>) {
         let (cx, cy) = self.grid.coords(pi);
         let mut ranks = [0u32; MAX_PER_OWNER];
