@@ -7,8 +7,11 @@
 //! pieces' values. Used by `host-tools pool-tables` and by `patch-study --reference-table`.
 
 use crate::sweep::SweepParams;
+use crate::sweep::aggregate::{CellStats, CellValidity};
+use crate::sweep::run::{FailKind, Grid};
 use crate::table_file::{SweepTable, cell_stats, read_table};
 use anyhow::Context;
+use hop_core::table::Validity;
 use std::path::Path;
 
 /// A finished table back as a [`SweepTable`]: `table.bin` (cells, scenario) and the
@@ -52,7 +55,7 @@ pub fn read_sweep_table(path: &Path) -> anyhow::Result<SweepTable> {
             path.display()
         );
     }
-    let cells = t
+    let mut cells = t
         .cells
         .iter()
         .enumerate()
@@ -61,6 +64,7 @@ pub fn read_sweep_table(path: &Path) -> anyhow::Result<SweepTable> {
                 .with_context(|| format!("{}: cell {i} was not computed", path.display()))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
+    restore_fail_reasons(&json, &params, &mut cells);
     Ok(SweepTable {
         params_hash: json
             .get("params_hash")
@@ -75,6 +79,47 @@ pub fn read_sweep_table(path: &Path) -> anyhow::Result<SweepTable> {
             .unwrap_or(serde_json::Value::Null),
         cells,
     })
+}
+
+/// `table.bin` files several no-hop reasons under one validity
+/// ([`hop_core::table::Validity::of_no_hop`]); the `not_valid_cells` of `provenance.json`
+/// name the exact one. A failed cell takes the reason listed there for its grid point when
+/// that reason files under the cell's validity.
+fn restore_fail_reasons(json: &serde_json::Value, params: &SweepParams, cells: &mut [CellStats]) {
+    let Some(listed) = json
+        .get("not_valid_cells")
+        .and_then(serde_json::Value::as_array)
+    else {
+        return;
+    };
+    let grid = Grid::new(params);
+    for (i, cell) in cells.iter_mut().enumerate() {
+        let CellValidity::Failed(kind) = cell.validity else {
+            continue;
+        };
+        let [o, m, r, g] = grid.cell_index(i);
+        let point = [
+            ("omega_rad_s", params.omega.values.get(o)),
+            ("mu", params.mu.values.get(m)),
+            ("mu_r", params.mu_r.values.get(r)),
+            ("g_m_s2", params.g.values.get(g)),
+        ];
+        let exact = listed
+            .iter()
+            .find(|e| {
+                point.iter().all(|(key, v)| {
+                    v.is_some() && e.get(*key).and_then(serde_json::Value::as_f64) == v.copied()
+                })
+            })
+            .and_then(|e| e.get("validity"))
+            .and_then(serde_json::Value::as_str)
+            .and_then(FailKind::from_name);
+        if let Some(exact) = exact
+            && Validity::of_no_hop(exact.reason()) == Validity::of_no_hop(kind.reason())
+        {
+            cell.validity = CellValidity::Failed(exact);
+        }
+    }
 }
 
 /// The last seed of a sweep's range, `seed_base + seeds - 1`; refused when that overflows

@@ -236,6 +236,22 @@ fn a_real_side_wall_and_capacity_run_keep_their_reason() {
         assert_eq!(prov["not_valid_cells"][0]["validity"], reason, "{prov}");
         let (t, _) = host_tools::table_file::read_table(&out.join("table.bin")).unwrap();
         assert_eq!(t.cells[0].validity, Validity::NumericalFailure);
+        // Read back as a sweep table (what `pool-tables` pools), the cell has its exact
+        // reason from provenance.json; without that entry, the table's `numerical`.
+        let back = host_tools::seed_pool::read_sweep_table(&out.join("table.bin")).unwrap();
+        assert_eq!(back.cells[0].validity_name(), reason);
+        let bare = dir.join(format!("{reason}-bare"));
+        std::fs::create_dir_all(&bare).unwrap();
+        std::fs::copy(out.join("table.bin"), bare.join("table.bin")).unwrap();
+        let mut stripped = prov.clone();
+        stripped["not_valid_cells"] = serde_json::json!([]);
+        std::fs::write(
+            bare.join("provenance.json"),
+            serde_json::to_vec(&stripped).unwrap(),
+        )
+        .unwrap();
+        let back = host_tools::seed_pool::read_sweep_table(&bare.join("table.bin")).unwrap();
+        assert_eq!(back.cells[0].validity_name(), "numerical");
         let o = Command::new(crate::common::bin())
             .args(["inspect", out.join("table.bin").to_str().unwrap()])
             .output()
