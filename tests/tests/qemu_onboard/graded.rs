@@ -1,17 +1,18 @@
 //! The graded patch on target (issue 5, item 2), a module of the `qemu_onboard` test
 //! binary (one binary, so that its long fixture rebuild runs beside the long rover cycle
-//! instead of after it): builds the `graded` firmware
-//! (tests/firmware), boots it under `qemu-system-arm -machine mps2-an386 -cpu cortex-m4
+//! instead of after it): builds the `graded` and `graded_cycle` firmware
+//! (tests/firmware), boots `graded` under `qemu-system-arm -machine mps2-an386 -cpu cortex-m4
 //! -icount shift=0`, and compares its records with the same f32 computation on x86-64
 //! (`scenario::graded_segment`, one file compiled into both): the graded engine path
 //! (two species, per-species laws, a 3 × substrate under fine sand) gives the same bits on
-//! the Cortex-M4F. Also checks that the bed fixture is what the preset gives, and that the
-//! firmware with its static `GradedPatchWorld` fits the memory map (size golden).
+//! the Cortex-M4F. Also checks that the bed fixture is what the preset gives, and that both
+//! firmware binaries with their static `GradedPatchWorld` fit the memory map (size goldens).
 //!
-//! A whole graded hop is ≈ 2·10¹¹ instructions (minutes of QEMU), so the test runs a bounded
+//! A whole graded hop is ≈ 10¹¹ instructions (minutes of QEMU), so the test runs a bounded
 //! segment (5 ms rest + 2 ms of spin-up) and reports its instructions per particle-step; the
-//! whole hop is the ignored benchmark `qemu_graded_whole_hop_matches_host`
-//! (`cargo test -p hop-tests --test qemu_onboard whole_hop -- --ignored --nocapture`).
+//! whole hop and the four-hop rover cycle are the ignored benchmarks
+//! `qemu_graded_whole_hop_matches_host` and `qemu_graded_cycle_matches_host`
+//! (`cargo test -p hop-tests --test qemu_onboard graded -- --ignored --nocapture`).
 //!
 //! Regenerate the fixture: `HOP_BLESS=1 cargo test -p hop-tests --test qemu_onboard graded_fixture`.
 
@@ -156,7 +157,7 @@ fn qemu_graded_segment_matches_host() {
     if !have_qemu() {
         return;
     }
-    // Measured: 1.2·10¹⁰ instructions (BENCHMARKS.md); three times that.
+    // Measured: 5.1·10⁹ instructions (BENCHMARKS.md "Host engine"); seven times that.
     graded_matches_host(false, 36_000_000_000);
 }
 
@@ -167,7 +168,7 @@ fn qemu_graded_whole_hop_matches_host() {
     if !have_qemu() {
         return;
     }
-    // Measured: about 1.3·10¹¹ instructions (BENCHMARKS.md); three times that.
+    // Measured: 1.04·10¹¹ instructions (BENCHMARKS.md); about four times that.
     graded_matches_host(true, 400_000_000_000);
 }
 

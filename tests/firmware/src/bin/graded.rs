@@ -1,9 +1,9 @@
 //! The graded patch on the Cortex-M4F (issue 5, item 2): load a settled graded bed (fine
 //! sand on a 3 × substrate, `hop_core::onboard::graded_patch_bed`) from flash into a static
-//! `GradedPatchWorld` (187.2 KiB) and run a bounded segment of the study's hop on it
+//! `GradedPatchWorld` (219.2 KiB) and run a bounded segment of the study's hop on it
 //! (`scenario::graded_segment`: the 5 ms rest and 2 ms of torquer spin-up), or with the
 //! semihosting argument `whole` (`qemu … -append whole`) the whole hop
-//! (`scenario::graded_hop`, ≈ 2·10¹¹ instructions: a benchmark, not part of the test suite).
+//! (`scenario::graded_hop`, ≈ 10¹¹ instructions: a benchmark, not part of the test suite).
 //!
 //! Logs the segment's `REC` records (compared bit for bit by `tests/tests/qemu_onboard/graded.rs`
 //! with the same f32 computation on x86-64), its instruction count (`COUNT`, under
