@@ -55,14 +55,14 @@ pub struct Panel {
     pub series: Vec<Series>,
 }
 
-/// A figure: one or two panels side by side and a caption line.
+/// A figure: one or two panels side by side and a caption under them.
 #[derive(Clone, Debug)]
 pub struct Figure {
     /// File stem (`theta_vs_mu` → `theta_vs_mu.png`, `theta_vs_mu.svg`).
     pub stem: String,
     /// Panels.
     pub panels: Vec<Panel>,
-    /// The caption line (provenance).
+    /// The caption (provenance): one or more lines, split at `\n`.
     pub caption: String,
 }
 
@@ -87,6 +87,8 @@ pub const DATA_COLORS: [usize; 9] = [0, 1, 2, 3, 4, 5, 8, 9, 10];
 const WIDTH: u32 = 1100;
 const HEIGHT: u32 = 720;
 const CAPTION_H: u32 = 34;
+/// Height of each further caption line (px).
+const CAPTION_LINE: u32 = 19;
 
 pub(crate) fn register_fonts() {
     static ONCE: Once = Once::new();
@@ -113,11 +115,8 @@ pub fn render(fig: &Figure, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     };
     let png = dir.join(format!("{}.png", fig.stem));
     let svg = dir.join(format!("{}.svg", fig.stem));
-    crate::outfile::write_with(&png, |tmp| {
-        let root = BitMapBackend::new(tmp, (width, HEIGHT)).into_drawing_area();
-        draw(&root, fig).with_context(|| format!("drawing {}", png.display()))?;
-        root.present()
-            .map_err(|e| anyhow!("writing {}: {e}", png.display()))
+    write_png(&png, (width, HEIGHT), |root| {
+        draw(root, fig).with_context(|| format!("drawing {}", png.display()))
     })?;
     crate::outfile::write_with(&svg, |tmp| {
         let root = SVGBackend::new(tmp, (width, HEIGHT)).into_drawing_area();
@@ -128,6 +127,38 @@ pub fn render(fig: &Figure, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     Ok(vec![png, svg])
 }
 
+/// Draws a `size` (width, height) picture with `paint` into an RGB buffer and writes it to
+/// `path` as an 8-bit RGB PNG (the `png` crate's encoder; through
+/// [`crate::outfile::write_file`]).
+pub(crate) fn write_png(
+    path: &Path,
+    size: (u32, u32),
+    paint: impl for<'b> FnOnce(&DrawingArea<BitMapBackend<'b>, Shift>) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let (w, h) = size;
+    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        paint(&root)?;
+        root.present()
+            .map_err(|e| anyhow!("drawing {}: {e}", path.display()))?;
+    }
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, w, h);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder
+        .write_header()
+        .with_context(|| format!("encoding {}", path.display()))?;
+    writer
+        .write_image_data(&rgb)
+        .with_context(|| format!("encoding {}", path.display()))?;
+    writer
+        .finish()
+        .with_context(|| format!("encoding {}", path.display()))?;
+    crate::outfile::write_file(path, &bytes)
+}
+
 fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("{e}")
 }
@@ -135,14 +166,18 @@ fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> anyhow::Result<()> {
     root.fill(&WHITE).map_err(err)?;
     let (_, h) = root.dim_in_pixel();
-    let (top, bottom) = root.split_vertically(h - CAPTION_H);
-    bottom
-        .draw(&Text::new(
-            fig.caption.clone(),
-            (12, 8),
-            ("sans-serif", 15).into_font().color(&RGBColor(60, 60, 60)),
-        ))
-        .map_err(err)?;
+    let lines = fig.caption.lines().count().max(1) as u32;
+    let caption_h = CAPTION_H + CAPTION_LINE * (lines - 1);
+    let (top, bottom) = root.split_vertically(h.saturating_sub(caption_h));
+    for (k, line) in fig.caption.lines().enumerate() {
+        bottom
+            .draw(&Text::new(
+                line.to_string(),
+                (12, 8 + (CAPTION_LINE as i32) * k as i32),
+                ("sans-serif", 15).into_font().color(&RGBColor(60, 60, 60)),
+            ))
+            .map_err(err)?;
+    }
     let areas = top.split_evenly((1, fig.panels.len().max(1)));
     for (area, panel) in areas.iter().zip(&fig.panels) {
         draw_panel(area, panel)?;
@@ -401,7 +436,7 @@ pub fn figures(t: &LoadedTable) -> (Vec<Figure>, Vec<String>) {
     let jm = nm / 2;
     let (mu_r, g, mu_mid) = (mur[kr], gv[lg], mu[jm]);
     let caption = format!(
-        "{} · scenario {:016x} · bed {} spheres · {} seeds/cell · points: seed means, bars ±1 s.d., hollow: mixed cell · host-tools {} ({})",
+        "{} · scenario {:016x} · bed {} spheres · {} seeds/cell\npoints: seed means, bars ±1 s.d., hollow: mixed cell · host-tools {} ({})",
         t.engine(),
         pv.scenario_hash,
         pv.bed_spheres,

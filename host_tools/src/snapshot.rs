@@ -61,14 +61,19 @@ impl Snapshot {
 /// Draw `snap` to a PNG at `path`, with `caption` under it.
 /// The file is written through [`crate::outfile::write_with`].
 pub fn draw_snapshot(snap: &Snapshot, path: &Path, caption: &str) -> anyhow::Result<()> {
-    crate::outfile::write_with(path, |tmp| draw_into(snap, tmp, path, caption))
-}
-
-/// Draws into the file `tmp`; messages name `path`.
-fn draw_into(snap: &Snapshot, tmp: &Path, path: &Path, caption: &str) -> anyhow::Result<()> {
     crate::plot::register_fonts();
     let (w, h) = (1200u32, 720u32);
-    let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
+    crate::plot::write_png(path, (w, h), |root| draw_into(snap, root, path, caption))
+}
+
+/// Draws into `root`, a `w × h` bitmap; messages name `path`.
+fn draw_into(
+    snap: &Snapshot,
+    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    path: &Path,
+    caption: &str,
+) -> anyhow::Result<()> {
+    let (w, h) = root.dim_in_pixel();
     let e = |e: DrawingAreaErrorKind<_>| anyhow!("drawing {}: {e}", path.display());
     root.fill(&WHITE).map_err(e)?;
     let (cx, cy) = snap
@@ -95,7 +100,7 @@ fn draw_into(snap: &Snapshot, tmp: &Path, path: &Path, caption: &str) -> anyhow:
             .unwrap_or(0.0)
             .max(1e-9)
     };
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(
             format!(
                 "{} — t = {:.2} ms (colour: sphere speed, yellow ≥ {:.3} m/s)",
@@ -170,7 +175,5 @@ fn draw_into(snap: &Snapshot, tmp: &Path, path: &Path, caption: &str) -> anyhow:
         ("sans-serif", 15),
     ))
     .map_err(e)?;
-    root.present()
-        .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
     Ok(())
 }
