@@ -215,6 +215,39 @@ pub(crate) fn sphere_mass_properties<R: Real>(
     (m, R::ONE / m, R::ONE / moment_of_inertia(m, radius))
 }
 
+/// A sphere's mass, 1 / mass and 1 / moment of inertia, as a world with a mass table
+/// stores them ([`crate::world::World`]'s `M`): the values of
+/// [`Grains::mass_properties`], bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq, bytemuck::Zeroable)]
+pub struct MassProperties<R: Real> {
+    /// m (kg).
+    pub mass: R,
+    /// 1 / m.
+    pub inv_mass: R,
+    /// 1 / I about the centre.
+    pub inv_inertia: R,
+}
+
+impl<R: Real> MassProperties<R> {
+    /// All zero (an unused entry).
+    pub const ZERO: Self = MassProperties {
+        mass: R::ZERO,
+        inv_mass: R::ZERO,
+        inv_inertia: R::ZERO,
+    };
+
+    /// The properties of a sphere of `radius` and `species` ([`sphere_mass_properties`]).
+    #[inline]
+    pub(crate) fn of(radius: R, species: Species, density: [R; 2]) -> Self {
+        let (mass, inv_mass, inv_inertia) = sphere_mass_properties(radius, species, density);
+        MassProperties {
+            mass,
+            inv_mass,
+            inv_inertia,
+        }
+    }
+}
+
 /// Rolling inertia of a sphere of `mass` and `radius` about a contact on its surface,
 /// I + m r² ([`crate::contact::rolling::body_rolling_inertia`]).
 #[inline]

@@ -112,8 +112,9 @@ pub const PATCH_CELLS: usize = 2440;
 /// `Capacity::Contacts`; the host fails such a hop as the target would.
 pub const PATCH_POOL_PER_SPHERE: usize = 2;
 
-/// The world type of the onboard patch, in the target's precision.
-pub type PatchWorld = World<f32, PATCH_CAPACITY, PATCH_POOL_PER_SPHERE, PATCH_CELLS>;
+/// The world type of the onboard patch, in the target's precision, without a mass table
+/// (its spheres' masses are computed where they are used: [`World`]'s `M` is 0).
+pub type PatchWorld = World<f32, PATCH_CAPACITY, PATCH_POOL_PER_SPHERE, PATCH_CELLS, 0>;
 
 /// The reduced patch preset (see the module doc) for sand of friction `mu`, rolling
 /// friction `mu_r`, lattice seed `seed`.
@@ -165,9 +166,10 @@ const _: () = assert!(core::mem::size_of::<PatchWorld>() <= TARGET_WORLD_BUDGET)
 const _: () = assert!(core::mem::size_of::<GradedPatchWorld>() <= TARGET_WORLD_BUDGET);
 /// Cell capacity of [`GradedPatchWorld`] (the grid of its domain, 4 320 cells).
 pub const GRADED_CELLS: usize = 4320;
-/// The world type of the graded patch, in the target's precision.
+/// The world type of the graded patch, in the target's precision, without a mass table
+/// (it would cost 12 B per sphere, 31 KB, that the budget has no room for).
 pub type GradedPatchWorld =
-    World<f32, { GRADED_SPHERES as usize }, GRADED_POOL_PER_SPHERE, GRADED_CELLS>;
+    World<f32, { GRADED_SPHERES as usize }, GRADED_POOL_PER_SPHERE, GRADED_CELLS, 0>;
 
 /// The graded patch, the patch of the study that agrees with the full bed and fits the
 /// target (docs/PATCH_STUDY.md, "Eight seeds of a 3 × substrate"): **1 220 spheres of the
@@ -238,8 +240,8 @@ impl From<SetupError> for PatchError {
 /// # Errors
 /// [`PatchError::Bed`] for bytes that are not a bed of this precision and capacity,
 /// [`PatchError::Setup`] for invalid parameters.
-pub fn predict_hop<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn predict_hop<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     bed_bytes: &[u8],
     omega_rad_s: f64,
     g_m_s2: f64,
@@ -252,8 +254,14 @@ pub fn predict_hop<R: Real, const N: usize, const K: usize, const C: usize>(
 ///
 /// # Errors
 /// As [`predict_hop`].
-pub fn predict_hop_within<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn predict_hop_within<
+    R: Real,
+    const N: usize,
+    const K: usize,
+    const C: usize,
+    const M: usize,
+>(
+    world: &mut World<R, N, K, C, M>,
     bed_bytes: &[u8],
     omega_rad_s: f64,
     g_m_s2: f64,
@@ -477,19 +485,27 @@ impl<'t, const H: usize> HopCycle<'t, H> {
 /// [`predict_hop`] on a saved bed (whose sand μ is the "true" ground, unknown to the
 /// planner) and the observation is that hop's launch θ and v. For simulation and tests
 /// of the flight software; on a rover the integrator implements the traits on hardware.
-pub struct PatchRover<'w, 'b, R: Real, const N: usize, const K: usize, const C: usize> {
-    world: &'w mut World<R, N, K, C>,
+pub struct PatchRover<
+    'w,
+    'b,
+    R: Real,
+    const N: usize,
+    const K: usize,
+    const C: usize,
+    const M: usize,
+> {
+    world: &'w mut World<R, N, K, C, M>,
     bed_bytes: &'b [u8],
     g_m_s2: f64,
     last: Option<HopReport>,
 }
 
-impl<'w, 'b, R: Real, const N: usize, const K: usize, const C: usize>
-    PatchRover<'w, 'b, R, N, K, C>
+impl<'w, 'b, R: Real, const N: usize, const K: usize, const C: usize, const M: usize>
+    PatchRover<'w, 'b, R, N, K, C, M>
 {
     /// A patch rover on the saved bed `bed_bytes` under gravity `g_m_s2`, simulating in
     /// `world` (overwritten at every command).
-    pub fn new(world: &'w mut World<R, N, K, C>, bed_bytes: &'b [u8], g_m_s2: f64) -> Self {
+    pub fn new(world: &'w mut World<R, N, K, C, M>, bed_bytes: &'b [u8], g_m_s2: f64) -> Self {
         PatchRover {
             world,
             bed_bytes,
@@ -504,13 +520,13 @@ impl<'w, 'b, R: Real, const N: usize, const K: usize, const C: usize>
     }
 
     /// The world after the last simulated hop.
-    pub fn world(&self) -> &World<R, N, K, C> {
+    pub fn world(&self) -> &World<R, N, K, C, M> {
         self.world
     }
 }
 
-impl<R: Real, const N: usize, const K: usize, const C: usize> Torquer
-    for PatchRover<'_, '_, R, N, K, C>
+impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Torquer
+    for PatchRover<'_, '_, R, N, K, C, M>
 {
     type Error = PatchError;
     fn command(&mut self, omega_rad_s: f32) -> Result<(), PatchError> {
@@ -526,8 +542,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> Torquer
     }
 }
 
-impl<R: Real, const N: usize, const K: usize, const C: usize> HopObserver
-    for PatchRover<'_, '_, R, N, K, C>
+impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> HopObserver
+    for PatchRover<'_, '_, R, N, K, C, M>
 {
     type Error = PatchError;
     fn observe(&mut self) -> Result<ObservedHop, PatchError> {

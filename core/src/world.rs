@@ -26,7 +26,7 @@ use crate::contact::{ContactHistory, PairLaw, Partner};
 use core::fmt;
 
 use crate::error::{Body, ParamError, SetupError, StepError};
-use crate::grains::{Grains, check_radius};
+use crate::grains::{Grains, MassProperties, check_radius};
 use crate::grid::Grid;
 use crate::material::Material;
 use crate::math::{Digest, Real, Vec2, lit};
@@ -381,7 +381,7 @@ impl<R: Real> Energy<R> {
 /// `World::new()` is a `const fn` so that a world can live in a `static` (`.bss`); on a
 /// host, `bytemuck::zeroed_box` gives one on the heap without touching the stack.
 #[derive(Clone, Copy, bytemuck::Zeroable)]
-pub struct World<R: Real, const N: usize, const K: usize, const C: usize> {
+pub struct World<R: Real, const N: usize, const K: usize, const C: usize, const M: usize = N> {
     /// The spheres ([`Self::grains`]; changed only through [`Self::grains_mut`], which
     /// invalidates the neighbour list).
     pub(crate) grains: Grains<R, N>,
@@ -393,11 +393,17 @@ pub struct World<R: Real, const N: usize, const K: usize, const C: usize> {
     pub(crate) step: u64,
     pub(crate) ejected: u32,
     pub(crate) elastic_energy: R,
+    /// The mass table: m, 1/m and 1/I of spheres `0..M`, computed once from their radii
+    /// and species when they change, so that the kicks and the contacts read them instead
+    /// of computing them at every use (the same bits either way).
+    pub(crate) mass_props: [MassProperties<R>; M],
+    /// False when the spheres changed since the mass table was filled.
+    pub(crate) mass_props_current: bool,
     /// The rover slab (absent unless placed).
     pub rover: RoverBody<R>,
 }
 
-impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> {
+impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> World<R, N, K, C, M> {
     /// An empty, unconfigured world.
     pub const fn new() -> Self {
         World {
@@ -427,6 +433,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             step: 0,
             ejected: 0,
             elastic_energy: R::ZERO,
+            mass_props: [MassProperties::ZERO; M],
+            mass_props_current: false,
             rover: RoverBody::ABSENT,
         }
     }
@@ -491,6 +499,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         self.grains.density = [lit(fine.density), lit(coarse.density)];
         self.contacts.clear();
         self.neighbours.reset();
+        self.mass_props_current = false;
         self.configured = true;
         self.step = 0;
         self.ejected = 0;
@@ -606,6 +615,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// neighbour list is rebuilt at the next step.
     pub fn grains_mut(&mut self) -> &mut Grains<R, N> {
         self.neighbours.invalidate();
+        self.mass_props_current = false;
         &mut self.grains
     }
 
@@ -650,6 +660,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         let i = self.grains.push(pos, radius, species)?;
         self.contacts.clear_owner(i as usize);
         self.neighbours.invalidate();
+        self.mass_props_current = false;
         Ok(i)
     }
 
@@ -826,17 +837,50 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         if !self.configured {
             return Err(StepError::NotConfigured);
         }
-        let (ejected, moved) = self.kick_drift(exec, chunks);
+        // The kicks' source of masses, chosen at compile time: M is a constant.
+        if M == 0 {
+            self.step_with::<P, false>(exec, chunks, forces)
+        } else {
+            if !self.mass_props_current {
+                self.fill_mass_table();
+            }
+            self.step_with::<P, true>(exec, chunks, forces)
+        }
+    }
+
+    /// [`Self::step_by`], the kicks reading the mass table if `STORED`.
+    #[inline(always)]
+    fn step_with<P: Parallel, const STORED: bool>(
+        &mut self,
+        exec: &P,
+        chunks: usize,
+        forces: impl FnOnce(&mut Self) -> Result<(), StepError>,
+    ) -> Result<StepReport, StepError> {
+        let (ejected, moved) = self.kick_drift::<P, STORED>(exec, chunks);
         if ejected > 0 || !self.neighbours.advance(moved, self.p.skin) {
             self.rebuild_neighbours()?;
         }
         forces(self)?;
-        self.kick_and_check(exec, chunks)?;
+        self.kick_and_check::<P, STORED>(exec, chunks)?;
         self.step += 1;
         Ok(StepReport {
             contacts: self.contacts.live() as u32,
             ejected,
         })
+    }
+
+    /// m, 1/m and 1/I of the spheres `0..M` in use, into the mass table.
+    fn fill_mass_table(&mut self) {
+        let g = &self.grains;
+        for (i, p) in self.mass_props.iter_mut().enumerate().take(g.len()) {
+            let (mass, inv_mass, inv_inertia) = g.mass_properties(i);
+            *p = MassProperties {
+                mass,
+                inv_mass,
+                inv_inertia,
+            };
+        }
+        self.mass_props_current = true;
     }
 
     /// Sort the spheres into the grid and list every pair within reach + skin.
@@ -862,7 +906,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// torque from zero (the first term of the coming force evaluation). The spheres are
     /// done in `chunks` runs by `exec`. Returns the spheres retired and a bound on how far
     /// any sphere moved (m).
-    fn kick_drift<P: Parallel>(&mut self, exec: &P, chunks: usize) -> (u32, R) {
+    fn kick_drift<P: Parallel, const STORED: bool>(&mut self, exec: &P, chunks: usize) -> (u32, R) {
         let dt = self.p.dt;
         let h = R::HALF * dt;
         let (gravity, height) = (self.p.gravity, self.p.height);
@@ -877,10 +921,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             max_speed_sq: v_max_sq,
         } = over_runs(
             &mut self.grains,
+            &self.mass_props,
             n,
             (exec, chunks),
             none,
-            |run| run.kick_drift(dt, gravity, height),
+            |run| run.kick_drift::<STORED>(dt, gravity, height),
             |a, d| Drift {
                 ejected: a.ejected + d.ejected,
                 max_speed_sq: a.max_speed_sq.max(d.max_speed_sq),
@@ -914,7 +959,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     /// index order, in `chunks` runs by `exec`: the failure reported is the one of the
     /// lowest index): a non-finite state, a speed above the runaway bound, a sphere
     /// through the floor or a side wall.
-    fn kick_and_check<P: Parallel>(&mut self, exec: &P, chunks: usize) -> Result<(), StepError> {
+    fn kick_and_check<P: Parallel, const STORED: bool>(
+        &mut self,
+        exec: &P,
+        chunks: usize,
+    ) -> Result<(), StepError> {
         let h = R::HALF * self.p.dt;
         let max_speed_sq = self.p.max_speed_sq;
         let r = &mut self.rover;
@@ -940,10 +989,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
         // The first failure in index order.
         over_runs(
             &mut self.grains,
+            &self.mass_props,
             n,
             (exec, chunks),
             Ok(()),
-            |run| run.kick_and_check(dt, max_speed_sq, width),
+            |run| run.kick_and_check::<STORED>(dt, max_speed_sq, width),
             Result::and,
         )
     }
@@ -987,7 +1037,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
     fn split_for_forces(
         &mut self,
     ) -> (
-        Scene<'_, R, N, C>,
+        Scene<'_, R, N, C, M>,
         &mut [Vec2<R>; N],
         &mut [R; N],
         &mut ContactStore<R, N, K>,
@@ -1001,6 +1051,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             active: &g.active,
             species: &g.species,
             density: g.density,
+            props: &self.mass_props,
             grid: &self.grid,
             neighbours: &self.neighbours,
             rover: &self.rover,
@@ -1232,6 +1283,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
 /// runs' results folded in index order from `start` (one run: no split, nothing stored).
 fn over_runs<R: Real, T: Copy + Send, P: Parallel, const N: usize>(
     g: &mut Grains<R, N>,
+    props: &[MassProperties<R>],
     n: usize,
     (exec, chunks): (&P, usize),
     start: T,
@@ -1239,11 +1291,11 @@ fn over_runs<R: Real, T: Copy + Send, P: Parallel, const N: usize>(
     fold: impl Fn(T, T) -> T,
 ) -> T {
     if chunks <= 1 {
-        return fold(start, job(&mut SphereRun::of(g, n)));
+        return fold(start, job(&mut SphereRun::of(g, props, n)));
     }
     let mut results = [start; MAX_CHUNKS];
     let used = {
-        let mut runs = sphere_runs(g, n, chunks);
+        let mut runs = sphere_runs(g, props, n, chunks);
         let mut items = heapless::Vec::<_, MAX_CHUNKS>::new();
         for (run, res) in runs.iter_mut().zip(results.iter_mut()) {
             let _ = items.push((run, res));
@@ -1256,14 +1308,15 @@ fn over_runs<R: Real, T: Copy + Send, P: Parallel, const N: usize>(
 
 /// The first `n` spheres of `g` in `chunks` runs of (nearly) equal length (at least one,
 /// at most [`MAX_CHUNKS`]).
-fn sphere_runs<R: Real, const N: usize>(
-    g: &mut Grains<R, N>,
+fn sphere_runs<'a, R: Real, const N: usize>(
+    g: &'a mut Grains<R, N>,
+    props: &'a [MassProperties<R>],
     n: usize,
     chunks: usize,
-) -> heapless::Vec<SphereRun<'_, R>, MAX_CHUNKS> {
+) -> heapless::Vec<SphereRun<'a, R>, MAX_CHUNKS> {
     let t = chunks.clamp(1, MAX_CHUNKS);
     let mut runs = heapless::Vec::new();
-    let mut rest = SphereRun::of(g, n);
+    let mut rest = SphereRun::of(g, props, n);
     for c in 1..t {
         let len = c * n / t - rest.lo;
         let (run, later) = rest.split(len);
@@ -1274,7 +1327,9 @@ fn sphere_runs<R: Real, const N: usize>(
     runs
 }
 
-impl<R: Real, const N: usize, const K: usize, const C: usize> Default for World<R, N, K, C> {
+impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Default
+    for World<R, N, K, C, M>
+{
     fn default() -> Self {
         Self::new()
     }

@@ -88,9 +88,9 @@ impl<R: Real> Threaded<R> {
 }
 
 impl<R: Real> Stepper<R> for Threaded<R> {
-    fn step<const N: usize, const K: usize, const C: usize>(
+    fn step<const N: usize, const K: usize, const C: usize, const M: usize>(
         &mut self,
-        world: &mut World<R, N, K, C>,
+        world: &mut World<R, N, K, C, M>,
     ) -> Result<hop_core::world::StepReport, StepError> {
         match &self.pool {
             None => world.step(),

@@ -145,8 +145,8 @@ pub struct Impact {
     pub steps: u64,
 }
 
-fn overlap_of<R: Real, const N: usize, const K: usize, const C: usize>(
-    w: &World<R, N, K, C>,
+fn overlap_of<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    w: &World<R, N, K, C, M>,
     i: usize,
     target: Target,
 ) -> f64 {
@@ -172,8 +172,8 @@ fn vel<R: Real>(v: &Vec2<R>) -> [f64; 2] {
 ///
 /// # Errors
 /// A failed step, or no complete collision within `max_steps`.
-pub fn record_impact<R: Real, const N: usize, const K: usize, const C: usize>(
-    w: &mut World<R, N, K, C>,
+pub fn record_impact<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    w: &mut World<R, N, K, C, M>,
     i: usize,
     target: Target,
     max_steps: u64,

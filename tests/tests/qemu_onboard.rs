@@ -110,9 +110,9 @@ fn host_cycle() -> (Vec<Rec>, Vec<MuEstimate>) {
 /// The computation of `hop_firmware::cycle::run` on the host: the cycle of hops planned
 /// from the table `table_bytes`, each hop simulated in `world` on the saved bed `bed`.
 /// Returns the `REC cycle` records and the estimates (prior first).
-fn host_cycle_on<const N: usize, const K: usize, const C: usize>(
+fn host_cycle_on<const N: usize, const K: usize, const C: usize, const M: usize>(
     table_bytes: &[u8],
-    world: &mut hop_core::World<f32, N, K, C>,
+    world: &mut hop_core::World<f32, N, K, C, M>,
     bed: &[u8],
 ) -> (Vec<Rec>, Vec<MuEstimate>) {
     let table = scenario::OnboardTable::decode(table_bytes).expect("cycle table decodes");

@@ -21,5 +21,5 @@ fuzz_target!(|data: &[u8]| {
         assert_eq!(v.digest(), w.digest(), "save → load must give the same world");
     }
     let mut f: Box<SmallF32> = Box::new(SmallF32::new());
-    let _ = load_converted::<f64, f32, 64, 4, 256>(&mut *f, data);
+    let _ = load_converted::<f64, f32, 64, 4, 256, 64>(&mut *f, data);
 });

@@ -191,8 +191,8 @@ fn take<'a, T: serde::Deserialize<'a>>(bytes: &mut &'a [u8]) -> Result<T, BedErr
 ///
 /// # Errors
 /// [`BedError::BufferTooSmall`].
-pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &World<R, N, K, C>,
+pub fn save<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &World<R, N, K, C, M>,
     config: &WorldConfig,
     buf: &mut [u8],
 ) -> Result<usize, BedError> {
@@ -272,11 +272,11 @@ pub fn save<R: Real, const N: usize, const K: usize, const C: usize>(
 /// # Errors
 /// [`BedError::Decode`] for bytes that are not a valid saved bed of this precision, or a
 /// set-up error if it does not fit the capacities.
-pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn load<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     bytes: &[u8],
 ) -> Result<WorldConfig, BedError> {
-    load_converted::<R, R, N, K, C>(world, bytes)
+    load_converted::<R, R, N, K, C, M>(world, bytes)
 }
 
 /// Load a state saved by [`save`] from a world of precision `S` into `world` of precision
@@ -287,8 +287,15 @@ pub fn load<R: Real, const N: usize, const K: usize, const C: usize>(
 /// # Errors
 /// As [`load`]; [`BedError::Decode`] also when the bytes are not of precision `S`, or when
 /// a sphere's contacts need more pool entries than `world` has.
-pub fn load_converted<S: Real, R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn load_converted<
+    S: Real,
+    R: Real,
+    const N: usize,
+    const K: usize,
+    const C: usize,
+    const M: usize,
+>(
+    world: &mut World<R, N, K, C, M>,
     bytes: &[u8],
 ) -> Result<WorldConfig, BedError> {
     let cast = |x: S| -> R { lit(x.to_f64()) };
@@ -445,7 +452,7 @@ mod tests {
         let n = save(&w, &cfg, &mut buf).unwrap();
         let mut v = World::<f32, 400, 6, 4096>::new();
         assert_eq!(
-            load_converted::<f64, _, 400, 6, 4096>(&mut v, &buf[..n]),
+            load_converted::<f64, _, 400, 6, 4096, 400>(&mut v, &buf[..n]),
             Ok(cfg)
         );
         let (a, b) = (&w.grains(), &v.grains());

@@ -256,8 +256,8 @@ pub(super) fn uniform(rng: &mut Xoshiro256PlusPlus) -> f64 {
 ///
 /// # Errors
 /// Invalid parameters or capacities.
-pub fn place_lattice<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn place_lattice<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     params: &BedParams,
 ) -> Result<(), BedError> {
     let cfg = params.world_config()?;
@@ -290,8 +290,8 @@ pub(super) fn fits_capacity<const N: usize>(count: usize) -> Result<(), BedError
     Ok(())
 }
 
-fn place_layer<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+fn place_layer<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     l: &Layer,
     spread: f64,
     rng: &mut Xoshiro256PlusPlus,

@@ -90,8 +90,8 @@ const CHECK_EVERY: u64 = 200;
 
 /// Put the surface layer's spheres (the first ones) back on their lattice sites, at rest:
 /// the sites are replayed from the seed, so nothing is stored.
-fn hold_surface<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+fn hold_surface<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     l: &Layer,
     params: &BedParams,
 ) -> Result<(), BedError> {
@@ -121,8 +121,8 @@ fn hold_surface<R: Real, const N: usize, const K: usize, const C: usize>(
 ///
 /// # Errors
 /// Invalid parameters, a simulation failure, or no settling within the maximum time.
-pub fn build_bed<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn build_bed<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     params: &BedParams,
 ) -> Result<BedReport, BedError> {
     build_bed_with_progress(world, params, &mut |_, _| {})
@@ -132,8 +132,14 @@ pub fn build_bed<R: Real, const N: usize, const K: usize, const C: usize>(
 ///
 /// # Errors
 /// As [`build_bed`].
-pub fn build_bed_with_progress<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn build_bed_with_progress<
+    R: Real,
+    const N: usize,
+    const K: usize,
+    const C: usize,
+    const M: usize,
+>(
+    world: &mut World<R, N, K, C, M>,
     params: &BedParams,
     progress: &mut dyn FnMut(f64, f64),
 ) -> Result<BedReport, BedError> {
@@ -225,8 +231,8 @@ const LEVEL_FILL_STREAM: u64 = 0x6c65_7665_6c5f_6669;
 /// The lowest centre height a sphere of radius ≤ `r_max` may take in the column centred at
 /// `x` (jittered by up to ±`slack`) without overlapping a substrate sphere (index ≥ `fine`)
 /// or the floor.
-fn column_base<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &World<R, N, K, C>,
+fn column_base<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &World<R, N, K, C, M>,
     fine: usize,
     x: f64,
     slack: f64,
@@ -264,8 +270,8 @@ fn sites_below(base: f64, pitch: f64, level: f64) -> u64 {
 ///
 /// # Errors
 /// [`BedParamError::Headroom`] if the level would reach the domain's top.
-fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     layer: &Layer,
     params: &BedParams,
 ) -> Result<(), BedError> {
@@ -274,7 +280,7 @@ fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
     let slack = 0.5 * (layer.pitch_x - 2.0 * r_max);
     let pitch = layer.pitch_y;
     let column_x = |c: u32| layer.x0 + (c as f64 + 0.5) * layer.pitch_x;
-    let count_at = |world: &World<R, N, K, C>, level: f64| -> u64 {
+    let count_at = |world: &World<R, N, K, C, M>, level: f64| -> u64 {
         (0..layer.columns.get())
             .map(|c| {
                 sites_below(
@@ -338,8 +344,8 @@ fn fill_to_level<R: Real, const N: usize, const K: usize, const C: usize>(
 /// The height to which a held block of fine spheres (`block`, the first `fine` spheres)
 /// can come down: the highest point of the substrate spheres below its bottom (centres
 /// below it) that reach under its span.
-fn floor_under<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &World<R, N, K, C>,
+fn floor_under<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &World<R, N, K, C, M>,
     block: &Layer,
     fine: usize,
 ) -> f64 {
@@ -361,8 +367,8 @@ fn floor_under<R: Real, const N: usize, const K: usize, const C: usize>(
 
 /// The common end of [`build_bed_with_progress`]: every sphere free, settle until the
 /// kinetic energy per sphere falls below `threshold`, then unload the gravity gently.
-fn finish_settling<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+fn finish_settling<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     params: &BedParams,
     progress: &mut dyn FnMut(f64, f64),
     threshold: f64,

@@ -29,8 +29,8 @@ pub struct BedStats {
 pub const SURFACE_COLUMNS: usize = 512;
 
 /// Surface height, bulk area fraction, largest overlap and kinetic energy of a bed.
-pub fn bed_stats<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &World<R, N, K, C>,
+pub fn bed_stats<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &World<R, N, K, C, M>,
     mean_radius: f64,
 ) -> BedStats {
     let g = &world.grains();
@@ -100,8 +100,8 @@ impl SurfaceRelief {
 /// in a settled bed).
 ///
 /// Returns `None` for an empty or non-finite strip or a column width ≤ 0.
-pub fn surface_relief<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &World<R, N, K, C>,
+pub fn surface_relief<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &World<R, N, K, C, M>,
     x0: f64,
     x1: f64,
     column: f64,

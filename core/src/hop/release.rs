@@ -34,8 +34,8 @@ use crate::world::World;
 
 /// True when nothing can touch the rover's swept circle of radius `swept` within
 /// `horizon` seconds.
-pub fn clear_ahead<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &World<R, N, K, C>,
+pub fn clear_ahead<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &World<R, N, K, C, M>,
     swept: R,
     horizon: R,
 ) -> bool {
@@ -286,8 +286,8 @@ fn positive<R: Real>(x: R) -> bool {
 /// True when nothing can touch the rover in `world` during the rest of its flight within
 /// the box, at most `remaining` seconds (module docs): every active sphere and the floor
 /// are proved clear. The caller makes sure the rover is free (no contact, torquer off).
-pub fn clear_for_flight<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &World<R, N, K, C>,
+pub fn clear_for_flight<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &World<R, N, K, C, M>,
     remaining: R,
 ) -> bool {
     let flight = Flight::of(&world.rover, world.gravity());

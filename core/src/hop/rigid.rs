@@ -55,11 +55,11 @@ impl RigidGround {
 ///
 /// # Errors
 /// Invalid parameters or a capacity too small.
-pub fn run_rigid_hop<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn run_rigid_hop<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     ground: &RigidGround,
     hop: &HopParams,
-    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C>),
+    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C, M>),
 ) -> Result<HopReport, SetupError> {
     hop.validate()?;
     let cfg = ground.world_config();

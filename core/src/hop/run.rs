@@ -158,8 +158,14 @@ impl HopParams {
 ///
 /// # Errors
 /// The rover does not fit the box.
-pub fn place_rover_on_bed<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn place_rover_on_bed<
+    R: Real,
+    const N: usize,
+    const K: usize,
+    const C: usize,
+    const M: usize,
+>(
+    world: &mut World<R, N, K, C, M>,
     body: RoverBody<R>,
 ) -> Result<R, ParamError> {
     let xc = R::HALF * world.width();
@@ -184,11 +190,11 @@ pub fn place_rover_on_bed<R: Real, const N: usize, const K: usize, const C: usiz
 ///
 /// # Errors
 /// Invalid parameters. A numerical failure during the hop is an outcome, not an error.
-pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     hop: &HopParams,
     surface: R,
-    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C>),
+    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C, M>),
 ) -> Result<HopReport, SetupError> {
     run_placed_hop_with(world, hop, surface, observe, &mut Serial)
 }
@@ -198,11 +204,17 @@ pub fn run_placed_hop<R: Real, const N: usize, const K: usize, const C: usize>(
 ///
 /// # Errors
 /// As [`run_placed_hop`].
-pub fn run_placed_hop_with<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn run_placed_hop_with<
+    R: Real,
+    const N: usize,
+    const K: usize,
+    const C: usize,
+    const M: usize,
+>(
+    world: &mut World<R, N, K, C, M>,
     hop: &HopParams,
     surface: R,
-    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C>),
+    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C, M>),
     stepper: &mut impl Stepper<R>,
 ) -> Result<HopReport, SetupError> {
     hop.validate()?;
@@ -213,7 +225,7 @@ pub fn run_placed_hop_with<R: Real, const N: usize, const K: usize, const C: usi
     let start_step = world.steps();
     let start_ejected = world.ejected();
     let slab = world.rover.slab_factor.to_f64();
-    let report = |world: &World<R, N, K, C>, outcome| HopReport {
+    let report = |world: &World<R, N, K, C, M>, outcome| HopReport {
         outcome,
         steps: world.steps() - start_step,
         simulated_time: (world.steps() - start_step) as f64 * dt,
@@ -284,7 +296,7 @@ pub fn run_placed_hop_with<R: Real, const N: usize, const K: usize, const C: usi
             },
             world,
         );
-        let released = |world: &World<R, N, K, C>| match hop.release {
+        let released = |world: &World<R, N, K, C, M>| match hop.release {
             ReleaseRule::Horizon => clear_ahead(world, swept, horizon),
             // The proof needs a free body: no contact (a launch state exists) and the
             // torquer off.
@@ -339,11 +351,11 @@ pub fn run_placed_hop_with<R: Real, const N: usize, const K: usize, const C: usi
 ///
 /// # Errors
 /// Invalid parameters or a rover wider than the bed.
-pub fn run_hop<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn run_hop<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     hop: &HopParams,
     mean_radius: f64,
-    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C>),
+    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C, M>),
 ) -> Result<HopReport, SetupError> {
     run_hop_with(world, hop, mean_radius, observe, &mut Serial)
 }
@@ -352,11 +364,11 @@ pub fn run_hop<R: Real, const N: usize, const K: usize, const C: usize>(
 ///
 /// # Errors
 /// As [`run_hop`].
-pub fn run_hop_with<R: Real, const N: usize, const K: usize, const C: usize>(
-    world: &mut World<R, N, K, C>,
+pub fn run_hop_with<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    world: &mut World<R, N, K, C, M>,
     hop: &HopParams,
     mean_radius: f64,
-    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C>),
+    observe: &mut dyn FnMut(&HopSample, &World<R, N, K, C, M>),
     stepper: &mut impl Stepper<R>,
 ) -> Result<HopReport, SetupError> {
     hop.validate()?;

@@ -14,7 +14,7 @@ use crate::contact::rolling::pair_rolling_inertia;
 use crate::contact::store::MAX_PER_OWNER;
 use crate::contact::{ContactHistory, ContactOutput, Kinematics, PairLaw, Partner, resolve};
 use crate::error::{Body, Capacity, CapacityError, StepError};
-use crate::grains::{species_mass, sphere_rolling_inertia};
+use crate::grains::{MassProperties, species_mass, sphere_rolling_inertia};
 use crate::grid::Grid;
 use crate::math::{Real, Vec2};
 use crate::neighbours::NeighbourList;
@@ -36,7 +36,7 @@ pub(crate) type OwnerContacts<R> = heapless::Vec<Found<R>, MAX_PER_OWNER>;
 
 /// What the force evaluation reads: the spheres' state (not their forces), the grid and
 /// neighbour list, the rover and the derived constants.
-pub(crate) struct Scene<'a, R: Real, const N: usize, const C: usize> {
+pub(crate) struct Scene<'a, R: Real, const N: usize, const C: usize, const M: usize> {
     pub pos: &'a [Vec2<R>; N],
     pub vel: &'a [Vec2<R>; N],
     pub omega: &'a [R; N],
@@ -44,6 +44,8 @@ pub(crate) struct Scene<'a, R: Real, const N: usize, const C: usize> {
     pub active: &'a [bool; N],
     pub species: &'a [Species; N],
     pub density: [R; 2],
+    /// The world's mass table (empty for a world without one).
+    pub props: &'a [MassProperties<R>; M],
     pub grid: &'a Grid<R, N, C>,
     pub neighbours: &'a NeighbourList<R, N>,
     pub rover: &'a RoverBody<R>,
@@ -103,10 +105,13 @@ fn admit<R: Real>(list: &mut OwnerContacts<R>, found: Found<R>) -> Result<(), St
     list.push(found).map_err(|_| owner_full())
 }
 
-impl<R: Real, const N: usize, const C: usize> Scene<'_, R, N, C> {
-    /// Mass of sphere `i` (0 beyond the store).
+impl<R: Real, const N: usize, const C: usize, const M: usize> Scene<'_, R, N, C, M> {
+    /// Mass of sphere `i` (0 beyond the store): from the mass table if it holds `i`.
     #[inline]
     fn mass(&self, i: usize) -> R {
+        if let Some(p) = self.props.get(i) {
+            return p.mass;
+        }
         match (self.radius.get(i), self.species.get(i)) {
             (Some(r), Some(s)) => species_mass(*r, *s, self.density),
             _ => R::ZERO,

@@ -173,9 +173,9 @@ fn buffer_full(limit: usize) -> StepError {
 
 impl<B> Chunk<B> {
     /// Stage 1 over `owners`.
-    fn find<R: Real, const N: usize, const C: usize>(
+    fn find<R: Real, const N: usize, const C: usize, const M: usize>(
         &mut self,
-        scene: &Scene<'_, R, N, C>,
+        scene: &Scene<'_, R, N, C, M>,
         owners: Range<usize>,
     ) where
         B: ChunkBuffer<R>,
@@ -248,9 +248,9 @@ impl<B> Chunk<B> {
     /// gathered, resolved, and its outputs and histories written back. A contact that
     /// fails ends the stage after the contacts before it are resolved, as in a
     /// contact-by-contact pass.
-    fn resolve<R: Real, const N: usize, const C: usize, const L: usize>(
+    fn resolve<R: Real, const N: usize, const C: usize, const M: usize, const L: usize>(
         &mut self,
-        scene: &Scene<'_, R, N, C>,
+        scene: &Scene<'_, R, N, C, M>,
         histories: &mut [ContactHistory<R>],
         first: usize,
     ) -> Result<(), StepError>
@@ -348,9 +348,10 @@ fn enter_all<
     const N: usize,
     const K: usize,
     const C: usize,
+    const M: usize,
 >(
     exec: &P,
-    scene: &Scene<'_, R, N, C>,
+    scene: &Scene<'_, R, N, C, M>,
     contacts: &mut ContactStore<R, N, K>,
     chunks: &mut [Chunk<B>],
     n: usize,
@@ -404,7 +405,7 @@ fn owner_range(c: usize, t: usize, n: usize) -> Range<usize> {
     (c * n / t)..((c + 1) * n / t)
 }
 
-impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> {
+impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> World<R, N, K, C, M> {
     /// [`Self::step`] with the contact forces evaluated in stages over `chunks`, run by
     /// `exec` (module [`crate::world::staged`]): the same state after the step, bit for
     /// bit, for any number of chunks (at most [`MAX_CHUNKS`] are used; none is the serial
@@ -453,9 +454,9 @@ impl<R: Real, const N: usize, const K: usize, const C: usize> World<R, N, K, C> 
             }
             exec.run(&mut items, |_, (chunk, hist, first, result)| {
                 **result = if core::mem::size_of::<R>() == core::mem::size_of::<f32>() {
-                    chunk.resolve::<R, N, C, LANES_F32>(&scene, hist, *first)
+                    chunk.resolve::<R, N, C, M, LANES_F32>(&scene, hist, *first)
                 } else {
-                    chunk.resolve::<R, N, C, LANES_F64>(&scene, hist, *first)
+                    chunk.resolve::<R, N, C, M, LANES_F64>(&scene, hist, *first)
                 };
             });
         }
@@ -502,9 +503,9 @@ pub trait Stepper<R: Real> {
     ///
     /// # Errors
     /// As [`World::step`].
-    fn step<const N: usize, const K: usize, const C: usize>(
+    fn step<const N: usize, const K: usize, const C: usize, const M: usize>(
         &mut self,
-        world: &mut World<R, N, K, C>,
+        world: &mut World<R, N, K, C, M>,
     ) -> Result<StepReport, StepError>;
 }
 
@@ -514,9 +515,9 @@ pub struct Serial;
 
 impl<R: Real> Stepper<R> for Serial {
     #[inline]
-    fn step<const N: usize, const K: usize, const C: usize>(
+    fn step<const N: usize, const K: usize, const C: usize, const M: usize>(
         &mut self,
-        world: &mut World<R, N, K, C>,
+        world: &mut World<R, N, K, C, M>,
     ) -> Result<StepReport, StepError> {
         world.step()
     }
@@ -532,9 +533,9 @@ pub struct Staged<'a, P, B> {
 
 impl<R: Real, P: Parallel, B: ChunkBuffer<R>> Stepper<R> for Staged<'_, P, B> {
     #[inline]
-    fn step<const N: usize, const K: usize, const C: usize>(
+    fn step<const N: usize, const K: usize, const C: usize, const M: usize>(
         &mut self,
-        world: &mut World<R, N, K, C>,
+        world: &mut World<R, N, K, C, M>,
     ) -> Result<StepReport, StepError> {
         world.step_staged(self.exec, self.chunks)
     }

@@ -19,13 +19,13 @@ pub type Cycle = HopCycle<'static, { scenario::CYCLE_HISTORY }>;
 /// Runs [`scenario::CYCLE_DISTANCES`] as a cycle of hops planned from the table
 /// `table_bytes` (decoded into `table`), each hop simulated in `world` on the saved bed
 /// `bed`; `name` names the firmware in the `RESULT` line. Never returns.
-pub fn run<const N: usize, const K: usize, const C: usize>(
+pub fn run<const N: usize, const K: usize, const C: usize, const M: usize>(
     name: &str,
     counter: &icount::Counter,
     table: &'static mut OnboardTable,
     table_bytes: &[u8],
     slot: &'static mut Option<Cycle>,
-    world: &mut World<f32, N, K, C>,
+    world: &mut World<f32, N, K, C, M>,
     bed: &[u8],
 ) -> ! {
     let (Some(rigid), Some(limits)) = (scenario::rigid(), scenario::limits()) else {

@@ -10,8 +10,9 @@ use hop_core::bed::{BedError, BedParams, BedReport, build_bed, place_lattice};
 use hop_core::math::{Digest, Real};
 
 /// The on-target patch: 256 spheres, 8 contact pool entries each, 512 grid cells (the patch's
-/// domain needs 16 × 24 = 384 cells of one largest diameter).
-pub type PatchWorld = World<f32, 256, 8, 512>;
+/// domain needs 16 × 24 = 384 cells of one largest diameter), no mass table (as the flight
+/// worlds of `hop_core::onboard`).
+pub type PatchWorld = World<f32, 256, 8, 512, 0>;
 
 /// Seed of the patch lattice.
 pub const SEED: u64 = 1;

@@ -14,7 +14,7 @@ use hop_core::{Capacity, CapacityError, ParamError, SetupError, World, WorldConf
 use hop_firmware as _;
 
 /// A small world: 32 spheres, 8 contact pool entries each, 128 cells (≈ 6 KiB, on the stack).
-type Small = World<f32, 32, 8, 128>;
+type Small = World<f32, 32, 8, 128, 0>;
 
 /// A 2 cm box of 1 mm spheres (no spread) of the study's sand.
 fn box_config(gravity: f64) -> WorldConfig {
@@ -70,7 +70,7 @@ mod tests {
 
     #[test]
     fn particle_capacity_is_a_typed_error() -> Result<(), &'static str> {
-        let mut w: World<f32, 4, 8, 256> = World::new();
+        let mut w: World<f32, 4, 8, 256, 0> = World::new();
         w.configure(&box_config(9.81)).map_err(|_| "configure")?;
         for k in 0..4 {
             let x = 0.003 + 0.004 * k as f32;
@@ -91,7 +91,7 @@ mod tests {
     #[test]
     fn cell_capacity_is_a_typed_error() -> Result<(), &'static str> {
         // A 2 cm × 2 cm box of 2 mm cells needs 100 cells; give it 64.
-        let mut w: World<f32, 4, 8, 64> = World::new();
+        let mut w: World<f32, 4, 8, 64, 0> = World::new();
         let err = w.configure(&box_config(9.81));
         let want = SetupError::Capacity(CapacityError {
             what: Capacity::Cells,

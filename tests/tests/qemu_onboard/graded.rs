@@ -58,6 +58,7 @@ fn make_bed() -> Vec<u8> {
         { onboard::GRADED_SPHERES as usize },
         { onboard::GRADED_POOL_PER_SPHERE },
         { onboard::GRADED_CELLS },
+        0,
     >(&mut *world, buf.get(..n).unwrap())
     .expect("the f64 bed fits the f32 world");
     eprintln!(

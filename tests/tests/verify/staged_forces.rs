@@ -51,8 +51,8 @@ fn chunks<R: Real, const M: usize>(n: usize) -> Vec<Chunk<FixedChunk<R, M>>> {
 
 /// What must match after a step: the world's digest and the contact pool's peaks (the
 /// most entries in use, the most of one sphere).
-fn state<Rl: Real, const N: usize, const K: usize, const C: usize>(
-    w: &World<Rl, N, K, C>,
+fn state<Rl: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    w: &World<Rl, N, K, C, M>,
 ) -> [u64; 3] {
     [
         w.digest(),

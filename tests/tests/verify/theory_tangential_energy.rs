@@ -31,8 +31,8 @@ fn elastic_sticking(model: TangentialModel) -> Material {
     m
 }
 
-fn kinetic<Rl: Real, const N: usize, const K: usize, const C: usize>(
-    w: &World<Rl, N, K, C>,
+fn kinetic<Rl: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
+    w: &World<Rl, N, K, C, M>,
 ) -> f64 {
     w.grains().kinetic_energy().to_f64()
 }
