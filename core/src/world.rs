@@ -8,9 +8,11 @@
 
 mod forces;
 mod kick;
+mod place;
 pub mod staged;
 
 pub use forces::Found;
+pub use place::SpherePlacer;
 pub use staged::{
     Chunk, ChunkBuffer, FixedChunk, InOrder, MAX_CHUNKS, Parallel, Serial, Staged, StagedContact,
     Stepper,
@@ -872,13 +874,9 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
     /// m, 1/m and 1/I of the spheres `0..M` in use, into the mass table.
     fn fill_mass_table(&mut self) {
         let g = &self.grains;
-        for (i, p) in self.mass_props.iter_mut().enumerate().take(g.len()) {
-            let (mass, inv_mass, inv_inertia) = g.mass_properties(i);
-            *p = MassProperties {
-                mass,
-                inv_mass,
-                inv_inertia,
-            };
+        let spheres = g.radius.iter().zip(g.species.iter()).take(g.len());
+        for (p, (r, s)) in self.mass_props.iter_mut().zip(spheres) {
+            *p = MassProperties::of(*r, *s, g.density);
         }
         self.mass_props_current = true;
     }

@@ -89,7 +89,8 @@ impl core::error::Error for BedError {}
 const CHECK_EVERY: u64 = 200;
 
 /// Put the surface layer's spheres (the first ones) back on their lattice sites, at rest:
-/// the sites are replayed from the seed, so nothing is stored.
+/// the sites are replayed from the seed, so nothing is stored. Placed through
+/// [`World::place_spheres`], which keeps the neighbour list.
 fn hold_surface<R: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
     world: &mut World<R, N, K, C, M>,
     l: &Layer,
@@ -100,19 +101,19 @@ fn hold_surface<R: Real, const N: usize, const K: usize, const C: usize, const M
     let r_max = l.mean_radius * (1.0 + spread);
     let slack_x = 0.5 * (l.pitch_x - 2.0 * r_max);
     let mut k = 0usize;
-    let g = world.grains_mut();
-    l.for_each_site(|x, y| {
-        let _radius = uniform(&mut rng);
-        let jitter = slack_x * (2.0 * uniform(&mut rng) - 1.0);
-        if let (Some(p), Some(v), Some(w)) =
-            (g.pos.get_mut(k), g.vel.get_mut(k), g.omega.get_mut(k))
-        {
-            *p = Vec2::new(lit(x + jitter), lit(y));
-            *v = Vec2::zeros();
-            *w = R::ZERO;
-        }
-        k += 1;
-        Ok(())
+    world.place_spheres(|spheres| {
+        l.for_each_site(|x, y| {
+            let _radius = uniform(&mut rng);
+            let jitter = slack_x * (2.0 * uniform(&mut rng) - 1.0);
+            spheres.place(
+                k,
+                Vec2::new(lit(x + jitter), lit(y)),
+                Vec2::zeros(),
+                R::ZERO,
+            );
+            k += 1;
+            Ok(())
+        })
     })
 }
 

@@ -110,3 +110,74 @@ fn a_pair_two_cells_apart_within_the_skin_is_listed() {
         kept.neighbour_builds()
     );
 }
+
+/// Spheres put back on their sites between steps (`World::place_spheres`, as a graded bed
+/// holds its fine layer while the substrate settles) keep the list, and give the same
+/// bits as a world that forgets it (`grains_mut`) every step; a move across the box, into
+/// the other spheres, makes the next step rebuild it.
+#[test]
+fn placing_spheres_keeps_the_list_and_every_contact() {
+    let p = gas();
+    let mut kept: Box<W<f64>> = bytemuck::zeroed_box();
+    place_lattice(&mut *kept, &p).expect("lattice");
+    let mut rng = SplitMix::new(5);
+    for v in kept.grains_mut().vel.iter_mut().take(p.count as usize) {
+        *v = Vec2::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3));
+    }
+    let held: Vec<Vec2<f64>> = kept.grains().pos[..40].to_vec();
+    let mut fresh = kept.clone();
+    let hold = |spheres: &mut hop_core::world::SpherePlacer<'_, f64, 600>| {
+        for (i, at) in held.iter().enumerate() {
+            assert!(spheres.place(i, *at, Vec2::zeros(), 0.0));
+        }
+    };
+    let steps = 2000;
+    for k in 0..steps {
+        kept.step().expect("step");
+        fresh.step().expect("step");
+        kept.place_spheres(hold);
+        let g = fresh.grains_mut();
+        for (i, at) in held.iter().enumerate() {
+            (g.pos[i], g.vel[i], g.omega[i]) = (*at, Vec2::zeros(), 0.0);
+        }
+        assert_eq!(kept.digest(), fresh.digest(), "diverged at step {k}");
+    }
+    let builds = kept.neighbour_builds();
+    assert!(builds < steps / 2, "{builds} builds in {steps} steps");
+    // Sphere 0 jumps across the box onto the highest sphere, pressing into it by 10⁻³ of
+    // its radius and clear of every other one: the next step must find that contact.
+    let g = kept.grains();
+    let top = (1..g.len())
+        .max_by(|&a, &b| g.pos[a].y.total_cmp(&g.pos[b].y))
+        .expect("spheres");
+    let reach = g.radius[top] + g.radius[0];
+    let onto = g.pos[top] + Vec2::new(0.0, reach - 1.0e-3 * g.radius[0]);
+    let gap = (1..g.len())
+        .filter(|&j| j != top)
+        .map(|j| hop_core::math::norm(&(g.pos[j] - onto)) - g.radius[j] - g.radius[0])
+        .fold(f64::INFINITY, f64::min);
+    assert!(gap > 0.0, "gap {gap}");
+    assert!(
+        hop_core::math::norm(&(onto - g.pos[0])) > 0.01,
+        "not a jump"
+    );
+    let placed = kept.place_spheres(|s| s.place(0, onto, Vec2::zeros(), 0.0));
+    assert!(placed);
+    fresh.grains_mut().pos[0] = onto;
+    fresh.grains_mut().vel[0] = Vec2::zeros();
+    for k in 0..200 {
+        kept.step().expect("step");
+        fresh.step().expect("step");
+        assert_eq!(
+            kept.digest(),
+            fresh.digest(),
+            "diverged at step {k} after the jump"
+        );
+        assert!(k > 0 || fresh.contact_count() > 0);
+    }
+    assert!(
+        kept.neighbour_builds() > builds,
+        "the jump did not rebuild the list"
+    );
+    assert!(!kept.place_spheres(|s| s.place(600, onto, Vec2::zeros(), 0.0)));
+}
