@@ -31,8 +31,9 @@ use crate::math::{Real, Vec2};
 /// bed lists ≈ 2–3 (half of each sphere's near neighbours, at the default skin).
 pub const ENTRIES_PER_SPHERE: usize = 4;
 
-/// The skin s as a fraction of the smallest sphere radius.
-pub const SKIN_FRACTION: f64 = 0.3;
+/// The skin s as a fraction of the smallest sphere radius: chosen by measurement
+/// (BENCHMARKS.md "Neighbour skin"), a hop's fewer rebuilds against a longer list.
+pub const SKIN_FRACTION: f64 = 0.8;
 
 /// A half neighbour list in fixed memory: N · [`ENTRIES_PER_SPHERE`] entries.
 #[derive(Debug, Clone, Copy, bytemuck::Zeroable)]
