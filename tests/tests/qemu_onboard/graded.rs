@@ -169,7 +169,7 @@ fn qemu_graded_whole_hop_matches_host() {
     if !have_qemu() {
         return;
     }
-    // Measured: 1.04·10¹¹ instructions (BENCHMARKS.md); about four times that.
+    // Measured: 8.7·10¹⁰ instructions (BENCHMARKS.md); about 4.6 times that.
     graded_matches_host(true, 400_000_000_000);
 }
 
