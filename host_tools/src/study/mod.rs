@@ -25,10 +25,12 @@ use std::mem::size_of;
 /// formula from (any K gives the same formula).
 pub const MEASURED_POOL_PER_SPHERE: usize = 8;
 
-/// Static RAM (bytes) of a target world `World<f32, spheres, per_sphere, cells>`, from the sizes
-/// of concrete instantiations: the world is fixed-size arrays, so its size is linear in
-/// its three capacities up to alignment padding of its byte-sized arrays, which this bound
-/// covers (tested: never below the true size, at most [`PADDING_BOUND`] bytes above it).
+/// Static RAM (bytes) of a target world `World<f32, spheres, per_sphere, cells, 0>` (no mass
+/// table, as the firmware's worlds: `hop_core::onboard::PatchWorld`, `GradedPatchWorld`),
+/// from the sizes of concrete instantiations: the world is fixed-size arrays, so its size
+/// is linear in its three capacities up to alignment padding of its byte-sized arrays,
+/// which this bound covers (tested: never below the true size, at most [`PADDING_BOUND`]
+/// bytes above it).
 pub fn target_world_bytes(spheres: usize, per_sphere: usize, cells: usize) -> usize {
     let entry = hop_core::contact::entry_bytes::<f32>();
     let measured = target_world_bytes_measured(spheres, cells);
@@ -44,9 +46,9 @@ pub fn target_world_bytes(spheres: usize, per_sphere: usize, cells: usize) -> us
 const ALIGNMENT_SLACK: usize = 16;
 
 fn target_world_bytes_measured(spheres: usize, cells: usize) -> usize {
-    type W1 = World<f32, 1, MEASURED_POOL_PER_SPHERE, 1>;
-    type WN = World<f32, 1025, MEASURED_POOL_PER_SPHERE, 1>;
-    type WC = World<f32, 1, MEASURED_POOL_PER_SPHERE, 1025>;
+    type W1 = World<f32, 1, MEASURED_POOL_PER_SPHERE, 1, 0>;
+    type WN = World<f32, 1025, MEASURED_POOL_PER_SPHERE, 1, 0>;
+    type WC = World<f32, 1, MEASURED_POOL_PER_SPHERE, 1025, 0>;
     let base = size_of::<W1>();
     let per_sphere = (size_of::<WN>() - base).div_ceil(1024);
     let per_cell = (size_of::<WC>() - base).div_ceil(1024);
@@ -407,23 +409,36 @@ pub fn csv(rows: &[Comparison]) -> String {
 mod tests {
     use super::*;
 
-    /// The formula for `World<f32, N, K, C>` is never below its true size, and at most
+    /// The formula for `World<f32, N, K, C, 0>` is never below its true size, and at most
     /// [`PADDING_BOUND`] above it.
     fn formula_bounds<const N: usize, const K: usize, const C: usize>() -> bool {
-        let (est, actual) = (
+        within_bound(
             target_world_bytes(N, K, C),
-            size_of::<World<f32, N, K, C>>(),
-        );
+            size_of::<World<f32, N, K, C, 0>>(),
+        )
+    }
+
+    fn within_bound(est: usize, actual: usize) -> bool {
         est >= actual && est <= actual + PADDING_BOUND
     }
 
     #[test]
     fn world_bytes_formula_matches_the_firmware_world() {
         use hop_core::onboard::{
-            GRADED_CELLS, GRADED_POOL_PER_SPHERE, GRADED_SPHERES, PATCH_CAPACITY, PATCH_CELLS,
+            GRADED_CELLS, GRADED_POOL_PER_SPHERE, GRADED_SPHERES, GradedPatchWorld, PATCH_CAPACITY,
+            PATCH_CELLS, PATCH_POOL_PER_SPHERE, PatchWorld,
         };
-        assert!(formula_bounds::<PATCH_CAPACITY, 8, PATCH_CELLS>());
         const GRADED: usize = GRADED_SPHERES as usize;
+        // The firmware's own world types, as they are declared.
+        assert!(within_bound(
+            target_world_bytes(PATCH_CAPACITY, PATCH_POOL_PER_SPHERE, PATCH_CELLS),
+            size_of::<PatchWorld>()
+        ));
+        assert!(within_bound(
+            target_world_bytes(GRADED, GRADED_POOL_PER_SPHERE, GRADED_CELLS),
+            size_of::<GradedPatchWorld>()
+        ));
+        assert!(formula_bounds::<PATCH_CAPACITY, 8, PATCH_CELLS>());
         assert!(formula_bounds::<GRADED, GRADED_POOL_PER_SPHERE, GRADED_CELLS>());
         assert!(formula_bounds::<1000, 8, 3000>());
         assert!(formula_bounds::<7, 8, 3>());
