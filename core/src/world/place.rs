@@ -2,7 +2,8 @@
 //! move is measured, and the longest is added to the list's displacement bound as a
 //! drift's is (DESIGN §2.3), so the list is rebuilt only when a pair may have closed its
 //! skin. A settling graded bed holds its fine layer on its lattice sites after every
-//! step (`bed::settle`); with [`World::grains_mut`] that was a rebuild per step.
+//! step (`bed::settle`); through [`World::grains_mut`] each of those steps would rebuild
+//! the grid and the list.
 
 use crate::grains::Grains;
 use crate::math::{Real, Vec2, norm};
@@ -35,11 +36,6 @@ impl<R: Real, const N: usize> SpherePlacer<'_, R, N> {
         *v = vel;
         *w = omega;
         true
-    }
-
-    /// The spheres as they are now (read only).
-    pub fn grains(&self) -> &Grains<R, N> {
-        self.grains
     }
 }
 
