@@ -9,10 +9,14 @@
 mod forces;
 mod kick;
 mod place;
+pub mod sliced;
 pub mod staged;
 
 pub use forces::Found;
 pub use place::SpherePlacer;
+pub use sliced::{
+    Contribution, FixedSlice, MAX_SLICES, RoverRecord, Slice, SliceBuffer, Sliced, close_last_owner,
+};
 pub use staged::{
     Chunk, ChunkBuffer, FixedChunk, InOrder, MAX_CHUNKS, Parallel, Serial, Staged, StagedContact,
     Stepper,
@@ -401,6 +405,11 @@ pub struct World<R: Real, const N: usize, const K: usize, const C: usize, const 
     pub(crate) mass_props: [MassProperties<R>; M],
     /// False when the spheres changed since the mass table was filled.
     pub(crate) mass_props_current: bool,
+    /// Spheres `0..M` that an owner of an earlier slice of the sliced force evaluation
+    /// lists as a neighbour ([`sliced`]), for the slice count and sphere count in
+    /// `slice_key` and the current neighbour list (a rebuild zeroes the key).
+    pub(crate) slice_marks: [bool; M],
+    pub(crate) slice_key: [u32; 2],
     /// The rover slab (absent unless placed).
     pub rover: RoverBody<R>,
 }
@@ -437,6 +446,8 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
             elastic_energy: R::ZERO,
             mass_props: [MassProperties::ZERO; M],
             mass_props_current: false,
+            slice_marks: [false; M],
+            slice_key: [0; 2],
             rover: RoverBody::ABSENT,
         }
     }
@@ -883,6 +894,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
 
     /// Sort the spheres into the grid and list every pair within reach + skin.
     fn rebuild_neighbours(&mut self) -> Result<(), StepError> {
+        self.slice_key = [0; 2];
         let g = &self.grains;
         let n = g.len();
         self.grid.rebuild(&g.pos, &g.active, n)?;

@@ -1,15 +1,17 @@
-//! One hop on several cores: the staged force evaluation of `hop_core::world::staged` run
-//! by a rayon pool, with growable chunk buffers. The state after every step is the serial
-//! one, bit for bit, for any number of threads (tests/tests/verify/staged_forces.rs and
-//! `host_tools/tests/tool/simulate_cli.rs`).
+//! One hop on several cores: the sliced force evaluation of `hop_core::world::sliced` run
+//! by a rayon pool, one slice per thread, with growable buffers. The state after every
+//! step is the serial one, bit for bit, for any number of threads
+//! (tests/tests/verify/sliced_forces.rs and `host_tools/tests/tool/simulate_cli.rs`). The
+//! staged evaluation of `hop_core::world::staged` keeps its growable chunk buffer here too
+//! ([`VecChunk`]).
 
-use hop_core::world::{Chunk, ChunkBuffer, Parallel, StagedContact, Stepper};
+use hop_core::contact::ContactHistory;
+use hop_core::world::{
+    ChunkBuffer, Contribution, Parallel, RoverRecord, Slice, SliceBuffer, StagedContact, Stepper,
+    close_last_owner,
+};
 use hop_core::{Real, StepError, World};
 use rayon::prelude::*;
-
-/// Chunks per thread: enough for rayon to even out the chunks' unequal costs (the rover's
-/// neighbourhood, the bed's surface), few enough that the crossing contacts stay rare.
-pub const CHUNKS_PER_THREAD: usize = 4;
 
 /// A chunk buffer in a `Vec` (never full).
 #[derive(Debug, Default)]
@@ -42,6 +44,79 @@ impl<R: Real> ChunkBuffer<R> for VecChunk<R> {
     }
 }
 
+/// A slice buffer in `Vec`s (never full).
+#[derive(Debug, Default)]
+pub struct VecSlice<R: Real> {
+    starts: Vec<u32>,
+    codes: Vec<u32>,
+    histories: Vec<ContactHistory<R>>,
+    crossings: Vec<Contribution<R>>,
+    kept: Vec<Contribution<R>>,
+    elastic: Vec<R>,
+    rovers: Vec<RoverRecord<R>>,
+}
+
+impl<R: Real> SliceBuffer<R> for VecSlice<R> {
+    fn clear(&mut self) {
+        self.starts.clear();
+        self.codes.clear();
+        self.histories.clear();
+        self.crossings.clear();
+        self.kept.clear();
+        self.elastic.clear();
+        self.rovers.clear();
+    }
+    fn push_start(&mut self, at: u32) -> bool {
+        self.starts.push(at);
+        true
+    }
+    fn push_entry(&mut self, code: u32, history: ContactHistory<R>) -> bool {
+        self.codes.push(code);
+        self.histories.push(history);
+        true
+    }
+    fn push_crossing(&mut self, c: Contribution<R>) -> bool {
+        self.crossings.push(c);
+        true
+    }
+    fn push_kept(&mut self, c: Contribution<R>) -> bool {
+        self.kept.push(c);
+        true
+    }
+    fn push_elastic(&mut self, e: R) -> bool {
+        self.elastic.push(e);
+        true
+    }
+    fn push_rover(&mut self, r: RoverRecord<R>) -> bool {
+        self.rovers.push(r);
+        true
+    }
+    fn close_owner(&mut self) {
+        close_last_owner(&mut self.rovers);
+    }
+    fn starts(&self) -> &[u32] {
+        &self.starts
+    }
+    fn codes(&self) -> &[u32] {
+        &self.codes
+    }
+    fn histories(&self) -> &[ContactHistory<R>] {
+        &self.histories
+    }
+    fn crossings(&self) -> &[Contribution<R>] {
+        &self.crossings
+    }
+    fn kept(&self) -> &[Contribution<R>] {
+        &self.kept
+    }
+    fn elastic(&self) -> &[R] {
+        &self.elastic
+    }
+    fn rovers(&self) -> &[RoverRecord<R>] {
+        &self.rovers
+    }
+}
+
 /// Runs the jobs of a stage on the current rayon pool.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Rayon;
@@ -55,11 +130,11 @@ impl Parallel for Rayon {
     }
 }
 
-/// Steps a world with its force evaluation spread over a pool of `threads` threads (one
-/// thread: the serial pass).
+/// Steps a world with its force evaluation spread over a pool of `threads` threads, one
+/// slice each (one thread: the serial pass).
 pub struct Threaded<R: Real> {
     pool: Option<rayon::ThreadPool>,
-    chunks: Vec<Chunk<VecChunk<R>>>,
+    slices: Vec<Slice<R, VecSlice<R>>>,
 }
 
 impl<R: Real> Threaded<R> {
@@ -72,17 +147,17 @@ impl<R: Real> Threaded<R> {
         if threads == 1 {
             return Ok(Threaded {
                 pool: None,
-                chunks: Vec::new(),
+                slices: Vec::new(),
             });
         }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|k| format!("hop-forces-{k}"))
             .build()?;
-        let n = (threads * CHUNKS_PER_THREAD).min(hop_core::world::MAX_CHUNKS);
+        let n = threads.min(hop_core::world::MAX_SLICES);
         Ok(Threaded {
             pool: Some(pool),
-            chunks: (0..n).map(|_| Chunk::new(VecChunk::default())).collect(),
+            slices: (0..n).map(|_| Slice::new(VecSlice::default())).collect(),
         })
     }
 }
@@ -95,8 +170,8 @@ impl<R: Real> Stepper<R> for Threaded<R> {
         match &self.pool {
             None => world.step(),
             Some(pool) => {
-                let chunks = &mut self.chunks;
-                pool.install(|| world.step_staged(&Rayon, chunks))
+                let slices = &mut self.slices;
+                pool.install(|| world.step_sliced(&Rayon, slices))
             }
         }
     }

@@ -170,6 +170,18 @@ pub struct ContactStore<R: Real, const N: usize, const K: usize> {
     pool_peak: u32,
 }
 
+/// The entries of consecutive owners written outside a sweep ([`ContactStore::rewrite`]).
+pub(crate) struct HeldRun<'a, R: Real> {
+    /// The owners.
+    pub owners: core::ops::Range<usize>,
+    /// Each owner's first entry, counted from the run's first.
+    pub starts: &'a [u32],
+    /// Partner codes ([`Partner::code`]) of the entries, in order.
+    pub codes: &'a [u32],
+    /// Their histories.
+    pub histories: &'a [ContactHistory<R>],
+}
+
 /// State of a sweep (all zero: none).
 #[derive(Debug, Clone, Copy, Default, bytemuck::Zeroable)]
 struct SweepState {
@@ -384,6 +396,7 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
     }
 
     /// [`Sweep::visit`] on the open sweep.
+    #[cfg_attr(not(target_arch = "arm"), inline(never))]
     fn visit(&mut self, owner: usize) -> Result<(), SweepError> {
         let next = self.sweep.next_owner as usize;
         if owner < next {
@@ -460,7 +473,8 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
 
     /// [`Visit::find_or_insert_entry`] for the visited `owner`: its place among the
     /// owner's contacts this step and its pool entry.
-    #[inline]
+    #[cfg_attr(target_arch = "arm", inline)]
+    #[cfg_attr(not(target_arch = "arm"), inline(never))]
     fn enter(&mut self, owner: usize, partner: Partner) -> Result<(usize, usize), CapacityError> {
         let code = pack(partner.code()).ok_or(Self::beyond())?;
         let sw = self.sweep;
@@ -644,6 +658,101 @@ impl<R: Real, const N: usize, const K: usize> ContactStore<R, N, K> {
                 *c = p;
             }
         }
+    }
+
+    /// Owners with runs in the pool as the last evaluation left it.
+    pub(crate) fn held_owners(&self) -> usize {
+        self.owners as usize
+    }
+
+    /// Entries in use as the last evaluation left them.
+    pub(crate) fn held_end(&self) -> u32 {
+        self.end
+    }
+
+    /// The entries after `owner`'s run in the pool as the last evaluation left it (those
+    /// of the later owners): what a sweep that has just visited `owner` still has to read.
+    pub(crate) fn held_after(&self, owner: usize) -> u32 {
+        self.end.saturating_sub(self.range(owner).end as u32)
+    }
+
+    /// The history of `owner`'s contact with the partner of code `code` in the pool as the
+    /// last evaluation left it (`None` if they did not touch). Reads only, so that several
+    /// threads may look up at once outside a sweep (`world/sliced.rs`); the history a sweep
+    /// would carry over for that contact.
+    #[inline]
+    pub(crate) fn held_history(&self, owner: usize, code: u32) -> Option<ContactHistory<R>> {
+        let stored = pack(code)?;
+        let r = self.range(owner);
+        let k = self
+            .codes()
+            .get(r.clone())?
+            .iter()
+            .position(|c| *c == stored)?;
+        self.histories().get(r.start + k).copied()
+    }
+
+    /// Replace the pool with `runs` (owners `0..owners` in increasing order, each run's
+    /// entries after the last one's), as a sweep that entered the same contacts in the
+    /// same order leaves it, and raise the peaks to `peaks` (the most entries of one
+    /// sphere, of the pool): the sliced force evaluation, whose contacts were looked up
+    /// with [`Self::held_history`] before. An entry beyond the pool is
+    /// [`Capacity::Contacts`], a code that cannot be stored [`Capacity::Particles`]; either
+    /// leaves the pool empty.
+    pub(crate) fn rewrite<'a>(
+        &mut self,
+        owners: usize,
+        runs: impl Iterator<Item = HeldRun<'a, R>>,
+        peaks: (u32, u32),
+    ) -> Result<(), CapacityError>
+    where
+        R: 'a,
+    {
+        self.settle();
+        let result = self.write_runs(runs);
+        match result {
+            Ok(end) => {
+                self.owners = owners.min(N) as u32;
+                self.end = end;
+                self.peak = self.peak.max(peaks.0);
+                self.pool_peak = self.pool_peak.max(peaks.1);
+                Ok(())
+            }
+            Err(e) => {
+                self.owners = 0;
+                self.end = 0;
+                Err(e)
+            }
+        }
+    }
+
+    fn write_runs<'a>(
+        &mut self,
+        runs: impl Iterator<Item = HeldRun<'a, R>>,
+    ) -> Result<u32, CapacityError>
+    where
+        R: 'a,
+    {
+        let codes = self.partners.as_flattened_mut();
+        let hist = self.history.as_flattened_mut();
+        let mut w = 0usize;
+        for run in runs {
+            for (i, at) in run.owners.zip(run.starts) {
+                let Some(st) = self.start.get_mut(i) else {
+                    return Err(Self::beyond());
+                };
+                *st = (w + *at as usize) as u32;
+            }
+            for (code, h) in run.codes.iter().zip(run.histories) {
+                let (Some(c), Some(slot)) = (codes.get_mut(w), hist.get_mut(w)) else {
+                    return Err(Self::pool_full());
+                };
+                *c = pack(*code).ok_or(Self::beyond())?;
+                *slot = *h;
+                w += 1;
+            }
+        }
+        Ok(w as u32)
     }
 
     /// Number of live contacts.

@@ -286,7 +286,7 @@ impl<R: Real, const N: usize, const C: usize, const M: usize> Scene<'_, R, N, C,
     /// the law of the pair's species or of the wall or rover, the pair's effective mass,
     /// its rolling inertia when the law damps rolling (else 0) and the bodies' velocities.
     #[allow(clippy::indexing_slicing, reason = "i and j are below N (`listed`)")]
-    #[inline]
+    #[inline(always)]
     pub fn prepare(&self, i: usize, f: &Found<R>) -> Result<Prepared<'_, R>, StepError> {
         let i = listed::<N>(i)?;
         let species_i = self.species[i];

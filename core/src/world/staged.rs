@@ -400,7 +400,7 @@ fn enter_all<
 }
 
 /// Owners `0..n` split into `t` contiguous chunks: chunk `c`'s range.
-fn owner_range(c: usize, t: usize, n: usize) -> Range<usize> {
+pub(super) fn owner_range(c: usize, t: usize, n: usize) -> Range<usize> {
     let t = t.max(1);
     (c * n / t)..((c + 1) * n / t)
 }
