@@ -406,10 +406,10 @@ pub struct World<R: Real, const N: usize, const K: usize, const C: usize, const 
     /// False when the spheres changed since the mass table was filled.
     pub(crate) mass_props_current: bool,
     /// Spheres `0..M` that an owner of an earlier slice of the sliced force evaluation
-    /// lists as a neighbour ([`sliced`]), for the slice count and sphere count in
-    /// `slice_key` and the current neighbour list (a rebuild zeroes the key).
+    /// lists as a neighbour ([`sliced`]), for the current neighbour list and `slice_key`
+    /// slices (0: none). Every change of the spheres rebuilds the list, which zeroes it.
     pub(crate) slice_marks: [bool; M],
-    pub(crate) slice_key: [u32; 2],
+    pub(crate) slice_key: u8,
     /// The rover slab (absent unless placed).
     pub rover: RoverBody<R>,
 }
@@ -447,7 +447,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
             mass_props: [MassProperties::ZERO; M],
             mass_props_current: false,
             slice_marks: [false; M],
-            slice_key: [0; 2],
+            slice_key: 0,
             rover: RoverBody::ABSENT,
         }
     }
@@ -894,7 +894,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
 
     /// Sort the spheres into the grid and list every pair within reach + skin.
     fn rebuild_neighbours(&mut self) -> Result<(), StepError> {
-        self.slice_key = [0; 2];
+        self.slice_key = 0;
         let g = &self.grains;
         let n = g.len();
         self.grid.rebuild(&g.pos, &g.active, n)?;

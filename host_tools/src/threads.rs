@@ -1,14 +1,14 @@
 //! One hop on several cores: the sliced force evaluation of `hop_core::world::sliced` run
-//! by a rayon pool, one slice per thread, with growable buffers. The state after every
-//! step is the serial one, bit for bit, for any number of threads
-//! (tests/tests/verify/sliced_forces.rs and `host_tools/tests/tool/simulate_cli.rs`). The
-//! staged evaluation of `hop_core::world::staged` keeps its growable chunk buffer here too
-//! ([`VecChunk`]).
+//! by a rayon pool, one slice per thread, with growable buffers; for a world without a
+//! mass table (the firmware's world types), which the sliced pass needs, the staged one of
+//! `hop_core::world::staged`, four chunks per thread. The state after every step is the
+//! serial one, bit for bit, for any number of threads (tests/tests/verify/sliced_forces.rs,
+//! staged_forces.rs and `host_tools/tests/tool/simulate_cli.rs`).
 
 use hop_core::contact::ContactHistory;
 use hop_core::world::{
-    ChunkBuffer, Contribution, Parallel, RoverRecord, Slice, SliceBuffer, StagedContact, Stepper,
-    close_last_owner,
+    Chunk, ChunkBuffer, Contribution, Parallel, RoverRecord, Slice, SliceBuffer, StagedContact,
+    Stepper, close_last_owner,
 };
 use hop_core::{Real, StepError, World};
 use rayon::prelude::*;
@@ -130,11 +130,18 @@ impl Parallel for Rayon {
     }
 }
 
-/// Steps a world with its force evaluation spread over a pool of `threads` threads, one
-/// slice each (one thread: the serial pass).
+/// Chunks per thread of the staged pass: enough for rayon to even out the chunks' unequal
+/// costs (the rover's neighbourhood, the bed's surface), few enough that the crossing
+/// contacts stay rare.
+pub const CHUNKS_PER_THREAD: usize = 4;
+
+/// Steps a world with its force evaluation spread over a pool of `threads` threads: one
+/// slice each, or [`CHUNKS_PER_THREAD`] staged chunks each for a world without a mass
+/// table (one thread: the serial pass).
 pub struct Threaded<R: Real> {
     pool: Option<rayon::ThreadPool>,
     slices: Vec<Slice<R, VecSlice<R>>>,
+    chunks: Vec<Chunk<VecChunk<R>>>,
 }
 
 impl<R: Real> Threaded<R> {
@@ -148,16 +155,23 @@ impl<R: Real> Threaded<R> {
             return Ok(Threaded {
                 pool: None,
                 slices: Vec::new(),
+                chunks: Vec::new(),
             });
         }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(|k| format!("hop-forces-{k}"))
             .build()?;
-        let n = threads.min(hop_core::world::MAX_SLICES);
+        let slices = threads.min(hop_core::world::MAX_SLICES);
+        let chunks = (threads * CHUNKS_PER_THREAD).min(hop_core::world::MAX_CHUNKS);
         Ok(Threaded {
             pool: Some(pool),
-            slices: (0..n).map(|_| Slice::new(VecSlice::default())).collect(),
+            slices: (0..slices)
+                .map(|_| Slice::new(VecSlice::default()))
+                .collect(),
+            chunks: (0..chunks)
+                .map(|_| Chunk::new(VecChunk::default()))
+                .collect(),
         })
     }
 }
@@ -169,9 +183,13 @@ impl<R: Real> Stepper<R> for Threaded<R> {
     ) -> Result<hop_core::world::StepReport, StepError> {
         match &self.pool {
             None => world.step(),
-            Some(pool) => {
+            Some(pool) if world.grains().len() <= M => {
                 let slices = &mut self.slices;
                 pool.install(|| world.step_sliced(&Rayon, slices))
+            }
+            Some(pool) => {
+                let chunks = &mut self.chunks;
+                pool.install(|| world.step_staged(&Rayon, chunks))
             }
         }
     }

@@ -484,10 +484,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
     }
 
     /// Mark the spheres that an owner of an earlier one of `t` slices lists as a
-    /// neighbour, unless the marks are those of this list, `t` and sphere count.
+    /// neighbour, unless the marks are those of this list and `t`.
     fn mark_boundaries(&mut self, t: usize) {
         let n = self.grains.len();
-        let key = [t as u32, n as u32];
+        // t ≤ MAX_SLICES; the spheres cannot change without a rebuild of the list.
+        let key = t.min(MAX_SLICES) as u8;
         if self.slice_key == key {
             return;
         }
