@@ -151,60 +151,153 @@ impl<R: Real, const N: usize> NeighbourList<R, N> {
     ) -> Result<(), CapacityError> {
         self.valid = false;
         let n = n.min(N).min(pos.len()).min(radius.len()).min(active.len());
+        let scan = RowScan::new(grid, pos, radius, active, r_max, skin);
         let pool = self.partners.as_flattened_mut();
-        // A sphere within `ring` of a cell edge may have partners two cells away across it
-        // (the cutoff reaches 2 r_max + s, a cell is ≥ 2 r_max wide); 10⁻⁴ of a cell more,
-        // for the rounding of the cell bounds and radii accepted a hair above r_max.
-        let side = R::ONE / grid.inv_cell;
-        let ring = R::TWO * r_max + skin - side + side * R::from_f64(1.0e-4);
         let mut len = 0usize;
-        for (i, ((pi, ri), ai)) in pos.iter().zip(radius).zip(active).take(n).enumerate() {
+        for i in 0..n {
             if let Some(s) = self.start.get_mut(i) {
                 *s = len as u32;
             }
-            if !*ai {
-                continue;
-            }
-            let (cx, cy) = grid.cell_of(i);
-            let (left, bottom) = (R::from_u32(cx as u32) * side, R::from_u32(cy as u32) * side);
-            let reach = |low: R, high: R| -> (i64, i64) {
-                (
-                    if low < ring { -2 } else { -1 },
-                    if high < ring { 2 } else { 1 },
-                )
-            };
-            let (x0, x1) = reach(pi.x - left, left + side - pi.x);
-            let (y0, y1) = reach(pi.y - bottom, bottom + side - pi.y);
-            for dy in y0..=y1 {
-                for dx in x0..=x1 {
-                    for &j in grid.cell(cx + dx, cy + dy) {
-                        let ju = j as usize;
-                        if ju <= i {
-                            continue;
-                        }
-                        let (Some(pj), Some(rj)) = (pos.get(ju), radius.get(ju)) else {
-                            continue;
-                        };
-                        let d = *pi - *pj;
-                        let cut = *ri + *rj + skin;
-                        if d.dot(&d) < cut * cut {
-                            let slot = pool.get_mut(len).ok_or(CapacityError {
-                                what: Capacity::Neighbours,
-                                limit: Self::CAPACITY as u32,
-                            })?;
-                            *slot = j;
-                            len += 1;
-                        }
-                    }
+            let room = scan.row(i, |j| match pool.get_mut(len) {
+                Some(slot) => {
+                    *slot = j;
+                    len += 1;
+                    true
                 }
+                None => false,
+            });
+            if !room {
+                return Err(Self::full());
             }
         }
+        self.finish_build(len, n);
+        Ok(())
+    }
+
+    /// Build the list from rows listed elsewhere ([`RowScan::row`] of every sphere
+    /// `0..n`, in parts of consecutive spheres, in order): each part's spheres, each
+    /// sphere's first entry counted from the part's first, and the part's entries. The
+    /// same list as [`Self::build`] from the same rows.
+    ///
+    /// # Errors
+    /// [`Capacity::Neighbours`] when the pool is full (the list is then invalid).
+    pub fn assemble<'a>(
+        &mut self,
+        n: usize,
+        parts: impl Iterator<Item = (core::ops::Range<usize>, &'a [u32], &'a [Index])>,
+    ) -> Result<(), CapacityError> {
+        self.valid = false;
+        let pool = self.partners.as_flattened_mut();
+        let mut len = 0usize;
+        for (spheres, starts, entries) in parts {
+            for (i, at) in spheres.zip(starts) {
+                if let Some(s) = self.start.get_mut(i) {
+                    *s = (len + *at as usize) as u32;
+                }
+            }
+            let dest = pool.get_mut(len..len + entries.len()).ok_or(Self::full())?;
+            dest.copy_from_slice(entries);
+            len += entries.len();
+        }
+        self.finish_build(len, n.min(N));
+        Ok(())
+    }
+
+    fn full() -> CapacityError {
+        CapacityError {
+            what: Capacity::Neighbours,
+            limit: Self::CAPACITY as u32,
+        }
+    }
+
+    fn finish_build(&mut self, len: usize, n: usize) {
         self.len = len as u32;
         self.rows = n as u32;
         self.drift = R::ZERO;
         self.valid = true;
         self.builds += 1;
-        Ok(())
+    }
+}
+
+/// The scan that lists one sphere's partners j > i within r_i + r_j + skin, in the grid's
+/// scan order, from a grid freshly sorted at these positions (the module doc).
+pub struct RowScan<'a, R: Real, const N: usize, const C: usize> {
+    grid: &'a Grid<R, N, C>,
+    pos: &'a [Vec2<R>],
+    radius: &'a [R],
+    active: &'a [bool],
+    skin: R,
+    side: R,
+    ring: R,
+}
+
+impl<'a, R: Real, const N: usize, const C: usize> RowScan<'a, R, N, C> {
+    /// The scan over spheres `pos`, `radius`, `active` (none above `r_max`) with `skin`.
+    pub fn new(
+        grid: &'a Grid<R, N, C>,
+        pos: &'a [Vec2<R>],
+        radius: &'a [R],
+        active: &'a [bool],
+        r_max: R,
+        skin: R,
+    ) -> Self {
+        // A sphere within `ring` of a cell edge may have partners two cells away across it
+        // (the cutoff reaches 2 r_max + s, a cell is ≥ 2 r_max wide); 10⁻⁴ of a cell more,
+        // for the rounding of the cell bounds and radii accepted a hair above r_max.
+        let side = R::ONE / grid.inv_cell;
+        let ring = R::TWO * r_max + skin - side + side * R::from_f64(1.0e-4);
+        RowScan {
+            grid,
+            pos,
+            radius,
+            active,
+            skin,
+            side,
+            ring,
+        }
+    }
+
+    /// Give the partners of sphere `i` (none if it is not active) to `push`, in order;
+    /// false as soon as `push` refuses one.
+    #[inline]
+    pub fn row(&self, i: usize, mut push: impl FnMut(Index) -> bool) -> bool {
+        let (Some(pi), Some(ri), Some(true)) = (
+            self.pos.get(i),
+            self.radius.get(i),
+            self.active.get(i).copied(),
+        ) else {
+            return true;
+        };
+        let (grid, side, ring) = (self.grid, self.side, self.ring);
+        let (cx, cy) = grid.cell_of(i);
+        let (left, bottom) = (R::from_u32(cx as u32) * side, R::from_u32(cy as u32) * side);
+        let reach = |low: R, high: R| -> (i64, i64) {
+            (
+                if low < ring { -2 } else { -1 },
+                if high < ring { 2 } else { 1 },
+            )
+        };
+        let (x0, x1) = reach(pi.x - left, left + side - pi.x);
+        let (y0, y1) = reach(pi.y - bottom, bottom + side - pi.y);
+        for dy in y0..=y1 {
+            for dx in x0..=x1 {
+                for &j in grid.cell(cx + dx, cy + dy) {
+                    let ju = j as usize;
+                    if ju <= i {
+                        continue;
+                    }
+                    let (Some(pj), Some(rj)) = (self.pos.get(ju), self.radius.get(ju)) else {
+                        continue;
+                    };
+                    let d = *pi - *pj;
+                    let cut = *ri + *rj + self.skin;
+                    if d.dot(&d) < cut * cut && !push(j) {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
     }
 }
 

@@ -836,16 +836,22 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
     /// Non-finite state, runaway speed, excessive overlap or a full contact store. The
     /// world is left in the failed state (for inspection); reconfigure to reuse it.
     pub fn step(&mut self) -> Result<StepReport, StepError> {
-        self.step_by(&InOrder, 1, Self::evaluate_forces)
+        self.step_by(&InOrder, 1, |w, rebuild| {
+            if rebuild {
+                w.rebuild_neighbours()?;
+            }
+            w.evaluate_forces()
+        })
     }
 
-    /// One step with the force evaluation `forces` (the serial pass or the staged one),
-    /// the kicks done in `chunks` runs of spheres by `exec`.
+    /// One step with the force evaluation `forces` (the serial pass, the sliced or the
+    /// staged one; told whether to rebuild the grid and the neighbour list first), the
+    /// kicks done in `chunks` runs of spheres by `exec`.
     fn step_by<P: Parallel>(
         &mut self,
         exec: &P,
         chunks: usize,
-        forces: impl FnOnce(&mut Self) -> Result<(), StepError>,
+        forces: impl FnOnce(&mut Self, bool) -> Result<(), StepError>,
     ) -> Result<StepReport, StepError> {
         if !self.configured {
             return Err(StepError::NotConfigured);
@@ -867,13 +873,11 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
         &mut self,
         exec: &P,
         chunks: usize,
-        forces: impl FnOnce(&mut Self) -> Result<(), StepError>,
+        forces: impl FnOnce(&mut Self, bool) -> Result<(), StepError>,
     ) -> Result<StepReport, StepError> {
         let (ejected, moved) = self.kick_drift::<P, STORED>(exec, chunks);
-        if ejected > 0 || !self.neighbours.advance(moved, self.p.skin) {
-            self.rebuild_neighbours()?;
-        }
-        forces(self)?;
+        let rebuild = ejected > 0 || !self.neighbours.advance(moved, self.p.skin);
+        forces(self, rebuild)?;
         self.kick_and_check::<P, STORED>(exec, chunks)?;
         self.step += 1;
         Ok(StepReport {
@@ -893,7 +897,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
     }
 
     /// Sort the spheres into the grid and list every pair within reach + skin.
-    fn rebuild_neighbours(&mut self) -> Result<(), StepError> {
+    pub(crate) fn rebuild_neighbours(&mut self) -> Result<(), StepError> {
         self.slice_key = 0;
         let g = &self.grains;
         let n = g.len();

@@ -6,6 +6,7 @@
 //! staged_forces.rs and `host_tools/tests/tool/simulate_cli.rs`).
 
 use hop_core::contact::ContactHistory;
+use hop_core::grid::Index;
 use hop_core::world::{
     Chunk, ChunkBuffer, Contribution, Parallel, RoverRecord, Slice, SliceBuffer, StagedContact,
     Stepper, close_last_owner,
@@ -54,6 +55,8 @@ pub struct VecSlice<R: Real> {
     kept: Vec<Contribution<R>>,
     elastic: Vec<R>,
     rovers: Vec<RoverRecord<R>>,
+    rows: Vec<u32>,
+    listed: Vec<Index>,
 }
 
 impl<R: Real> SliceBuffer<R> for VecSlice<R> {
@@ -93,6 +96,24 @@ impl<R: Real> SliceBuffer<R> for VecSlice<R> {
     }
     fn close_owner(&mut self) {
         close_last_owner(&mut self.rovers);
+    }
+    fn clear_rows(&mut self) {
+        self.rows.clear();
+        self.listed.clear();
+    }
+    fn push_row(&mut self, at: u32) -> bool {
+        self.rows.push(at);
+        true
+    }
+    fn push_listed(&mut self, j: Index) -> bool {
+        self.listed.push(j);
+        true
+    }
+    fn rows(&self) -> &[u32] {
+        &self.rows
+    }
+    fn listed(&self) -> &[Index] {
+        &self.listed
     }
     fn starts(&self) -> &[u32] {
         &self.starts

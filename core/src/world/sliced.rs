@@ -27,7 +27,9 @@ use core::ops::Range;
 use crate::contact::store::HeldRun;
 use crate::contact::{ContactHistory, ContactOutput, Partner, resolve};
 use crate::error::{Capacity, CapacityError, StepError};
+use crate::grid::Index;
 use crate::math::{Real, Vec2};
+use crate::neighbours::RowScan;
 
 use super::forces::{ForceSums, OwnerContacts, Scene};
 use super::staged::{MAX_CHUNKS, Parallel, Stepper, owner_range};
@@ -74,6 +76,16 @@ pub trait SliceBuffer<R: Real>: Send + Sync {
     fn push_rover(&mut self, r: RoverRecord<R>) -> bool;
     /// Mark the last rover record as its owner's last clump contact.
     fn close_owner(&mut self);
+    /// Forget the neighbour rows (at a rebuild of the list).
+    fn clear_rows(&mut self);
+    /// Append a sphere's first neighbour-list entry (counted from the slice's first).
+    fn push_row(&mut self, at: u32) -> bool;
+    /// Append a listed partner.
+    fn push_listed(&mut self, j: Index) -> bool;
+    /// The spheres' first neighbour-list entries.
+    fn rows(&self) -> &[u32];
+    /// The listed partners, in order.
+    fn listed(&self) -> &[Index];
     /// The owners' first entries.
     fn starts(&self) -> &[u32];
     /// The entries' partner codes.
@@ -100,6 +112,8 @@ pub struct FixedSlice<R: Real, const M: usize> {
     kept: heapless::Vec<Contribution<R>, M>,
     elastic: heapless::Vec<R, M>,
     rovers: heapless::Vec<RoverRecord<R>, M>,
+    rows: heapless::Vec<u32, M>,
+    listed: heapless::Vec<Index, M>,
 }
 
 impl<R: Real, const M: usize> FixedSlice<R, M> {
@@ -113,6 +127,8 @@ impl<R: Real, const M: usize> FixedSlice<R, M> {
             kept: heapless::Vec::new(),
             elastic: heapless::Vec::new(),
             rovers: heapless::Vec::new(),
+            rows: heapless::Vec::new(),
+            listed: heapless::Vec::new(),
         }
     }
 }
@@ -153,6 +169,22 @@ impl<R: Real, const M: usize> SliceBuffer<R> for FixedSlice<R, M> {
     }
     fn close_owner(&mut self) {
         close_last_owner(&mut self.rovers);
+    }
+    fn clear_rows(&mut self) {
+        self.rows.clear();
+        self.listed.clear();
+    }
+    fn push_row(&mut self, at: u32) -> bool {
+        self.rows.push(at).is_ok()
+    }
+    fn push_listed(&mut self, j: Index) -> bool {
+        self.listed.push(j).is_ok()
+    }
+    fn rows(&self) -> &[u32] {
+        &self.rows
+    }
+    fn listed(&self) -> &[Index] {
+        &self.listed
     }
     fn starts(&self) -> &[u32] {
         &self.starts
@@ -195,6 +227,9 @@ pub struct Slice<R: Real, B> {
     before_held: Option<u32>,
     /// The slice's last active owner that held entries.
     last_held: Option<usize>,
+    /// The spheres whose neighbour rows the buffer holds, and whether it filled.
+    rows: Range<usize>,
+    rows_full: bool,
 }
 
 impl<R: Real, B> Slice<R, B> {
@@ -210,6 +245,8 @@ impl<R: Real, B> Slice<R, B> {
             held: 0,
             before_held: None,
             last_held: None,
+            rows: 0..0,
+            rows_full: false,
         }
     }
 }
@@ -374,6 +411,30 @@ impl<R: Real, B: SliceBuffer<R>> Slice<R, B> {
         Ok(())
     }
 
+    /// List the neighbour rows of `spheres` into the buffer.
+    fn list_rows<const N: usize, const C: usize>(
+        &mut self,
+        scan: &RowScan<'_, R, N, C>,
+        spheres: Range<usize>,
+    ) {
+        self.buf.clear_rows();
+        self.rows = spheres.clone();
+        self.rows_full = false;
+        let mut count = 0u32;
+        for i in spheres {
+            let buf = &mut self.buf;
+            if !buf.push_row(count)
+                || !scan.row(i, |j| {
+                    count += 1;
+                    buf.push_listed(j)
+                })
+            {
+                self.rows_full = true;
+                return;
+            }
+        }
+    }
+
     /// Record what contact `out` with `partner` adds to the sums.
     fn record_sum(&mut self, partner: Partner, out: &ContactOutput<R>) -> Result<(), StepError> {
         let at = self.buf.elastic().len() as u32;
@@ -477,10 +538,55 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
         match slices.get_mut(..used) {
             Some(slices) if used > 1 && n <= M => {
                 let t = slices.len();
-                self.step_by(exec, t, |w| w.evaluate_forces_sliced(exec, slices))
+                self.step_by(exec, t, |w, rebuild| {
+                    if rebuild {
+                        w.rebuild_neighbours_sliced(exec, slices)?;
+                    }
+                    w.evaluate_forces_sliced(exec, slices)
+                })
             }
             _ => self.step(),
         }
+    }
+
+    /// [`Self::rebuild_neighbours`] with each slice listing its spheres' rows: the grid
+    /// sorted on this thread, the rows scanned by `exec`, then copied into the list in
+    /// order (the same list).
+    fn rebuild_neighbours_sliced<P: Parallel, B: SliceBuffer<R>>(
+        &mut self,
+        exec: &P,
+        slices: &mut [Slice<R, B>],
+    ) -> Result<(), StepError> {
+        self.slice_key = 0;
+        let t = slices.len();
+        let n = self.grains.len();
+        let g = &self.grains;
+        self.grid.rebuild(&g.pos, &g.active, n)?;
+        let scan = RowScan::new(
+            &self.grid,
+            &g.pos,
+            &g.radius,
+            &g.active,
+            self.largest_radius(),
+            self.p.skin,
+        );
+        exec.run(slices, |c, slice| {
+            slice.list_rows(&scan, owner_range(c, t, n))
+        });
+        if slices.iter().any(|s| s.rows_full) {
+            self.neighbours.invalidate();
+            return Err(StepError::Capacity(CapacityError {
+                what: Capacity::Neighbours,
+                limit: u32::MAX,
+            }));
+        }
+        self.neighbours.assemble(
+            n,
+            slices
+                .iter()
+                .map(|s| (s.rows.clone(), s.buf.rows(), s.buf.listed())),
+        )?;
+        Ok(())
     }
 
     /// Mark the spheres that an owner of an earlier one of `t` slices lists as a

@@ -422,7 +422,12 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
         match chunks.get_mut(..used) {
             Some(chunks) if !chunks.is_empty() => {
                 let t = chunks.len();
-                self.step_by(exec, t, |w| w.evaluate_forces_staged(exec, chunks))
+                self.step_by(exec, t, |w, rebuild| {
+                    if rebuild {
+                        w.rebuild_neighbours()?;
+                    }
+                    w.evaluate_forces_staged(exec, chunks)
+                })
             }
             _ => self.step(),
         }
