@@ -64,7 +64,8 @@ pub struct ContactOutput<R: Real> {
 /// (1/m* = 1/m_i + 1/m_j; a wall has m = ∞) and rolling inertia `rolling_inertia`
 /// ([`super::rolling::pair_rolling_inertia`]; read only if the law has rolling damping)
 /// for a step of length `dt`, updating its history.
-#[inline]
+#[cfg_attr(target_arch = "arm", inline)]
+#[cfg_attr(not(target_arch = "arm"), inline(always))]
 pub fn resolve<R: Real>(
     g: &ContactGeometry<R>,
     m_star: R,

@@ -341,7 +341,7 @@ impl<R: Real, B: SliceBuffer<R>> Slice<R, B> {
                 let code = f.partner.code();
                 let mut h = input.held.history(i, code).unwrap_or(ContactHistory::NEW);
                 let p = scene.prepare(i, f)?;
-                let out = resolve(
+                let out = resolve_out_of_line(
                     &f.geom,
                     p.m_star,
                     p.rolling_inertia,
@@ -488,6 +488,21 @@ impl<R: Real, B: SliceBuffer<R>> Slice<R, B> {
             }
         }
     }
+}
+
+/// The contact law, called: inlined into a slice's run (as the serial pass inlines it on
+/// the host) it makes a two-thread hop a third slower (docs/NOTES.md, "Inlining").
+#[inline(never)]
+fn resolve_out_of_line<R: Real>(
+    g: &crate::contact::geometry::ContactGeometry<R>,
+    m_star: R,
+    rolling_inertia: R,
+    kin: &crate::contact::Kinematics<R>,
+    law: &crate::contact::PairLaw<R>,
+    hist: &mut ContactHistory<R>,
+    dt: R,
+) -> ContactOutput<R> {
+    resolve(g, m_star, rolling_inertia, kin, law, hist, dt)
 }
 
 /// Add `c` to its sphere if it lies in the slice's spheres (which start at `lo`).
