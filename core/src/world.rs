@@ -1056,6 +1056,21 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
         &mut [R; N],
         &mut ContactStore<R, N, K>,
     ) {
+        let (scene, force, torque, contacts, _) = self.split_for_slices();
+        (scene, force, torque, contacts)
+    }
+
+    /// [`Self::split_for_forces`] and the boundary marks of the sliced pass.
+    #[allow(clippy::type_complexity)]
+    pub(crate) fn split_for_slices(
+        &mut self,
+    ) -> (
+        Scene<'_, R, N, C, M>,
+        &mut [Vec2<R>; N],
+        &mut [R; N],
+        &mut ContactStore<R, N, K>,
+        &[bool; M],
+    ) {
         let g = &mut self.grains;
         let scene = Scene {
             pos: &g.pos,
@@ -1071,7 +1086,13 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
             rover: &self.rover,
             p: &self.p,
         };
-        (scene, &mut g.force, &mut g.torque, &mut self.contacts)
+        (
+            scene,
+            &mut g.force,
+            &mut g.torque,
+            &mut self.contacts,
+            &self.slice_marks,
+        )
     }
 
     /// Close a force evaluation: the rover's wall contacts, its force and torque (with its

@@ -640,24 +640,7 @@ impl<R: Real, const N: usize, const K: usize, const C: usize, const M: usize> Wo
         let t = slices.len();
         self.mark_boundaries(t);
         let n = self.grains.len();
-        let marks = &self.slice_marks;
-        let g = &mut self.grains;
-        let scene = Scene {
-            pos: &g.pos,
-            vel: &g.vel,
-            omega: &g.omega,
-            radius: &g.radius,
-            active: &g.active,
-            species: &g.species,
-            density: g.density,
-            props: &self.mass_props,
-            grid: &self.grid,
-            neighbours: &self.neighbours,
-            rover: &self.rover,
-            p: &self.p,
-        };
-        let (force, torque) = (&mut g.force, &mut g.torque);
-        let contacts = &mut self.contacts;
+        let (scene, force, torque, contacts, marks) = self.split_for_slices();
         {
             let input = SliceInput {
                 scene: &scene,

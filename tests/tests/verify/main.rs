@@ -18,6 +18,7 @@ mod hop_rigid;
 mod hop_sand;
 mod law_batch;
 mod neighbour_list;
+mod parallel;
 mod sliced_forces;
 mod staged_forces;
 mod theory_energy;

@@ -16,92 +16,52 @@
 //!
 //! "The same" is the digest and the contact pool's peaks after every step.
 
-use hop_core::bed::{BedParams, place_lattice};
-use hop_core::hop::{HopParams, place_rover_on_bed, run_hop_with};
+use hop_core::bed::place_lattice;
 use hop_core::onboard::{GRADED_CELLS, GRADED_POOL_PER_SPHERE, GRADED_SPHERES};
-use hop_core::rover::{RoverParams, RoverShape, TorquerParams, rover_slab};
-use hop_core::world::{FixedSlice, InOrder, Parallel, Slice, Sliced, Stepper};
-use hop_core::{Material, Real, Vec2, World};
+use hop_core::rover::{RoverParams, RoverShape};
+use hop_core::world::{FixedSlice, InOrder, Slice, Sliced, Stepper};
+use hop_core::{Real, Vec2, World};
 
-static GRADED_BED: &[u8] = include_bytes!("../../firmware/fixtures/graded_bed.bin");
-
-/// The graded patch in a host world: its mass table holds every sphere.
-type HostGraded = World<f32, { GRADED_SPHERES as usize }, GRADED_POOL_PER_SPHERE, GRADED_CELLS>;
-
-/// Runs each job on a thread of its own (scoped threads, spawned per call).
-struct Threads;
-
-impl Parallel for Threads {
-    fn run<T: Send, F: Fn(usize, &mut T) + Sync>(&self, items: &mut [T], job: F) {
-        let job = &job;
-        std::thread::scope(|s| {
-            for (k, item) in items.iter_mut().enumerate() {
-                s.spawn(move || job(k, item));
-            }
-        });
-    }
-}
+use super::parallel::{
+    Threads, Tiny, clump_on_small_bed, crowded_bed, graded_hop_states, graded_world, small_bed,
+    state,
+};
 
 /// `n` slices of fixed capacity M per record kind.
 fn slices<R: Real, const M: usize>(n: usize) -> Vec<Slice<R, FixedSlice<R, M>>> {
     (0..n).map(|_| Slice::new(FixedSlice::new())).collect()
 }
 
-/// What must match after a step: the world's digest and the contact pool's peaks.
-fn state<Rl: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
-    w: &World<Rl, N, K, C, M>,
-) -> [u64; 3] {
-    [
-        w.digest(),
-        w.contact_pool_peak() as u64,
-        w.one_sphere_contact_peak() as u64,
-    ]
-}
-
-/// States after every step of the first 4 ms of a hop on the graded patch, each step taken
-/// by `stepper`.
-fn graded_hop_states(rover: RoverParams, stepper: &mut impl Stepper<f32>) -> Vec<[u64; 3]> {
-    let mut w: Box<HostGraded> = bytemuck::zeroed_box();
-    *w = HostGraded::new();
-    let cfg = hop_core::bed::load(&mut *w, GRADED_BED).expect("fixture bed");
-    w.set_gravity(1.0e-4).expect("g");
-    let hop = HopParams {
-        max_time: 0.004,
-        ..HopParams::study(rover, 1000.0)
-    };
-    let mean = 0.5 * (cfg.min_radius + cfg.max_radius);
-    let mut states = Vec::new();
-    run_hop_with(
-        &mut *w,
-        &hop,
-        mean,
-        &mut |_, world| states.push(state(world)),
-        stepper,
-    )
-    .expect("hop runs");
-    states
+/// The graded patch's hop in a host world: its mass table holds every sphere.
+fn host_graded_hop(rover: RoverParams, stepper: &mut impl Stepper<f32>) -> Vec<[u64; 3]> {
+    graded_hop_states::<
+        { GRADED_SPHERES as usize },
+        GRADED_POOL_PER_SPHERE,
+        GRADED_CELLS,
+        { GRADED_SPHERES as usize },
+    >(rover, stepper)
 }
 
 #[test]
 fn sliced_steps_on_the_graded_patch_are_the_serial_steps() {
-    let (sand, _, _) = {
-        let mut w: Box<HostGraded> = bytemuck::zeroed_box();
-        *w = HostGraded::new();
-        hop_core::bed::load(&mut *w, GRADED_BED).expect("fixture bed");
-        w.materials()
-    };
+    let (_, sand, _) = graded_world::<
+        { GRADED_SPHERES as usize },
+        GRADED_POOL_PER_SPHERE,
+        GRADED_CELLS,
+        { GRADED_SPHERES as usize },
+    >();
     let smooth = RoverParams::study(sand);
     let clump = smooth.with_shape(RoverShape::Clump { spheres: None });
     for (name, rover, runs) in [
         ("smooth", smooth, &[(2, true), (7, false)][..]),
         ("clump", clump, &[(3, true)][..]),
     ] {
-        let serial = graded_hop_states(rover, &mut hop_core::world::Serial);
+        let serial = host_graded_hop(rover, &mut hop_core::world::Serial);
         assert!(serial.len() > 500, "{name}: {} steps", serial.len());
         for &(n, threads) in runs {
             let mut s = slices::<f32, 4096>(n);
             let sliced = if threads {
-                graded_hop_states(
+                host_graded_hop(
                     rover,
                     &mut Sliced {
                         exec: &Threads,
@@ -109,7 +69,7 @@ fn sliced_steps_on_the_graded_patch_are_the_serial_steps() {
                     },
                 )
             } else {
-                graded_hop_states(
+                host_graded_hop(
                     rover,
                     &mut Sliced {
                         exec: &InOrder,
@@ -122,33 +82,13 @@ fn sliced_steps_on_the_graded_patch_are_the_serial_steps() {
     }
 }
 
-type Tiny<Rl, const K: usize = 4> = World<Rl, 400, K, 4096>;
-
-/// A 300-sphere graded bed falling from its lattice with a clumped rover on it: the state
-/// after each of `steps` steps, each taken by `stepper`.
+/// The small bed falling under full gravity with a clumped rover on it: the state after
+/// each of `steps` steps, each taken by `stepper`, and the list builds.
 fn falling_clump_states<Rl: Real, const K: usize>(
     stepper: &mut impl Stepper<Rl>,
     steps: usize,
 ) -> (Vec<[u64; 3]>, u64) {
-    let mut p = BedParams::new(300, 0.07, 0.5, 0.2, 7).with_coarse_substrate(2.0, 180);
-    p.headroom = 0.01;
-    let mut w: Box<Tiny<Rl, K>> = bytemuck::zeroed_box();
-    place_lattice(&mut *w, &p).expect("lattice");
-    w.set_gravity(Rl::from_f64(9.81)).expect("g");
-    let sand = Material::sand(0.5, 0.2);
-    let rover = RoverParams::study(sand).with_shape(RoverShape::Clump { spheres: None });
-    let body = rover_slab::<Rl>(
-        &rover,
-        &sand,
-        &w.coarse_sand(),
-        &sand,
-        Default::default(),
-        p.mean_radius,
-    )
-    .expect("rover");
-    place_rover_on_bed(&mut *w, body).expect("rover fits");
-    w.start_torquer(&TorquerParams::study(1000.0))
-        .expect("torquer");
+    let mut w = clump_on_small_bed::<Rl, K>(Some(9.81));
     let states = (0..steps)
         .map(|_| {
             stepper.step(&mut *w).expect("step");
@@ -186,18 +126,6 @@ fn sliced_steps_of_a_falling_bed_with_a_clump_are_the_serial_steps() {
     }
 }
 
-/// A settled 200-sphere bed under full gravity (every sphere keeps its contacts) in a
-/// world of K pool entries per sphere.
-fn crowded_bed<const K: usize>() -> Box<World<f64, 512, K, 2048>> {
-    let mut p = BedParams::new(200, 0.02, 0.5, 0.1, 1);
-    p.headroom = 0.01;
-    p.settle_energy_ratio = 1e-2;
-    p.gravity = 9.81;
-    let mut bed: Box<World<f64, 512, K, 2048>> = bytemuck::zeroed_box();
-    hop_core::bed::build_bed(&mut *bed, &p).expect("bed builds");
-    bed
-}
-
 #[test]
 fn sliced_steps_with_a_crowded_pool_are_the_serial_steps() {
     let bed = crowded_bed::<1>();
@@ -228,8 +156,7 @@ fn sliced_steps_with_a_crowded_pool_are_the_serial_steps() {
 fn a_sliced_failure_is_the_serial_failure() {
     // Two spheres planted deep into each other near the end of the index range (in the
     // last slice): both passes report the same penetration.
-    let mut p = BedParams::new(300, 0.07, 0.5, 0.2, 7).with_coarse_substrate(2.0, 180);
-    p.headroom = 0.01;
+    let p = small_bed();
     let run = |stepper: &mut dyn FnMut(&mut Tiny<f64>) -> Result<(), hop_core::StepError>| {
         let mut w: Box<Tiny<f64>> = bytemuck::zeroed_box();
         place_lattice(&mut *w, &p).expect("lattice");
@@ -255,8 +182,7 @@ fn a_pool_too_small_fails_as_in_the_serial_pass() {
     // right and upper neighbours: two contacts to own, and the floor's) in a pool of 400
     // entries: the first step's contacts overflow it, and both passes report the same
     // error.
-    let mut p = BedParams::new(300, 0.07, 0.5, 0.2, 7).with_coarse_substrate(2.0, 180);
-    p.headroom = 0.01;
+    let p = small_bed();
     let cfg = p.world_config().expect("config");
     let r = p.mean_radius;
     let run = |stepper: &mut dyn FnMut(&mut Tiny<f64, 1>) -> Result<(), hop_core::StepError>| {
@@ -290,8 +216,7 @@ fn a_pool_too_small_fails_as_in_the_serial_pass() {
 #[test]
 fn a_world_without_a_mass_table_steps_serially() {
     type Bare = World<f64, 400, 4, 4096, 0>;
-    let mut p = BedParams::new(300, 0.07, 0.5, 0.2, 7).with_coarse_substrate(2.0, 180);
-    p.headroom = 0.01;
+    let p = small_bed();
     let run = |stepper: &mut dyn FnMut(&mut Bare)| {
         let mut w: Box<Bare> = bytemuck::zeroed_box();
         place_lattice(&mut *w, &p).expect("lattice");

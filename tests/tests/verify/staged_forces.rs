@@ -18,30 +18,14 @@
 //! (the crowded pool): both paths are checked. The hop reads nothing but the world, so a
 //! hop whose steps are the serial ones is the serial hop.
 
-use std::sync::Mutex;
+use hop_core::rover::{RoverParams, RoverShape};
+use hop_core::world::{Chunk, FixedChunk, InOrder, Staged, Stepper};
+use hop_core::{Real, Vec2, World};
 
-use hop_core::bed::{BedParams, place_lattice};
-use hop_core::hop::{HopParams, place_rover_on_bed, run_hop_with};
-use hop_core::onboard::GradedPatchWorld;
-use hop_core::rover::{RoverParams, RoverShape, TorquerParams, rover_slab};
-use hop_core::world::{Chunk, FixedChunk, InOrder, Parallel, Staged, Stepper};
-use hop_core::{Material, Real, Vec2, World};
-
-static GRADED_BED: &[u8] = include_bytes!("../../firmware/fixtures/graded_bed.bin");
-
-/// Runs each job on a thread of its own (scoped threads, spawned per call).
-struct Threads;
-
-impl Parallel for Threads {
-    fn run<T: Send, F: Fn(usize, &mut T) + Sync>(&self, items: &mut [T], job: F) {
-        let job = &job;
-        std::thread::scope(|s| {
-            for (k, item) in items.iter_mut().enumerate() {
-                s.spawn(move || job(k, item));
-            }
-        });
-    }
-}
+use super::parallel::{
+    Threads, Tiny, clump_on_small_bed, crowded_bed, graded_hop_states, graded_world, small_bed,
+    state,
+};
 
 /// `n` chunks of fixed capacity M (a graded-patch chunk holds at most its ≈ 3 000
 /// contacts; the crowded bed's 200 spheres ≈ 400).
@@ -49,50 +33,24 @@ fn chunks<R: Real, const M: usize>(n: usize) -> Vec<Chunk<FixedChunk<R, M>>> {
     (0..n).map(|_| Chunk::new(FixedChunk::new())).collect()
 }
 
-/// What must match after a step: the world's digest and the contact pool's peaks (the
-/// most entries in use, the most of one sphere).
-fn state<Rl: Real, const N: usize, const K: usize, const C: usize, const M: usize>(
-    w: &World<Rl, N, K, C, M>,
-) -> [u64; 3] {
-    [
-        w.digest(),
-        w.contact_pool_peak() as u64,
-        w.one_sphere_contact_peak() as u64,
-    ]
-}
-
-/// Digests after every step of the first 0.02 s of a hop on the graded patch (rest,
-/// torquer on), each step taken by `stepper`.
+/// The graded patch's hop in the firmware's world type (no mass table).
 fn graded_hop_digests(rover: RoverParams, stepper: &mut impl Stepper<f32>) -> Vec<[u64; 3]> {
-    let mut w: Box<GradedPatchWorld> = bytemuck::zeroed_box();
-    *w = GradedPatchWorld::new();
-    let cfg = hop_core::bed::load(&mut *w, GRADED_BED).expect("fixture bed");
-    w.set_gravity(1.0e-4).expect("g");
-    let hop = HopParams {
-        max_time: 0.004,
-        ..HopParams::study(rover, 1000.0)
-    };
-    let mean = 0.5 * (cfg.min_radius + cfg.max_radius);
-    let digests = Mutex::new(Vec::new());
-    run_hop_with(
-        &mut *w,
-        &hop,
-        mean,
-        &mut |_, world| digests.lock().expect("lock").push(state(world)),
-        stepper,
-    )
-    .expect("hop runs");
-    digests.into_inner().expect("lock")
+    graded_hop_states::<
+        { hop_core::onboard::GRADED_SPHERES as usize },
+        { hop_core::onboard::GRADED_POOL_PER_SPHERE },
+        { hop_core::onboard::GRADED_CELLS },
+        0,
+    >(rover, stepper)
 }
 
 #[test]
 fn staged_steps_on_the_graded_patch_are_the_serial_steps() {
-    let (sand, _, _) = {
-        let mut w: Box<GradedPatchWorld> = bytemuck::zeroed_box();
-        *w = GradedPatchWorld::new();
-        hop_core::bed::load(&mut *w, GRADED_BED).expect("fixture bed");
-        w.materials()
-    };
+    let (_, sand, _) = graded_world::<
+        { hop_core::onboard::GRADED_SPHERES as usize },
+        { hop_core::onboard::GRADED_POOL_PER_SPHERE },
+        { hop_core::onboard::GRADED_CELLS },
+        0,
+    >();
     let smooth = RoverParams::study(sand);
     let clump = smooth.with_shape(RoverShape::Clump { spheres: None });
     for (name, rover) in [("smooth", smooth), ("clump", clump)] {
@@ -128,32 +86,13 @@ fn staged_steps_on_the_graded_patch_are_the_serial_steps() {
     }
 }
 
-type Tiny<Rl, const K: usize = 4> = World<Rl, 400, K, 4096>;
-
-/// A 300-sphere graded bed falling from its lattice with a clumped rover on it: the digest
-/// after each of 1 200 steps, each taken by `stepper`.
+/// The digest after each of `steps` steps of the small bed with a clumped rover on it,
+/// each taken by `stepper`.
 fn falling_clump_digests<Rl: Real, const K: usize>(
     stepper: &mut impl Stepper<Rl>,
     steps: usize,
 ) -> Vec<[u64; 3]> {
-    let mut p = BedParams::new(300, 0.07, 0.5, 0.2, 7).with_coarse_substrate(2.0, 180);
-    p.headroom = 0.01;
-    let mut w: Box<Tiny<Rl, K>> = bytemuck::zeroed_box();
-    place_lattice(&mut *w, &p).expect("lattice");
-    let sand = Material::sand(0.5, 0.2);
-    let rover = RoverParams::study(sand).with_shape(RoverShape::Clump { spheres: None });
-    let body = rover_slab::<Rl>(
-        &rover,
-        &sand,
-        &w.coarse_sand(),
-        &sand,
-        Default::default(),
-        p.mean_radius,
-    )
-    .expect("rover");
-    place_rover_on_bed(&mut *w, body).expect("rover fits");
-    w.start_torquer(&TorquerParams::study(1000.0))
-        .expect("torquer");
+    let mut w = clump_on_small_bed::<Rl, K>(None);
     (0..steps)
         .map(|_| {
             stepper.step(&mut *w).expect("step");
@@ -195,13 +134,7 @@ fn staged_steps_with_a_crowded_pool_are_the_serial_steps() {
     // than half of it in use, so the chunks cannot enter their contacts at once and the
     // serial sweep runs.
     type Crowded = World<f64, 512, 1, 2048>;
-    let mut p = BedParams::new(200, 0.02, 0.5, 0.1, 1);
-    p.headroom = 0.01;
-    p.settle_energy_ratio = 1e-2;
-    // Relaxed under full gravity: every sphere keeps its contacts.
-    p.gravity = 9.81;
-    let mut bed: Box<Crowded> = bytemuck::zeroed_box();
-    hop_core::bed::build_bed(&mut *bed, &p).expect("bed builds");
+    let bed = crowded_bed::<1>();
     let run = |stepper: &mut dyn FnMut(&mut Crowded)| {
         let mut w: Box<Crowded> = bytemuck::zeroed_box();
         *w = *bed;
@@ -226,11 +159,10 @@ fn staged_steps_with_a_crowded_pool_are_the_serial_steps() {
 fn a_staged_failure_is_the_serial_failure() {
     // Two spheres planted deep into each other near the end of the index range (in the
     // last chunk): both passes report the same penetration.
-    let mut p = BedParams::new(300, 0.07, 0.5, 0.2, 7).with_coarse_substrate(2.0, 180);
-    p.headroom = 0.01;
+    let p = small_bed();
     let run = |stepper: &mut dyn FnMut(&mut Tiny<f64>) -> Result<(), hop_core::StepError>| {
         let mut w: Box<Tiny<f64>> = bytemuck::zeroed_box();
-        place_lattice(&mut *w, &p).expect("lattice");
+        hop_core::bed::place_lattice(&mut *w, &p).expect("lattice");
         let n = w.grains().len();
         let (a, b) = (n - 3, n - 2);
         let g = w.grains_mut();
