@@ -141,3 +141,24 @@ fn compare_tables_of_a_table_with_itself_and_of_other_axes() {
     assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn the_committed_full_bed_table_is_the_pool_of_its_seed_tables() {
+    // tables/paper_quick_8seeds is `pool-tables` of the three seed ranges in docs/study:
+    // pooling them again gives its bytes, and it holds 12 hop cells of 8 seeds.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let parts = [
+        "docs/study/paper_quick_table/table.bin",
+        "docs/study/paper_quick_table_seeds2_3/table.bin",
+        "docs/study/paper_quick_table_seeds4_7/table.bin",
+    ]
+    .iter()
+    .map(|p| host_tools::seed_pool::read_sweep_table(&root.join(p)).unwrap())
+    .collect::<Vec<_>>();
+    let pooled = host_tools::seed_pool::pool_tables(parts).unwrap();
+    let committed = std::fs::read(root.join("tables/paper_quick_8seeds/table.bin")).unwrap();
+    assert_eq!(encode(&pooled).unwrap(), committed);
+    let (table, _) = decode(&committed).unwrap();
+    assert_eq!(table.provenance.seeds_per_cell, 8);
+    assert_eq!(table.cells.len(), 12);
+}
