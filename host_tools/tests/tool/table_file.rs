@@ -145,7 +145,9 @@ fn compare_tables_of_a_table_with_itself_and_of_other_axes() {
 #[test]
 fn the_committed_full_bed_table_is_the_pool_of_its_seed_tables() {
     // tables/paper_quick_8seeds is `pool-tables` of the three seed ranges in docs/study:
-    // pooling them again gives its bytes, and it holds 12 hop cells of 8 seeds.
+    // pooling them again gives its cells, bit for bit, and it holds 12 hop cells of 8
+    // seeds. (The header's scenario hash is not compared: it differs between a working
+    // tree and a clean clone.)
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let parts = [
         "docs/study/paper_quick_table/table.bin",
@@ -157,8 +159,9 @@ fn the_committed_full_bed_table_is_the_pool_of_its_seed_tables() {
     .collect::<Vec<_>>();
     let pooled = host_tools::seed_pool::pool_tables(parts).unwrap();
     let committed = std::fs::read(root.join("tables/paper_quick_8seeds/table.bin")).unwrap();
-    assert_eq!(encode(&pooled).unwrap(), committed);
+    let (again, _) = decode(&encode(&pooled).unwrap()).unwrap();
     let (table, _) = decode(&committed).unwrap();
+    assert_eq!(again.cells, table.cells);
     assert_eq!(table.provenance.seeds_per_cell, 8);
     assert_eq!(table.cells.len(), 12);
 }
